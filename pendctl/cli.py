@@ -1,0 +1,206 @@
+"""The ``pendctl`` command line (contract: shared/spec/cli.md).
+
+Thin over the public API: each subcommand parses, calls pendctl, and writes its outputs
+only once everything has been computed, atomically, so a failure leaves no half-written
+file. Exit status: 0 success, 2 bad input or usage (one line, no traceback), 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ._io import atomic_write_text
+from .params import PARAM_NAMES, ParameterError, Parameters, load_toml, preset
+
+__all__ = ["main"]
+
+
+class UsageError(ValueError):
+    """Bad command-line input; reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line instead of usage + message
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def _param_assignment(text: str):
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    if key not in PARAM_NAMES:
+        raise argparse.ArgumentTypeError(f"unknown parameter {key!r}; known: {', '.join(PARAM_NAMES)}")
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{key}: expected a number, got {value!r}") from None
+    return key, int(number) if key == "n_chutes" and number.is_integer() else number
+
+
+def _add_params_options(p: argparse.ArgumentParser):
+    p.add_argument("--preset", default="cdt311", help="parameter preset (default cdt311)")
+    p.add_argument("--params-file", type=Path, help="TOML parameter file (overrides the preset)")
+    p.add_argument(
+        "--param",
+        action="append",
+        type=_param_assignment,
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one parameter (repeatable), e.g. --param CN_alpha=0.3",
+    )
+    p.add_argument("--json", type=Path, help="write the machine-readable result here")
+
+
+def _params_from_args(args) -> Parameters:
+    params = load_toml(args.params_file) if args.params_file else preset(args.preset)
+    if args.param:
+        params = params.replace(**dict(args.param))
+    return params
+
+
+def _write_json(path: Path | None, payload: dict):
+    if path is not None:
+        atomic_write_text(path, json.dumps(payload, indent=2, default=_json_default) + "\n")
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _info(message: str):
+    print(message, file=sys.stderr)
+
+
+# --------------------------------------------------------------------------- simulate
+def _cmd_simulate(args) -> int:
+    from .flightdata import FlightData, write_flight
+    from .simulate import Wind, simulate
+
+    params = _params_from_args(args)
+    wind = Wind.from_csv(args.wind_csv) if args.wind_csv else None
+    if args.model == "rotational" and wind is not None:
+        raise UsageError("pendctl simulate: --wind-csv needs --model full")
+    _info(f"simulating {params.name} ({args.model} model, {args.duration:g} s)...")
+    run = simulate(
+        params,
+        model=args.model,
+        duration=args.duration,
+        theta0=args.theta0,
+        theta_dot0=args.theta_dot0,
+        dt=args.dt,
+        wind=wind,
+        eq11_sign=args.eq11_sign,
+        noise_seed=args.noise_seed,
+    )
+    cols = run.flight_columns()
+    flight = FlightData(
+        time_s=cols["time_s"],
+        theta_rad=cols["theta_rad"],
+        v_down_air_fps=cols["v_down_air_fps"],
+        v_lat_air_fps=cols["v_lat_air_fps"],
+        wind_plane_fps=cols["wind_plane_fps"],
+        wind_down_fps=cols["wind_down_fps"],
+        name=args.out.stem,
+        n_chutes=params.n_chutes,
+        rho_slug_ft3=params.rho_slug_ft3,
+        params=params.to_dict(),
+    )
+    amplitude, period = run.amplitude_rad, run.period_s
+    write_flight(flight, args.out)
+    _info(f"wrote {args.out}: amplitude {amplitude:.4f} rad, period {period:.3f} s")
+    _write_json(
+        args.json,
+        {
+            "model": args.model,
+            "preset": params.name,
+            "parameters": params.to_dict(),
+            "eq11_sign": args.eq11_sign,
+            "duration_s": args.duration,
+            "n_samples": int(run.time_s.size),
+            "amplitude_rad": amplitude,
+            "period_s": period,
+            "out": str(args.out),
+        },
+    )
+    return 0
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="pendctl", description=__doc__.splitlines()[0])
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"pendctl {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("simulate", help="simulate a model and write a flight-data CSV")
+    _add_params_options(p)
+    p.add_argument("--model", choices=("full", "rotational"), default="full")
+    p.add_argument("--duration", type=_positive_float, default=900.0, help="length, s")
+    p.add_argument("--dt", type=_positive_float, default=0.1, help="output sample interval, s")
+    p.add_argument("--theta0", type=_finite_float, default=0.05, help="initial swing angle, rad")
+    p.add_argument(
+        "--theta-dot0", type=_finite_float, default=0.0, help="initial swing rate, rad/s"
+    )
+    p.add_argument("--wind-csv", type=Path, help="CSV with time_s,wind_plane_fps[,wind_down_fps]")
+    p.add_argument("--noise-seed", type=int, help="add seeded measurement noise to the outputs")
+    p.add_argument(
+        "--eq11-sign", action="store_true", help="use the C_Nadot sign printed in Eq. 11"
+    )
+    p.add_argument("--out", type=Path, required=True, help="flight-data CSV to write")
+    p.set_defaults(func=_cmd_simulate)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``pendctl`` console script."""
+    from .flightdata import FlightDataError
+
+    try:
+        args = _build_parser().parse_args(argv)
+        return args.func(args)
+    except SystemExit as exc:  # --help and --version
+        return int(exc.code or 0)
+    except (UsageError, ParameterError, FlightDataError, ValueError, OSError) as exc:
+        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"pendctl: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("pendctl: interrupted", file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - the contract asks for status 1, one line
+        print(f"pendctl: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,275 @@
+"""Parameter sets of the planar dumbbell model (Tables 1 and 2), presets and TOML I/O.
+
+Units are carried in the names (ft, slug, lbf, s, rad), following the pinned
+conventions. The five aerodynamic parameters of Table 2 are dimensionless or
+per-radian and keep the paper's short names.
+
+Examples
+--------
+>>> import pendctl
+>>> p = pendctl.preset("cdt311")
+>>> round(p.R_C_ft, 1)
+121.0
+>>> p2 = p.replace(CN_alpha=0.3)
+>>> p2.CN_alpha
+0.3
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "G_FTPS2",
+    "RHO0_SLUG_FT3",
+    "AERO_NAMES",
+    "TABLE1_NAMES",
+    "PARAM_NAMES",
+    "Parameters",
+    "ParameterError",
+    "preset",
+    "PRESETS",
+    "load_toml",
+    "save_toml",
+]
+
+#: Gravitational acceleration, ft/s^2 (conventions.md).
+G_FTPS2 = 32.174
+#: Sea-level standard density, slug/ft^3 (conventions.md).
+RHO0_SLUG_FT3 = 0.0023769
+
+#: Table 2: the parameters the output-error method estimates (Eq. 7 order).
+AERO_NAMES = ("CA0", "CA_alpha", "alpha_o", "CN_alpha", "CN_alphadot")
+#: Table 1 and the environment.
+TABLE1_NAMES = (
+    "S_ref_ft2",
+    "L_ft",
+    "W_L_lbf",
+    "W_C_lbf",
+    "m_C_slug",
+    "R_L_ft",
+    "n_chutes",
+    "rho_slug_ft3",
+)
+PARAM_NAMES = TABLE1_NAMES + AERO_NAMES
+
+
+class ParameterError(ValueError):
+    """An invalid parameter value; the message names the parameter."""
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Validated parameter set of the planar dumbbell model.
+
+    Attributes
+    ----------
+    S_ref_ft2 : float
+        Reference area of a single canopy, ft^2.
+    L_ft : float
+        Canopy-to-capsule distance, ft.
+    W_L_lbf : float
+        Capsule weight, lbf.
+    W_C_lbf : float
+        Dry weight of the canopies, lbf.
+    m_C_slug : float
+        Mass of the canopies including entrapped air, slug.
+    R_L_ft : float
+        Distance from the system centre of mass to the capsule, ft (Table 1).
+    n_chutes : int
+        Number of canopies (2 for the paper's cluster).
+    rho_slug_ft3 : float
+        Air density for the constant-density model, slug/ft^3.
+    CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot : float
+        Aerodynamic parameters of Eqs. 5 and 6 and the unsteady term (Table 2);
+        ``CA_alpha`` and ``CN_alpha`` in 1/rad, ``alpha_o`` in rad,
+        ``CN_alphadot`` in 1/(rad/s).
+    name : str
+        Label (preset name or file stem); not a physical parameter.
+    """
+
+    S_ref_ft2: float = 10563.0
+    L_ft: float = 235.0
+    W_L_lbf: float = 21906.0
+    W_C_lbf: float = 656.0
+    m_C_slug: float = 614.0
+    R_L_ft: float = 114.0
+    n_chutes: int = 2
+    rho_slug_ft3: float = RHO0_SLUG_FT3
+    CA0: float = 0.8
+    CA_alpha: float = -0.2
+    alpha_o: float = 0.3
+    CN_alpha: float = 0.4
+    CN_alphadot: float = 1.5
+    name: str = field(default="custom", compare=False)
+
+    def __post_init__(self):
+        for key in PARAM_NAMES:
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                raise ParameterError(f"parameter {key}: expected a number, got {value!r}")
+            if not math.isfinite(float(value)):
+                raise ParameterError(f"parameter {key}: must be finite, got {value!r}")
+            object.__setattr__(self, key, int(value) if key == "n_chutes" else float(value))
+        for key in ("S_ref_ft2", "L_ft", "W_L_lbf", "W_C_lbf", "m_C_slug", "R_L_ft"):
+            if getattr(self, key) <= 0.0:
+                raise ParameterError(f"parameter {key}: must be > 0, got {getattr(self, key)!r}")
+        if self.rho_slug_ft3 <= 0.0:
+            raise ParameterError(f"parameter rho_slug_ft3: must be > 0, got {self.rho_slug_ft3!r}")
+        if self.R_L_ft >= self.L_ft:
+            raise ParameterError(
+                f"parameter R_L_ft: must be < L_ft = {self.L_ft!r}, got {self.R_L_ft!r}"
+            )
+        if self.alpha_o <= 0.0:
+            raise ParameterError(f"parameter alpha_o: must be > 0 rad, got {self.alpha_o!r}")
+        if self.n_chutes < 1:
+            raise ParameterError(f"parameter n_chutes: must be >= 1, got {self.n_chutes!r}")
+        if self.CA0 - 0.5 * self.CA_alpha * self.alpha_o <= 0.0:
+            raise ParameterError(
+                "parameter CA0: the axial coefficient at alpha = 0, "
+                "CA0 - CA_alpha*alpha_o/2, must be > 0 for a steady descent"
+            )
+
+    # ----------------------------------------------------------------- derived
+    @property
+    def m_L_slug(self) -> float:
+        """Capsule mass m_L = W_L / g, slug."""
+        return self.W_L_lbf / G_FTPS2
+
+    @property
+    def mass_slug(self) -> float:
+        """Total mass m_C + m_L, slug."""
+        return self.m_C_slug + self.m_L_slug
+
+    @property
+    def R_C_ft(self) -> float:
+        """Distance from the system centre of mass to the canopies, R_C = L - R_L, ft."""
+        return self.L_ft - self.R_L_ft
+
+    @property
+    def weight_lbf(self) -> float:
+        """Total weight W_C + W_L, lbf (entrapped air has mass but no weight)."""
+        return self.W_C_lbf + self.W_L_lbf
+
+    @property
+    def CA_at_zero(self) -> float:
+        """C_A(alpha = 0) = CA0 - CA_alpha * alpha_o / 2 (Eq. 5)."""
+        return self.CA0 - 0.5 * self.CA_alpha * self.alpha_o
+
+    @property
+    def q_ss_psf(self) -> float:
+        """Steady-descent dynamic pressure from W_C + W_L = n q S C_A(0), lbf/ft^2."""
+        return self.weight_lbf / (self.n_chutes * self.S_ref_ft2 * self.CA_at_zero)
+
+    @property
+    def V_ss_fps(self) -> float:
+        """Steady-descent airspeed at ``rho_slug_ft3``, ft/s."""
+        return math.sqrt(2.0 * self.q_ss_psf / self.rho_slug_ft3)
+
+    @property
+    def R_L_from_masses_ft(self) -> float:
+        """R_L that the particle masses imply, m_C L / (m_C + m_L), ft (erratum E1)."""
+        return self.m_C_slug * self.L_ft / self.mass_slug
+
+    # ------------------------------------------------------------------ access
+    def replace(self, **changes) -> Parameters:
+        """Return a copy with some parameters changed (validated again)."""
+        unknown = set(changes) - set(PARAM_NAMES) - {"name"}
+        if unknown:
+            raise ParameterError(
+                f"parameter {sorted(unknown)[0]}: unknown name; known: {', '.join(PARAM_NAMES)}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        """Plain dict of the physical parameters (names as in cli.md)."""
+        return {key: getattr(self, key) for key in PARAM_NAMES}
+
+    @classmethod
+    def from_dict(cls, values: dict, name: str = "custom", base: Parameters | None = None):
+        """Build from a dict; missing keys come from ``base`` (default: ``cdt311``)."""
+        base = preset("cdt311") if base is None else base
+        return base.replace(name=name, **values)
+
+    def aero_vector(self) -> np.ndarray:
+        """Theta of Eq. 7 as an array, in ``AERO_NAMES`` order."""
+        return np.array([getattr(self, k) for k in AERO_NAMES])
+
+    def with_aero_vector(self, theta) -> Parameters:
+        """Copy with the five aerodynamic parameters taken from ``theta``."""
+        return self.replace(**dict(zip(AERO_NAMES, map(float, theta), strict=True)))
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{k}={getattr(self, k)!r}" for k in PARAM_NAMES)
+        return f"Parameters(name={self.name!r}, {body})"
+
+
+def _cdt311() -> Parameters:
+    return Parameters(name="cdt311")
+
+
+def _stable() -> Parameters:
+    return Parameters(name="stable", alpha_o=0.1)
+
+
+def _three_chute() -> Parameters:
+    base = Parameters()
+    return Parameters(
+        name="three_chute",
+        n_chutes=3,
+        W_C_lbf=base.W_C_lbf * 1.5,
+        m_C_slug=base.m_C_slug * 1.5,
+    )
+
+
+PRESETS = {"cdt311": _cdt311, "stable": _stable, "three_chute": _three_chute}
+
+
+def preset(name: str) -> Parameters:
+    """Return a named parameter set: ``cdt311``, ``stable`` or ``three_chute``.
+
+    Examples
+    --------
+    >>> preset("stable").alpha_o
+    0.1
+    """
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        raise ParameterError(
+            f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}"
+        ) from None
+
+
+def load_toml(path) -> Parameters:
+    """Read a parameter set from TOML.
+
+    The file may hold ``preset = "cdt311"`` (the base, default ``cdt311``),
+    ``name``, and the parameters either at top level or in a ``[params]`` table.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"{path}: cannot read parameter file ({exc})") from None
+    base = preset(data.pop("preset", "cdt311"))
+    name = data.pop("name", path.stem)
+    values = dict(data.pop("params", {}))
+    values.update(data)
+    try:
+        return Parameters.from_dict(values, name=name, base=base)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
+
+
+def save_toml(params: Parameters, path) -> None:
+    """Write ``params`` to a TOML file that :func:`load_toml` reads back exactly."""
+    import tomli_w
+
+    Path(path).write_text(tomli_w.dumps({"name": params.name, "params": params.to_dict()}))

@@ -1,0 +1,548 @@
+"""Simulation of the full and rotational models: single runs and the batch mode.
+
+One simulator serves everything in pendctl (identification, diagnosis, Monte Carlo and
+the report). The integrator is a compiled fixed-step 5th-order Dormand-Prince formula
+(:mod:`pendctl._kernels`): the output interval ``dt`` is split into equal internal steps
+no longer than ``max_step_s``. The default, 0.05 s, keeps the global theta error of the
+full model over a 900-s flight near 2e-9 rad; 0.1 s gives about 2e-7 rad.
+
+Examples
+--------
+>>> import pendctl
+>>> run = pendctl.simulate(pendctl.preset("cdt311"), model="rotational", duration=300.0)
+>>> run.theta_rad.shape
+(3001,)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernels as K
+from .aero import TabulatedAero
+from .models import FULL_STATES, ROT_STATES, pack_params, rotational_coefficients
+from .params import Parameters
+
+__all__ = [
+    "Wind",
+    "standard_density_table",
+    "Simulator",
+    "SimulationResult",
+    "BatchResult",
+    "simulate",
+    "simulate_batch",
+    "NOISE_STD",
+    "MODELS",
+]
+
+MODELS = ("full", "rotational")
+
+#: Default measurement-noise standard deviations added when a noise seed is given.
+NOISE_STD = {"theta_rad": 0.005, "v_down_air_fps": 0.3, "v_lat_air_fps": 0.3}
+
+_KGM3_TO_SLUGFT3 = 1.0 / 515.378818
+_FT_TO_M = 0.3048
+
+
+@dataclass(frozen=True)
+class Wind:
+    """Wind inputs on a uniform time grid (linear interpolation in between, ends held).
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Uniformly spaced sample times, s (relative to the simulation start).
+    wind_plane_fps : ndarray
+        Horizontal wind along n1 of the oscillation plane, ft/s.
+    wind_down_fps : ndarray
+        Vertical wind, down positive, ft/s (zeros when unknown).
+    """
+
+    time_s: np.ndarray
+    wind_plane_fps: np.ndarray
+    wind_down_fps: np.ndarray = None
+
+    def __post_init__(self):
+        t = np.asarray(self.time_s, dtype=float)
+        wx = np.asarray(self.wind_plane_fps, dtype=float)
+        wz = np.zeros_like(wx) if self.wind_down_fps is None else np.asarray(self.wind_down_fps)
+        if t.ndim != 1 or t.size < 1 or wx.shape != t.shape or wz.shape != t.shape:
+            raise ValueError("wind: time_s, wind_plane_fps and wind_down_fps must be equal 1-D")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(wx)) and np.all(np.isfinite(wz))):
+            raise ValueError("wind: values must be finite")
+        if t.size > 1:
+            d = np.diff(t)
+            if np.any(d <= 0) or np.ptp(d) > 1e-6 * d.mean() + 1e-9:
+                raise ValueError("wind: time_s must be uniformly spaced and increasing")
+        object.__setattr__(self, "time_s", t)
+        object.__setattr__(self, "wind_plane_fps", wx)
+        object.__setattr__(self, "wind_down_fps", wz.astype(float))
+
+    @classmethod
+    def constant(cls, wind_plane_fps=0.0, wind_down_fps=0.0) -> Wind:
+        return cls(np.array([0.0]), np.array([wind_plane_fps]), np.array([wind_down_fps]))
+
+    @classmethod
+    def from_csv(cls, path) -> Wind:
+        """Read ``time_s,wind_plane_fps[,wind_down_fps]`` (the ``--wind-csv`` format)."""
+        import pandas as pd
+
+        df = pd.read_csv(path)
+        for col in ("time_s", "wind_plane_fps"):
+            if col not in df.columns:
+                raise ValueError(f"{path}: missing column {col}")
+        for col in df.columns:
+            if not np.all(np.isfinite(pd.to_numeric(df[col], errors="coerce"))):
+                raise ValueError(f"{path}: column {col} has non-numeric or non-finite values")
+        down = df["wind_down_fps"].to_numpy(float) if "wind_down_fps" in df else None
+        try:
+            return cls(df["time_s"].to_numpy(float), df["wind_plane_fps"].to_numpy(float), down)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+
+    def at(self, time_s):
+        """(wind_plane_fps, wind_down_fps) at the given times."""
+        if self.time_s.size == 1:
+            shape = np.shape(time_s)
+            return np.full(shape, self.wind_plane_fps[0]), np.full(shape, self.wind_down_fps[0])
+        return (
+            np.interp(time_s, self.time_s, self.wind_plane_fps),
+            np.interp(time_s, self.time_s, self.wind_down_fps),
+        )
+
+    def _kernel_tables(self):
+        t0 = float(self.time_s[0])
+        wdt = float(self.time_s[1] - self.time_s[0]) if self.time_s.size > 1 else 1.0
+        return t0, wdt, self.wind_plane_fps, self.wind_down_fps
+
+
+def standard_density_table(h_min_ft=-1000.0, h_max_ft=60000.0, step_ft=100.0):
+    """ICAO standard-atmosphere density (the ``ambiance`` package) tabulated for the kernels.
+
+    Returns ``(altitude_ft, rho_slug_ft3)``; the kernels interpolate linearly, which on a
+    100-ft grid is within 2e-7 relative of the closed form.
+    """
+    from ambiance import Atmosphere
+
+    h = np.arange(h_min_ft, h_max_ft + step_ft, step_ft)
+    rho = Atmosphere(h * _FT_TO_M).density * _KGM3_TO_SLUGFT3
+    return h, np.asarray(rho, dtype=float)
+
+
+def _aero_tables(aero):
+    if aero is None:
+        e = np.empty(0)
+        return e, e, e, e
+    if not isinstance(aero, TabulatedAero):
+        raise TypeError("aero: expected a pendctl.aero.TabulatedAero or None (the cubic)")
+    return aero.alpha_rad, aero.CN_table, aero.CA_table, aero.CNadot_table
+
+
+def _steps(dt, max_step_s):
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt: must be a positive number of seconds, got {dt!r}")
+    if not (max_step_s > 0 and math.isfinite(max_step_s)):
+        raise ValueError(f"max_step_s: must be > 0, got {max_step_s!r}")
+    every = max(1, math.ceil(dt / max_step_s - 1e-9))
+    return dt / every, every
+
+
+class Simulator:
+    """A prepared simulation setup that runs batches of parameter sets and initial states.
+
+    Everything that does not change between runs (time grid, winds, density and
+    aerodynamic tables) is fixed at construction, so repeated calls (sensitivities
+    in output-error identification, Monte Carlo) pay only for the integration.
+
+    Parameters
+    ----------
+    params : Parameters
+        Template parameter set; batch rows may override the aerodynamic parameters.
+    model : {"full", "rotational"}
+    duration, dt : float
+        Length of the run and output sample interval, s.
+    wind : Wind, optional
+        Wind inputs (full model only). Default still air.
+    density : {"constant", "standard"}
+        Constant ``params.rho_slug_ft3`` or the standard atmosphere along the descent.
+    altitude0_ft : float
+        Altitude at t = 0 for ``density="standard"``.
+    aero : TabulatedAero, optional
+        Database aerodynamic tables instead of the cubic.
+    eq11_sign : bool
+        Use the printed Eq. 11 sign of the unsteady term instead of the pinned one.
+    max_step_s : float
+        Longest internal integration step, s.
+    """
+
+    def __init__(
+        self,
+        params: Parameters,
+        model: str = "full",
+        duration: float = 900.0,
+        dt: float = 0.1,
+        wind: Wind | None = None,
+        density: str = "constant",
+        altitude0_ft: float = 0.0,
+        aero: TabulatedAero | None = None,
+        eq11_sign: bool = False,
+        max_step_s: float = 0.05,
+    ):
+        if model not in MODELS:
+            raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
+        if not (duration > 0 and math.isfinite(duration)):
+            raise ValueError(f"duration: must be a positive number of seconds, got {duration!r}")
+        if density not in ("constant", "standard"):
+            raise ValueError(f"density: must be 'constant' or 'standard', got {density!r}")
+        if model == "rotational" and (wind is not None or density != "constant"):
+            raise ValueError("model: the rotational model takes neither wind nor density profile")
+        self.params = params
+        self.model = model
+        self.eq11_sign = bool(eq11_sign)
+        self.h, self.every = _steps(float(dt), float(max_step_s))
+        self.dt = float(dt)
+        self.n_out = int(round(duration / dt)) + 1
+        self.nsteps = (self.n_out - 1) * self.every
+        self.time_s = np.arange(self.n_out) * self.dt
+        self.wind = wind if wind is not None else Wind.constant()
+        self.density = density
+        self.altitude0_ft = float(altitude0_ft)
+        if density == "standard":
+            self._dens = standard_density_table()
+        else:
+            self._dens = (np.empty(0), np.empty(0))
+        self.aero = aero
+        self._tabs = _aero_tables(aero)
+        self.P0 = pack_params(params, self.eq11_sign, self.altitude0_ft)
+
+    @property
+    def state_names(self):
+        return FULL_STATES if self.model == "full" else ROT_STATES
+
+    def pack(self, aero_matrix=None, batch: int = 1) -> np.ndarray:
+        """Parameter rows for a batch, overriding (CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot).
+
+        The steady-descent speed V_ss depends on C_A(0), so it is recomputed per row.
+        """
+        if aero_matrix is None:
+            return np.tile(self.P0, (batch, 1))
+        A = np.atleast_2d(np.asarray(aero_matrix, dtype=float))
+        P = np.tile(self.P0, (A.shape[0], 1))
+        P[:, K.P_CA0 : K.P_CNAD + 1] = A
+        ca_zero = A[:, 0] - 0.5 * A[:, 1] * A[:, 2]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            q_ss = (self.params.weight_lbf) / (self.params.n_chutes * self.params.S_ref_ft2 * ca_zero)
+            P[:, K.P_VSS] = np.sqrt(2.0 * q_ss / self.params.rho_slug_ft3)
+        return P
+
+    def default_initial_state(self, theta0=0.05, theta_dot0=0.0):
+        """Steady descent at V_ss drifting with the wind (full) or (theta0, theta_dot0)."""
+        if self.model == "rotational":
+            return np.array([theta0, theta_dot0])
+        wx0, _ = self.wind.at(0.0)
+        return np.array([0.0, 0.0, float(wx0), self.params.V_ss_fps, theta0, theta_dot0])
+
+    def run(self, P=None, S0=None, wind_x=None, wind_z=None) -> np.ndarray:
+        """Integrate a batch; returns states of shape (B, n_out, n_states).
+
+        Parameters
+        ----------
+        P : ndarray (B, N_P), optional
+            Packed parameter rows (see :meth:`pack`); default the template.
+        S0 : ndarray (B, n_states), optional
+            Initial states; default :meth:`default_initial_state`.
+        wind_x, wind_z : ndarray (B, Nw), optional
+            Per-trajectory wind tables on the setup's wind time grid (Monte Carlo).
+        """
+        if S0 is None:
+            S0 = self.default_initial_state()[None, :]
+        S0 = np.ascontiguousarray(np.atleast_2d(S0), dtype=float)
+        P = self.pack(batch=S0.shape[0]) if P is None else np.atleast_2d(P)
+        if P.shape[0] != S0.shape[0]:
+            if P.shape[0] == 1:
+                P = np.repeat(P, S0.shape[0], axis=0)
+            elif S0.shape[0] == 1:
+                S0 = np.repeat(S0, P.shape[0], axis=0)
+            else:
+                raise ValueError("P and S0 batch sizes differ")
+        P = np.ascontiguousarray(P, dtype=float)
+        ta, tcn, tca, tcnad = self._tabs
+        if self.model == "rotational":
+            return K.integrate_rot_batch(S0, P, self.h, self.nsteps, self.every, ta, tcn, tca, tcnad)
+        t0, wdt, wx, wz = self.wind._kernel_tables()
+        B = S0.shape[0]
+        Wx = np.broadcast_to(wx, (B, wx.size)) if wind_x is None else np.atleast_2d(wind_x)
+        Wz = np.broadcast_to(wz, (B, wz.size)) if wind_z is None else np.atleast_2d(wind_z)
+        return K.integrate_full_batch(
+            S0, P, self.h, self.nsteps, self.every, t0, wdt,
+            np.ascontiguousarray(Wx, dtype=float), np.ascontiguousarray(Wz, dtype=float),
+            self._dens[0], self._dens[1], ta, tcn, tca, tcnad,
+        )  # fmt: skip
+
+    def outputs(self, states: np.ndarray) -> dict:
+        """Measured outputs (theta, V_n3,air, V_lat,air) and alpha from batch states."""
+        p = self.params
+        if self.model == "rotational":
+            co = rotational_coefficients(p, self.eq11_sign)
+            th, thd = states[..., 0], states[..., 1]
+            return {
+                "theta_rad": th,
+                "theta_dot_rad_s": thd,
+                "alpha_rad": th + co.tau_s * thd,
+                "v_down_air_fps": np.full_like(th, co.V_ss_fps),
+                "v_lat_air_fps": np.zeros_like(th),
+            }
+        wx, wz = self.wind.at(self.time_s)
+        u, w, th, thd = states[..., 2], states[..., 3], states[..., 4], states[..., 5]
+        vx = u - wx - p.R_C_ft * thd * np.cos(th)
+        vz = w - wz + p.R_C_ft * thd * np.sin(th)
+        return {
+            "theta_rad": th,
+            "theta_dot_rad_s": thd,
+            "alpha_rad": th - np.arctan2(vx, vz),
+            "v_down_air_fps": w - wz,
+            "v_lat_air_fps": np.abs(u - wx),
+        }
+
+
+@dataclass
+class SimulationResult:
+    """One simulated trajectory (python-control ``*_response`` style).
+
+    Attributes are plain numpy arrays sampled on ``time_s``. Unpacks as
+    ``time_s, theta_rad = result``.
+    """
+
+    time_s: np.ndarray
+    states: np.ndarray
+    state_names: tuple
+    model: str
+    params: Parameters
+    outputs: dict
+    wind_plane_fps: np.ndarray
+    wind_down_fps: np.ndarray
+    altitude_ft: np.ndarray | None = None
+    eq11_sign: bool = False
+    noise_seed: int | None = None
+    measured: dict = field(default_factory=dict)
+
+    def __iter__(self):
+        return iter((self.time_s, self.theta_rad))
+
+    def __getattr__(self, name):
+        # State and output channels by name: run.x_ft, run.alpha_rad, ...
+        if name in ("states", "state_names", "outputs", "measured"):
+            raise AttributeError(name)
+        if name in self.state_names:
+            return self.states[:, self.state_names.index(name)]
+        if name in self.outputs:
+            return self.outputs[name]
+        raise AttributeError(f"SimulationResult has no attribute {name!r}")
+
+    @property
+    def amplitude_rad(self) -> float:
+        """Limit-cycle amplitude: half peak-to-peak of theta over whole periods, second half."""
+        from .identify.metrics import oscillation_amplitude
+
+        return oscillation_amplitude(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
+
+    @property
+    def period_s(self) -> float:
+        """Period from interpolated upward zero crossings over the second half of the run."""
+        from .identify.metrics import oscillation_period
+
+        return oscillation_period(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
+
+    def flight_columns(self) -> dict:
+        """Columns of the flight-data CSV (flight-data.md), noisy where a seed was given."""
+        cols = {"time_s": self.time_s}
+        for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
+            cols[key] = self.measured.get(key, self.outputs[key])
+        cols["wind_plane_fps"] = self.wind_plane_fps
+        cols["wind_down_fps"] = self.wind_down_fps
+        if self.altitude_ft is not None:
+            cols["altitude_ft"] = self.altitude_ft
+        return cols
+
+    def to_dataframe(self):
+        """A pandas DataFrame of time, states and outputs (true values, no noise)."""
+        import pandas as pd
+
+        data = {"time_s": self.time_s}
+        data.update({k: self.states[:, i] for i, k in enumerate(self.state_names)})
+        data.update({k: v for k, v in self.outputs.items() if k not in data})
+        data["wind_plane_fps"] = self.wind_plane_fps
+        data["wind_down_fps"] = self.wind_down_fps
+        return pd.DataFrame(data)
+
+    def plot(self, ax=None):
+        """theta and alpha against time; returns the matplotlib axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(8, 3.5))
+        ax.plot(self.time_s, np.degrees(self.theta_rad), label="theta (swing angle)")
+        ax.plot(self.time_s, np.degrees(self.outputs["alpha_rad"]), lw=0.8, label="alpha")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("angle [deg]")
+        ax.set_title(f"{self.params.name}: {self.model} model")
+        ax.legend(loc="upper right")
+        ax.grid(True, alpha=0.3)
+        return ax
+
+    def __repr__(self):
+        return (
+            f"SimulationResult(model={self.model!r}, preset={self.params.name!r}, "
+            f"n={self.time_s.size}, t=[0, {self.time_s[-1]:g}] s)"
+        )
+
+
+@dataclass
+class BatchResult:
+    """A batch of trajectories: ``states`` has shape (B, n_time, n_states)."""
+
+    time_s: np.ndarray
+    states: np.ndarray
+    state_names: tuple
+    model: str
+
+    def __len__(self):
+        return self.states.shape[0]
+
+    def channel(self, name) -> np.ndarray:
+        return self.states[:, :, self.state_names.index(name)]
+
+    @property
+    def theta_rad(self):
+        return self.channel("theta_rad")
+
+
+def simulate(
+    params: Parameters,
+    model: str = "full",
+    duration: float = 900.0,
+    theta0: float = 0.05,
+    theta_dot0: float = 0.0,
+    dt: float = 0.1,
+    wind: Wind | None = None,
+    eq11_sign: bool = False,
+    density: str = "constant",
+    altitude0_ft: float = 0.0,
+    aero: TabulatedAero | None = None,
+    initial_state=None,
+    noise_seed: int | None = None,
+    noise_std: dict | None = None,
+    max_step_s: float = 0.05,
+) -> SimulationResult:
+    """Simulate one trajectory of the full or the rotational model.
+
+    Parameters
+    ----------
+    params : Parameters
+        Parameter set (e.g. ``pendctl.preset("cdt311")``).
+    model : {"full", "rotational"}
+    duration : float
+        Length, s.
+    theta0, theta_dot0 : float
+        Initial swing angle (rad) and rate (rad/s). The full model starts from steady
+        descent at V_ss drifting with the wind unless ``initial_state`` is given.
+    dt : float
+        Output sample interval, s.
+    wind : Wind, optional
+        In-plane and vertical wind (full model).
+    eq11_sign : bool
+        The printed Eq. 11 sign of the unsteady term (makes Table 2 stable).
+    density : {"constant", "standard"}, altitude0_ft : float
+        Density model; the standard atmosphere follows the altitude altitude0_ft - z.
+    aero : TabulatedAero, optional
+        Database aerodynamic tables instead of the cubic of Eqs. 5-6.
+    initial_state : array_like, optional
+        Full state vector (overrides theta0, theta_dot0).
+    noise_seed : int, optional
+        Add Gaussian measurement noise (``noise_std``, default :data:`NOISE_STD`) to the
+        measured channels; the true outputs stay in ``result.outputs``.
+
+    Returns
+    -------
+    SimulationResult
+    """
+    sim = Simulator(
+        params, model, duration, dt, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
+    )
+    for key, val in (("theta0", theta0), ("theta_dot0", theta_dot0)):
+        if not math.isfinite(val):
+            raise ValueError(f"{key}: must be finite, got {val!r}")
+    if initial_state is None:
+        S0 = sim.default_initial_state(theta0, theta_dot0)
+    else:
+        S0 = np.asarray(initial_state, dtype=float)
+        if S0.shape != (len(sim.state_names),) or not np.all(np.isfinite(S0)):
+            raise ValueError(
+                f"initial_state: expected {len(sim.state_names)} finite values "
+                f"({', '.join(sim.state_names)})"
+            )
+    states = sim.run(S0=S0[None, :])[0]
+    outputs = sim.outputs(states)
+    if model == "full":
+        wx, wz = sim.wind.at(sim.time_s)
+    else:
+        wx = wz = np.zeros_like(sim.time_s)
+    altitude = altitude0_ft - states[:, 1] if model == "full" else None
+    measured = {}
+    if noise_seed is not None:
+        rng = np.random.default_rng(noise_seed)
+        std = dict(NOISE_STD, **(noise_std or {}))
+        for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
+            measured[key] = outputs[key] + std[key] * rng.standard_normal(sim.n_out)
+    return SimulationResult(
+        time_s=sim.time_s,
+        states=states,
+        state_names=sim.state_names,
+        model=model,
+        params=params,
+        outputs=outputs,
+        wind_plane_fps=np.asarray(wx, dtype=float),
+        wind_down_fps=np.asarray(wz, dtype=float),
+        altitude_ft=altitude,
+        eq11_sign=eq11_sign,
+        noise_seed=noise_seed,
+        measured=measured,
+    )
+
+
+def simulate_batch(
+    params: Parameters,
+    initial_states,
+    model: str = "full",
+    duration: float = 900.0,
+    dt: float = 0.1,
+    aero_matrix=None,
+    **setup,
+) -> BatchResult:
+    """Integrate many initial conditions and/or aerodynamic parameter sets at once.
+
+    Parameters
+    ----------
+    params : Parameters
+        Template parameter set.
+    initial_states : array_like (B, n_states)
+    aero_matrix : array_like (B, 5), optional
+        Per-trajectory (CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot).
+    **setup
+        Passed to :class:`Simulator` (wind, density, altitude0_ft, aero, eq11_sign, max_step_s).
+
+    Examples
+    --------
+    >>> import numpy as np, pendctl
+    >>> p = pendctl.preset("cdt311")
+    >>> S0 = np.column_stack([np.linspace(0.05, 0.5, 4), np.zeros(4)])
+    >>> simulate_batch(p, S0, model="rotational", duration=60.0).states.shape
+    (4, 601, 2)
+    """
+    sim = Simulator(params, model, duration, dt, **setup)
+    S0 = np.atleast_2d(np.asarray(initial_states, dtype=float))
+    P = sim.pack(aero_matrix, batch=S0.shape[0])
+    return BatchResult(sim.time_s, sim.run(P, S0), sim.state_names, model)
