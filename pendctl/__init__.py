@@ -1,6 +1,38 @@
-"""pendctl: nonlinear dynamics, identification and analysis of parachute clusters in pendulum motion."""
+"""pendctl: nonlinear dynamics, identification and analysis of parachute clusters in pendulum
+motion (planar dumbbell model, output-error identification, describing function, limit
+cycles, Lyapunov, sim-to-real gap diagnosis).
 
+The console entry points (shared/spec/cli.md):
+
+>>> import pendctl
+>>> params = pendctl.preset("cdt311")
+>>> run = pendctl.simulate(params, model="rotational", duration=300.0, theta0=0.05)
+>>> round(run.amplitude_rad, 3)
+0.3
+"""
+
+from .flightdata import FlightData, FlightDataError, read_flight, write_flight
+from .identify.parachute import identify, predict
 from .params import Parameters, ParameterError, load_toml, preset, save_toml
+from .simulate import Wind, simulate, simulate_batch
+from .synthetic import synthetic_flight
 
 __version__ = "0.1.0"
-__all__ = ["Parameters", "ParameterError", "preset", "load_toml", "save_toml", "__version__"]
+__all__ = [
+    "Parameters",
+    "ParameterError",
+    "preset",
+    "load_toml",
+    "save_toml",
+    "simulate",
+    "simulate_batch",
+    "Wind",
+    "FlightData",
+    "FlightDataError",
+    "read_flight",
+    "write_flight",
+    "synthetic_flight",
+    "identify",
+    "predict",
+    "__version__",
+]

@@ -181,8 +181,13 @@ def _dp5_rot(s0, P, h, nsteps, every, ta, tcn, tca, tcnad, Y):
 
 
 @nb.njit(cache=True, fastmath=True, parallel=True)
-def integrate_full_batch(S0, P, h, nsteps, every, w_t0, w_dt, W_x, W_z, d_h, d_rho, ta, tcn, tca, tcnad):
-    """Fixed-step DP5 over a batch: S0 (B, 6), P (B, N_P), W_x/W_z (B, Nw) or (B, 0). Returns (B, T, 6)."""
+def integrate_full_batch(
+    S0, P, h, nsteps, every, w_t0, w_dt, W_x, W_z, d_h, d_rho, ta, tcn, tca, tcnad
+):
+    """Fixed-step DP5 over a batch.
+
+    S0 (B, 6), P (B, N_P), W_x/W_z (B, Nw) or (B, 0); returns states (B, T, 6).
+    """
     nb_ = S0.shape[0]
     nout = nsteps // every + 1
     Y = np.empty((nb_, nout, N_FULL))
@@ -196,7 +201,7 @@ def integrate_full_batch(S0, P, h, nsteps, every, w_t0, w_dt, W_x, W_z, d_h, d_r
 
 @nb.njit(cache=True, fastmath=True, parallel=True)
 def integrate_rot_batch(S0, P, h, nsteps, every, ta, tcn, tca, tcnad):
-    """Fixed-step DP5 of the rotational model over a batch: S0 (B, 2), P (B, N_P). Returns (B, T, 2)."""
+    """Fixed-step DP5 of the rotational model: S0 (B, 2), P (B, N_P); returns (B, T, 2)."""
     nb_ = S0.shape[0]
     nout = nsteps // every + 1
     Y = np.empty((nb_, nout, N_ROT))

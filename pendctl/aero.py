@@ -14,8 +14,10 @@ Examples
 --------
 >>> import numpy as np, pendctl
 >>> aero = CubicAero.from_params(pendctl.preset("cdt311"))
->>> float(aero.CN(0.3)), float(aero.CN(-0.3))
-(0.0, 0.0)
+>>> [abs(float(aero.CN(a))) < 1e-15 for a in (-0.3, 0.0, 0.3)]   # the three trims
+[True, True, True]
+>>> round(float(aero.CA(0.0)), 12)
+0.83
 """
 
 from __future__ import annotations
@@ -24,7 +26,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CA_cubic", "CN_cubic", "CubicAero", "TabulatedAero", "unsteady_sign"]
+__all__ = [
+    "CA_cubic",
+    "CN_cubic",
+    "CubicAero",
+    "TabulatedAero",
+    "example_database",
+    "unsteady_sign",
+]
 
 
 def CA_cubic(alpha_rad, CA0, CA_alpha, alpha_o):
@@ -132,3 +141,19 @@ class TabulatedAero:
     def CN_total(self, alpha_rad, theta_dot_rad_s, eq11_sign=False):
         s = unsteady_sign(eq11_sign)
         return self.CN(alpha_rad) - s * self.CNadot(alpha_rad) * np.asarray(theta_dot_rad_s)
+
+
+def example_database(alpha_max_rad: float = 1.2, n: int = 241) -> TabulatedAero:
+    """An illustrative stand-in for the MPCV aerodynamic database curves (Figs. 5-7).
+
+    The real database is export-controlled. This curve has the features the paper
+    describes: a greater alpha_o (0.38 rad) and a shallower C_N slope there than the
+    identified cubic, a C_Nadot that varies with alpha (largest near alpha = 0), and a
+    C_A that is constant between +/- alpha_o. It is not flight data.
+    """
+    alpha = np.linspace(-alpha_max_rad, alpha_max_rad, n)
+    ao = 0.38
+    cn = 0.28 / (2 * ao**2) * (alpha**3 - ao**2 * alpha) * np.exp(-0.8 * alpha**2)
+    cnadot = 0.6 + 0.5 * np.exp(-((alpha / 0.25) ** 2))
+    ca = np.where(np.abs(alpha) <= ao, 0.82, 0.82 - 0.15 * (np.abs(alpha) - ao))
+    return TabulatedAero(alpha, cn, ca, cnadot)

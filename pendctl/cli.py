@@ -53,7 +53,9 @@ def _param_assignment(text: str):
     if not sep or not key:
         raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
     if key not in PARAM_NAMES:
-        raise argparse.ArgumentTypeError(f"unknown parameter {key!r}; known: {', '.join(PARAM_NAMES)}")
+        raise argparse.ArgumentTypeError(
+            f"unknown parameter {key!r}; known: {', '.join(PARAM_NAMES)}"
+        )
     try:
         number = float(value)
     except ValueError:

@@ -234,7 +234,9 @@ class Simulator:
         P[:, K.P_CA0 : K.P_CNAD + 1] = A
         ca_zero = A[:, 0] - 0.5 * A[:, 1] * A[:, 2]
         with np.errstate(invalid="ignore", divide="ignore"):
-            q_ss = (self.params.weight_lbf) / (self.params.n_chutes * self.params.S_ref_ft2 * ca_zero)
+            q_ss = (self.params.weight_lbf) / (
+                self.params.n_chutes * self.params.S_ref_ft2 * ca_zero
+            )
             P[:, K.P_VSS] = np.sqrt(2.0 * q_ss / self.params.rho_slug_ft3)
         return P
 
@@ -271,7 +273,9 @@ class Simulator:
         P = np.ascontiguousarray(P, dtype=float)
         ta, tcn, tca, tcnad = self._tabs
         if self.model == "rotational":
-            return K.integrate_rot_batch(S0, P, self.h, self.nsteps, self.every, ta, tcn, tca, tcnad)
+            return K.integrate_rot_batch(
+                S0, P, self.h, self.nsteps, self.every, ta, tcn, tca, tcnad
+            )
         t0, wdt, wx, wz = self.wind._kernel_tables()
         B = S0.shape[0]
         Wx = np.broadcast_to(wx, (B, wx.size)) if wind_x is None else np.atleast_2d(wind_x)

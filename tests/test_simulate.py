@@ -46,7 +46,7 @@ def test_limit_cycle_is_settled(limit_cycles):
 
 
 def test_printed_eq11_sign_gives_steady_glide():
-    """Sec. IV.A: with the printed sign the full model settles at theta -> 0, alpha -> +/- alpha_o."""
+    """Sec. IV.A: the printed sign makes the full model glide: theta -> 0, alpha -> +/- alpha_o."""
     run = simulate(P, model="full", duration=900.0, theta0=0.05, eq11_sign=True)
     late = run.time_s > 800
     assert np.max(np.abs(run.theta_rad[late])) < 1e-6
