@@ -9,7 +9,8 @@ simulate : full model, 900 s, at matched accuracy (max |theta| difference <= 1e-
     against DOP853 at rtol 1e-13), pendctl vs python-control's input_output_response on
     the same equations; a batch of 1,000 trajectories of 900 s.
 
-Run one section with ``python benchmarks/run.py simulate``.
+Other sections live in ``benchmarks/bench_<name>.py`` (a ``run()`` function each) and use
+:func:`median_time` from here. Run one section with ``python benchmarks/run.py simulate``.
 """
 
 from __future__ import annotations
@@ -84,14 +85,27 @@ def bench_simulate():
     )
 
 
-SECTIONS = {"simulate": bench_simulate}
+def _sections():
+    """The ``simulate`` section and every ``benchmarks/bench_<name>.py`` (its ``run()``)."""
+    import importlib.util
+    from pathlib import Path
+
+    sections = {"simulate": bench_simulate}
+    for path in sorted(Path(__file__).parent.glob("bench_*.py")):
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        sections[path.stem.removeprefix("bench_")] = module.run
+    return sections
 
 
 def main(argv):
-    names = argv or list(SECTIONS)
-    for name in names:
-        print(f"== {name} ==")
-        SECTIONS[name]()
+    sections = _sections()
+    for name in argv or list(sections):
+        if name not in sections:
+            raise SystemExit(f"unknown section {name!r}; choose from {', '.join(sections)}")
+        print(f"== {name} ==", flush=True)
+        sections[name]()
 
 
 if __name__ == "__main__":
