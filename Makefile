@@ -28,5 +28,9 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
+## Blind benchmark of the gap diagnosis on 60 sealed truth cases (tens of minutes).
+gapbench: $(STAMP)
+	$(BIN)/pendctl gapbench --cases 60 --out reports/gapbench.md --json reports/gapbench.json
+
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

@@ -11,9 +11,10 @@ The console entry points (shared/spec/cli.md):
 0.3
 """
 
+from .analysis import analyze
 from .flightdata import FlightData, FlightDataError, read_flight, write_flight
 from .identify.parachute import identify, predict
-from .params import Parameters, ParameterError, load_toml, preset, save_toml
+from .params import ParameterError, Parameters, load_toml, preset, save_toml
 from .simulate import Wind, simulate, simulate_batch
 from .synthetic import synthetic_flight
 
@@ -34,5 +35,6 @@ __all__ = [
     "synthetic_flight",
     "identify",
     "predict",
+    "analyze",
     "__version__",
 ]

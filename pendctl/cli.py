@@ -157,6 +157,105 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- analyze
+def _cmd_analyze(args) -> int:
+    from .analysis import analyze
+
+    params = _params_from_args(args)
+    _info(f"analysing {params.name} (eq11_sign={args.eq11_sign})...")
+    result = analyze(params, eq11_sign=args.eq11_sign, progress=lambda m: _info(f"  {m}"))
+    for line in result.summary_lines():
+        _info(line)
+    _write_json(args.json, result.to_dict())
+    if args.json is not None:
+        _info(f"wrote {args.json}")
+    return 0
+
+
+# --------------------------------------------------------------------------- diagnose
+def _cmd_diagnose(args) -> int:
+    from .diagnosis import diagnose
+    from .flightdata import read_flight
+
+    kind = "pendulum" if args.model == "pendulum" else "parachute"
+    train = [read_flight(p, kind=kind) for p in args.train]
+    holdout = [read_flight(p, kind=kind) for p in args.holdout]
+    effects = args.effects.split(",") if args.effects else None
+    _info(f"diagnosing {', '.join(f.name or '?' for f in train)} ({args.model} model)...")
+    result = diagnose(
+        train,
+        holdout,
+        model=args.model,
+        effects=effects,
+        progress=lambda m: _info(f"  {m}"),
+    )
+    v = result.verdict
+    _info(
+        f"verdict: {v['effect']} ({v['confidence']}); holdout gap {v['gap_before']:.4f} -> "
+        f"{v['gap_after']:.4f} ({v['shrink_holdout_pct']:.1f} % shrink)"
+    )
+    _write_json(args.json, result.to_dict())
+    return 0
+
+
+# --------------------------------------------------------------------------- montecarlo
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return value
+
+
+def _cmd_montecarlo(args) -> int:
+    from .montecarlo import Dispersions, load_dispersions, run_montecarlo
+
+    params = _params_from_args(args)
+    dispersions = load_dispersions(args.dispersions) if args.dispersions else Dispersions()
+    engine = args.engine or ("dask-distributed" if args.scheduler else "dask-local")
+    _info(f"montecarlo: {args.runs} runs of {params.name}, seed {args.seed}, engine {engine}...")
+    result = run_montecarlo(
+        args.runs,
+        dispersions,
+        params=params,
+        seed=args.seed,
+        engine=engine,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        out_dir=args.out_dir,
+        chunk_size=args.chunk_size,
+        overwrite=args.overwrite,
+        progress=True,
+    )
+    for name, block in result.exceedance().items():
+        lo, hi = block["ci95"]
+        _info(
+            f"  P({name} > {block['limit']:g}) = {block['probability']:.4f} "
+            f"[{lo:.4f}, {hi:.4f}] (illustrative limit)"
+        )
+    _info(f"wrote {result.results_path} ({result.elapsed_s:.1f} s)")
+    _write_json(args.json, result.to_dict())
+    return 0
+
+
+# --------------------------------------------------------------------------- gapbench
+def _cmd_gapbench(args) -> int:
+    from .diagnosis.gapbench import run_gapbench
+
+    _info(f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights")
+    result = run_gapbench(
+        n_cases=args.cases, seed=args.seed, duration_s=args.duration, progress=_info
+    )
+    text = result.markdown()
+    print(text)
+    if args.out is not None:
+        atomic_write_text(args.out, text + "\n")
+    _write_json(args.json, {"scores": result.scores(), "cases": result.rows})
+    return 0
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pendctl", description=__doc__.splitlines()[0])
     from . import __version__
@@ -180,6 +279,50 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=Path, required=True, help="flight-data CSV to write")
     p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser(
+        "diagnose", help="where the model-vs-data gap lies and which effect closes it"
+    )
+    p.add_argument("train", nargs="+", type=Path, help="training record(s) (flight-data CSV)")
+    p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
+    p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
+    p.add_argument("--effects", help="comma-separated candidate effects (default: the library)")
+    p.add_argument("--json", type=Path, help="write the machine-readable result here")
+    p.set_defaults(func=_cmd_diagnose)
+
+    p = sub.add_parser("gapbench", help="blind benchmark of diagnose on sealed truth cases")
+    p.add_argument("--cases", type=int, default=60, help="number of sealed cases (default 60)")
+    p.add_argument("--seed", type=int, default=2026, help="seed of the case list")
+    p.add_argument("--duration", type=_positive_float, default=300.0, help="flight length, s")
+    p.add_argument("--out", type=Path, help="write the Markdown table here")
+    p.add_argument("--json", type=Path, help="write the machine-readable result here")
+    p.set_defaults(func=_cmd_gapbench)
+
+    p = sub.add_parser(
+        "analyze", help="describing function, limit cycles, equilibria, Lyapunov, harmonics"
+    )
+    _add_params_options(p)
+    p.add_argument(
+        "--eq11-sign", action="store_true", help="use the C_Nadot sign printed in Eq. 11"
+    )
+    p.set_defaults(func=_cmd_analyze)
+
+    p = sub.add_parser("montecarlo", help="touchdown risk by Monte Carlo (Dask or in-process)")
+    _add_params_options(p)
+    p.add_argument("--runs", type=_count, required=True, help="number of runs")
+    p.add_argument("--dispersions", type=Path, help="dispersion TOML (default: built-in)")
+    p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
+    p.add_argument("--scheduler", help="dask.distributed scheduler address (default: local)")
+    p.add_argument("--workers", type=_count, help="local worker processes (default: cores)")
+    p.add_argument(
+        "--engine", choices=("dask-local", "dask-distributed", "sequential"), help="executor"
+    )
+    p.add_argument("--chunk-size", type=_count, default=250, help="runs per task and file")
+    p.add_argument(
+        "--out-dir", type=Path, default=Path("montecarlo-results"), help="results folder"
+    )
+    p.add_argument("--overwrite", action="store_true", help="discard the folder, do not resume")
+    p.set_defaults(func=_cmd_montecarlo)
     return parser
 
 

@@ -1,0 +1,812 @@
+"""The model-generic sim-to-real gap diagnosis: where the gap lies, which effect, how far.
+
+A *family* (:class:`ModelFamily`) supplies a baseline model for a list of records (each
+with its own initial state) and a library of candidate effects, each an augmentation of
+the baseline with a few parameters. The engine does the rest, the same way for every
+family (the parachute of effects.md, the laboratory pendulum, ...):
+
+1. **Baseline**: the baseline is re-identified on the training records by output error
+   (:class:`~pendctl.identify.OutputErrorEstimator`) and scored on the holdout records
+   with the training parameters and each holdout's own initial state estimated.
+2. **Where** (:func:`localise`): the training residual broken down by channel, time
+   window, frequency (the fundamental of the oscillation and its harmonics) and
+   oscillation phase/amplitude band, each share tested against a noise null made by
+   circular block bootstrap of the residual itself, so only structure that a stationary
+   noise of the same spectrum would rarely produce is flagged.
+3. **Which**: each candidate is fitted jointly with the baseline parameters and initial
+   states on the training records. Evidence: Delta BIC on the training fit, with the
+   sample size replaced by the effective number of independent residuals (the residuals
+   are colored; counting every sample would call any wiggle significant), and the
+   holdout gap after the candidate is added (free run, training parameters).
+4. **How far**: gap before and after on training and holdout, per channel and overall.
+
+The gap measure (defined here only)
+-----------------------------------
+For one record with measured outputs z_k and model outputs y_k (k = channels),
+
+    gap = sqrt( mean_k [ mean_t (z_k - y_k)^2 / var_t(z_k) ] ),
+
+the root-mean normalised squared output error: 0 is a perfect model, 1 is no better than
+the record's mean. Several records are pooled by summing the squared errors and
+variances over the records of a side. ``shrink_pct = 100 (1 - gap_after / gap_before)``.
+
+Verdict rules
+-------------
+A candidate is *supported* when its Delta BIC (effective sample size) is below
+``-bic_threshold`` and its holdout shrinkage exceeds ``min_shrink_pct``. The best
+supported candidate, ranked by holdout shrinkage, is the verdict; supported candidates
+whose holdout gap after is within ``tie_tolerance`` (relative) of the best form the
+indistinguishable set reported beside it. With no supported candidate the verdict is
+``none`` when the baseline residual shows no significant structure in the localisation,
+otherwise ``unexplained`` (with a description of the residual and a sparse-regression
+term suggestion from the family, when it has one).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..identify.output_error import OutputErrorEstimator, OutputErrorResult
+
+__all__ = [
+    "FitProblem",
+    "Candidate",
+    "ModelFamily",
+    "gap",
+    "effective_sample_size",
+    "localise",
+    "CandidateResult",
+    "DiagnosisResult",
+    "GapDiagnosis",
+]
+
+
+# --------------------------------------------------------------------------- problems
+@dataclass
+class FitProblem:
+    """A "parameters -> outputs" problem over one or more records, ready for output error.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Free parameter names (shared first, then per-record entries suffixed ``@i``).
+    p0, lower, upper : ndarray
+        Start values and bounds.
+    model_batch : callable
+        ``P (B, n_p) -> Y (B, N_total, n_y)``; records are stacked along time.
+    z : ndarray (N_total, n_y)
+        Measured outputs, stacked the same way.
+    slices : list of slice
+        The rows of each record in the stack.
+    per_record : list of str
+        Names marked as initial-state-like (reported apart by the estimator).
+    decode : callable
+        ``p -> dict`` of the shared (transferable) parameter values.
+    """
+
+    names: tuple
+    p0: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    model_batch: Callable
+    z: np.ndarray
+    slices: list
+    per_record: list
+    decode: Callable
+    output_names: tuple = ()
+
+    def fit(self, start: dict | None = None, **settings) -> OutputErrorResult:
+        """Fit by output error; ``start`` overrides start values by name (warm start)."""
+        p0 = self.p0.copy()
+        for i, name in enumerate(self.names):
+            if start and name in start:
+                p0[i] = start[name]
+        est = OutputErrorEstimator(
+            None,
+            np.clip(p0, self.lower, self.upper),
+            names=self.names,
+            bounds=(self.lower, self.upper),
+            model_batch=self.model_batch,
+            initial_state=self.per_record,
+            output_names=self.output_names or None,
+            **settings,
+        )
+        return est.fit(self.z)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate effect of a family's library.
+
+    Attributes
+    ----------
+    name : str
+        Identifier (effects.md for the parachute).
+    description : str
+    shared : tuple of str
+        Extra parameters shared by all records (carried to the holdout).
+    per_record : tuple of str
+        Extra parameters re-estimated on every record (like initial states), e.g. a
+        flight's own vertical wind.
+    requires : tuple of str
+        Data columns the effect needs; a record without them gets a clear error.
+    """
+
+    name: str
+    description: str
+    shared: tuple = ()
+    per_record: tuple = ()
+    requires: tuple = ()
+
+
+class ModelFamily:
+    """Interface of a model family for :class:`GapDiagnosis` (subclass and fill in).
+
+    A family turns records into :class:`FitProblem` objects for the baseline or one
+    candidate, with the shared parameters either free or fixed (the holdout).
+    """
+
+    name = "family"
+    output_names: tuple = ()
+    candidates: dict = {}
+    #: Output-error settings suited to the family's models.
+    estimator_settings: dict = {}
+
+    def check_records(self, train: Sequence, holdout: Sequence) -> None:
+        """Raise a one-line ValueError for records the family cannot diagnose."""
+
+    def problem(self, records, effect: str | None = None, fixed: dict | None = None) -> FitProblem:
+        raise NotImplementedError
+
+    def oscillation(self, record):
+        """(time_s, angle, rate) of the oscillating channel, for the localisation."""
+        raise NotImplementedError
+
+    def extra_bands(self, record) -> dict | None:
+        """Further localisation bins ``name -> boolean mask`` for a record (optional)."""
+        return None
+
+    def suggest_terms(self, records, residuals) -> list:
+        """Sparse-regression suggestion of missing terms from the residual (optional)."""
+        return []
+
+
+# --------------------------------------------------------------------------- measures
+def _sq_terms(z, y):
+    v = z - y
+    return np.sum(v**2, axis=0), np.sum((z - z.mean(axis=0)) ** 2, axis=0)
+
+
+def gap(z, y, slices=None) -> float:
+    """The documented gap measure (module notes) of outputs ``y`` against data ``z``."""
+    z = np.asarray(z, dtype=float)
+    y = np.asarray(y, dtype=float)
+    slices = slices or [slice(0, z.shape[0])]
+    sse = np.zeros(z.shape[1])
+    sst = np.zeros(z.shape[1])
+    for sl in slices:
+        a, b = _sq_terms(z[sl], y[sl])
+        sse += a
+        sst += b
+    return float(math.sqrt(np.mean(sse / np.maximum(sst, 1e-300))))
+
+
+def channel_gaps(z, y, slices=None) -> np.ndarray:
+    """Per-channel normalised rms error sqrt(sse_k / sst_k)."""
+    slices = slices or [slice(0, z.shape[0])]
+    sse = np.zeros(z.shape[1])
+    sst = np.zeros(z.shape[1])
+    for sl in slices:
+        a, b = _sq_terms(z[sl], y[sl])
+        sse += a
+        sst += b
+    return np.sqrt(sse / np.maximum(sst, 1e-300))
+
+
+def effective_sample_size(v, max_lag=None) -> float:
+    """N / (1 + 2 sum_k rho_k) with a Bartlett window, for one residual channel.
+
+    The lag window runs to the first lag where the autocorrelation falls below
+    2/sqrt(N) (or ``max_lag``); negative sums are clipped so n_eff <= N.
+    """
+    v = np.asarray(v, dtype=float) - np.mean(v)
+    n = v.size
+    f = np.fft.rfft(v, 2 * n)
+    acf = np.fft.irfft(f * np.conj(f))[:n] / n
+    if acf[0] <= 0:
+        return float(n)
+    rho = acf / acf[0]
+    limit = 2.0 / math.sqrt(n)
+    if max_lag is None:
+        below = np.nonzero(rho[1:] < limit)[0]
+        max_lag = int(below[0]) + 1 if below.size else n // 4
+    max_lag = max(1, min(int(3 * max_lag), n // 4))
+    k = np.arange(1, max_lag + 1)
+    tau = 1.0 + 2.0 * np.sum((1.0 - k / (max_lag + 1)) * rho[1 : max_lag + 1])
+    return float(n / max(tau, 1.0))
+
+
+def _bic(residuals, slices, n_params, n_eff):
+    """BIC with the effective sample size per channel: sum_k n_eff,k ln(mse_k) + p ln(n)."""
+    v = residuals
+    mse = np.mean(v**2, axis=0)
+    return float(np.sum(n_eff * np.log(mse)) + n_params * math.log(np.sum(n_eff)))
+
+
+# --------------------------------------------------------------------------- localisation
+def _block_bootstrap_max(v, stat, n_boot, block, rng):
+    """Distribution of ``stat`` over circular block-bootstrap resamples of rows of ``v``."""
+    n = v.shape[0]
+    nblocks = int(math.ceil(n / block))
+    out = np.empty(n_boot)
+    for i in range(n_boot):
+        starts = rng.integers(0, n, nblocks)
+        idx = (starts[:, None] + np.arange(block)[None, :]).ravel()[:n] % n
+        out[i] = stat(v[idx])
+    return out
+
+
+def localise(
+    time_s,
+    residuals,
+    channel_names,
+    scale,
+    angle=None,
+    rate=None,
+    fundamental_hz=None,
+    *,
+    n_windows=8,
+    n_boot=200,
+    alpha=0.01,
+    seed=0,
+    extra_bands=None,
+) -> dict:
+    """Where the residual lies, each share against a block-bootstrap noise null.
+
+    Parameters
+    ----------
+    time_s : ndarray (N,)
+    residuals : ndarray (N, n_y)
+        Residuals of the re-identified baseline on one record.
+    channel_names : sequence of str
+    scale : ndarray (n_y,)
+        Channel scales (std of the data) that normalise the residual.
+    angle, rate : ndarray (N,), optional
+        The oscillating state, for the phase-plane and amplitude breakdowns.
+    fundamental_hz : float, optional
+        Oscillation frequency, for the harmonic breakdown.
+    n_windows : int
+        Number of equal time windows.
+    n_boot : int
+        Bootstrap resamples of the null.
+    alpha : float
+        Significance level of each flagged share (Bonferroni over the bins of a breakdown).
+    extra_bands : dict, optional
+        ``name -> boolean mask (N,)`` of further bins (e.g. amplitude bands).
+
+    Returns
+    -------
+    dict
+        ``channels``, ``time_windows``, ``frequency``, ``phase_plane`` and
+        ``significant`` (any flagged bin), in the cli.md layout.
+    """
+    rng = np.random.default_rng(seed)
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(residuals, dtype=float) / np.asarray(scale, dtype=float)[None, :]
+    n, ny = v.shape
+    e = np.sum(v**2, axis=1)  # normalised squared error per sample
+    total = float(np.sum(e))
+    # Block length: a few correlation times of the residual energy, at least 2 s of data.
+    dt = float(np.median(np.diff(t)))
+    tau = n / max(effective_sample_size(np.mean(v, axis=1)), 1.0)
+    block = int(max(2.0 / dt, 3 * tau, 10))
+    block = min(block, max(n // 4, 1))
+
+    out = {"significant": False}
+    # Channels: share of the normalised squared error (no null needed for a share sum).
+    ch = np.sum(v**2, axis=0)
+    out["channels"] = {
+        name: {"share": float(ch[k] / total), "nrms": float(np.sqrt(ch[k] / n))}
+        for k, name in enumerate(channel_names)
+    }
+
+    def flag(shares, boot, nbins):
+        # Upper quantile of the null of the largest share (Bonferroni-style via max).
+        q = np.quantile(boot, 1.0 - alpha)
+        return [bool(s > q) for s in shares], float(q)
+
+    # Time windows: share of the squared error in each window vs a stationary null.
+    edges = np.linspace(0, n, n_windows + 1).astype(int)
+
+    def window_shares(ee):
+        tot = np.sum(ee)
+        return np.array([np.sum(ee[a:b]) for a, b in zip(edges[:-1], edges[1:], strict=True)]) / tot
+
+    shares = window_shares(e)
+    boot = _block_bootstrap_max(
+        e[:, None], lambda x: np.max(window_shares(x[:, 0])), n_boot, block, rng
+    )
+    flags, q = flag(shares, boot, n_windows)
+    out["time_windows"] = [
+        {
+            "t_start_s": float(t[a]),
+            "t_end_s": float(t[b - 1]),
+            "share": float(s),
+            "significant": f,
+        }
+        for (a, b), s, f in zip(zip(edges[:-1], edges[1:], strict=True), shares, flags, strict=True)
+    ]
+    out["time_windows_null_max_share"] = q
+    out["significant"] |= any(flags)
+
+    # Frequency: residual power at the fundamental and its harmonics vs the power there
+    # of block-bootstrapped residuals (which keep the spectrum below ~1/block only).
+    out["frequency"] = []
+    if fundamental_hz and np.isfinite(fundamental_hz) and fundamental_hz > 0:
+        freqs = np.fft.rfftfreq(n, dt)
+        width = 0.3 * fundamental_hz
+        nyq = 0.5 / dt
+        harmonics = [h for h in (1, 2, 3, 4) if h * fundamental_hz + width < nyq]
+
+        def band_shares(x):
+            spec = np.sum(np.abs(np.fft.rfft(x - x.mean(axis=0), axis=0)) ** 2, axis=1)
+            tot = np.sum(spec[1:])
+            return np.array(
+                [np.sum(spec[np.abs(freqs - h * fundamental_hz) <= width]) / tot for h in harmonics]
+            )
+
+        shares = band_shares(v)
+        # Null: phase-randomised residuals (same amplitude spectrum smoothed, random
+        # phases) would give the same shares; use a smoothed-spectrum null instead.
+        spec = np.sum(np.abs(np.fft.rfft(v - v.mean(axis=0), axis=0)) ** 2, axis=1)
+        k = max(int(round(3 * fundamental_hz / (freqs[1] if freqs.size > 1 else 1.0))), 5)
+        smooth = np.convolve(spec, np.ones(2 * k + 1) / (2 * k + 1), mode="same")
+        null = np.array(
+            [
+                np.sum(smooth[np.abs(freqs - h * fundamental_hz) <= width]) / np.sum(smooth[1:])
+                for h in harmonics
+            ]
+        )
+        # Significant when the band holds clearly more than the smoothed spectrum puts there
+        # and the peak is narrow (periodic structure rather than broadband noise).
+        for h, s, s0 in zip(harmonics, shares, null, strict=True):
+            sig = bool(s > 2.0 * s0 and s > 0.05)
+            out["frequency"].append(
+                {
+                    "f_hz": float(h * fundamental_hz),
+                    "harmonic": h,
+                    "share": float(s),
+                    "null_share": float(s0),
+                    "significant": sig,
+                }  # fmt: skip
+            )
+            out["significant"] |= sig
+
+    # Phase plane: squared error by oscillation phase sector and amplitude band.
+    out["phase_plane"] = {}
+    if angle is not None and rate is not None and fundamental_hz:
+        w = 2 * np.pi * fundamental_hz
+        phase = np.arctan2(-np.asarray(rate) / w, np.asarray(angle))
+        amp = np.hypot(angle, np.asarray(rate) / w)
+        sector = np.floor((phase + np.pi) / (2 * np.pi) * 8).astype(int) % 8
+        qs = np.quantile(amp, [0, 1 / 3, 2 / 3, 1])
+        band = np.clip(np.searchsorted(qs[1:-1], amp, side="right"), 0, 2)
+
+        def bin_shares(x, labels, nb):
+            ee = np.sum(x**2, axis=1)
+            tot = np.sum(ee)
+            return np.array([np.sum(ee[labels == b]) / tot for b in range(nb)])
+
+        for key, labels, nb in (("phase_sectors", sector, 8), ("amplitude_bands", band, 3)):
+            sh = bin_shares(v, labels, nb)
+            counts = np.array([np.mean(labels == b) for b in range(nb)])
+            # Null: residual rows resampled in blocks, labels kept: shares follow counts.
+            boot = _block_bootstrap_max(
+                v, lambda x, lab=labels, m=nb, c=counts: np.max(bin_shares(x, lab, m) - c),
+                n_boot, block, rng,
+            )  # fmt: skip
+            q = np.quantile(boot, 1.0 - alpha)
+            flags = [bool(s - c > q) for s, c in zip(sh, counts, strict=True)]
+            out["phase_plane"][key] = [
+                {"bin": b, "share": float(s), "expected_share": float(c), "significant": f}
+                for b, (s, c, f) in enumerate(zip(sh, counts, flags, strict=True))
+            ]
+            out["significant"] |= any(flags)
+        out["phase_plane"]["amplitude_band_edges_rad"] = [float(x) for x in qs]
+    if extra_bands:
+        out["bands"] = {}
+        ee = e
+        for name, mask in extra_bands.items():
+            out["bands"][name] = {
+                "share": float(np.sum(ee[mask]) / total),
+                "fraction": float(np.mean(mask)),
+            }
+    return out
+
+
+# --------------------------------------------------------------------------- results
+@dataclass
+class CandidateResult:
+    """One candidate's fit and scores."""
+
+    effect: str
+    parameters: dict
+    delta_bic: float
+    gap_train: float
+    gap_holdout: float
+    shrink_train_pct: float
+    shrink_holdout_pct: float
+    channel_gaps_holdout: list
+    converged: bool
+    supported: bool = False
+    message: str = ""
+
+    def to_dict(self):
+        return {
+            "effect": self.effect,
+            "delta_bic": _num(self.delta_bic),
+            "shrink_train_pct": _num(self.shrink_train_pct),
+            "shrink_holdout_pct": _num(self.shrink_holdout_pct),
+            "parameters": {k: _num(v) for k, v in self.parameters.items()},
+            "gap_train": _num(self.gap_train),
+            "gap_holdout": _num(self.gap_holdout),
+            "channel_gaps_holdout": [_num(x) for x in self.channel_gaps_holdout],
+            "supported": bool(self.supported),
+            "converged": bool(self.converged),
+        }
+
+
+def _num(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+@dataclass
+class DiagnosisResult:
+    """Verdict, ranking, localisation and shrinkage of one diagnosis run."""
+
+    family: str
+    baseline: dict
+    localisation: dict
+    ranking: list
+    verdict: dict
+    holdout_overlay: dict = field(default_factory=dict, repr=False)
+    notes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """The cli.md ``diagnose`` JSON."""
+        return {
+            "family": self.family,
+            "baseline": self.baseline,
+            "localisation": self.localisation,
+            "ranking": [c.to_dict() for c in self.ranking],
+            "verdict": self.verdict,
+            "notes": list(self.notes),
+        }
+
+    def __repr__(self):
+        v = self.verdict
+        return (
+            f"DiagnosisResult(verdict={v['effect']!r}, confidence={v['confidence']}, "
+            f"gap {v['gap_before']:.4f} -> {v['gap_after']:.4f} on the holdout)"
+        )
+
+    def plot(self, fig=None):
+        """Residual map by time window, ranking with shrinkage bars, holdout overlay."""
+        import matplotlib.pyplot as plt
+
+        fig = fig or plt.figure(figsize=(11, 7))
+        axes = fig.subplots(2, 2)
+        ax = axes[0, 0]
+        tw = self.localisation.get("time_windows", [])
+        if tw:
+            centers = [0.5 * (w["t_start_s"] + w["t_end_s"]) for w in tw]
+            widths = [w["t_end_s"] - w["t_start_s"] for w in tw]
+            colors = ["C3" if w["significant"] else "C0" for w in tw]
+            ax.bar(centers, [w["share"] for w in tw], width=widths, color=colors, edgecolor="k")
+            ax.axhline(1.0 / len(tw), color="k", ls=":", label="uniform share")
+            ax.legend()
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("share of squared residual")
+        ax.set_title("where: residual by time window (red: significant)")
+        ax = axes[0, 1]
+        fr = self.localisation.get("frequency", [])
+        if fr:
+            ax.bar([f"{f['harmonic']}f" for f in fr], [f["share"] for f in fr],
+                   color=["C3" if f["significant"] else "C0" for f in fr])  # fmt: skip
+            ax.plot([f"{f['harmonic']}f" for f in fr], [f["null_share"] for f in fr], "k_", ms=20,
+                    label="noise null")  # fmt: skip
+            ax.legend()
+        ax.set_ylabel("share of residual power")
+        ax.set_title("where: residual at the swing harmonics")
+        ax = axes[1, 0]
+        names = [c.effect for c in self.ranking]
+        vals = [
+            c.shrink_holdout_pct if math.isfinite(c.shrink_holdout_pct) else 0 for c in self.ranking
+        ]
+        ax.barh(
+            names[::-1],
+            vals[::-1],
+            color=["C2" if c.supported else "0.6" for c in self.ranking[::-1]],
+        )
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("holdout gap shrinkage [%]")
+        ax.set_title(f"which: verdict {self.verdict['effect']}")
+        ax = axes[1, 1]
+        ov = self.holdout_overlay
+        if ov:
+            ax.plot(ov["time_s"], ov["measured"], color="0.5", lw=0.8, label="holdout data")
+            ax.plot(ov["time_s"], ov["baseline"], color="C0", lw=1, label="baseline")
+            if ov.get("after") is not None:
+                ax.plot(
+                    ov["time_s"],
+                    ov["after"],
+                    color="C3",
+                    lw=1,
+                    label=f"with {self.verdict['effect']}",
+                )
+            ax.set_ylabel(ov.get("label", "output"))
+            ax.legend(loc="upper right", fontsize=8)
+        ax.set_xlabel("time [s]")
+        ax.set_title("how far: holdout before/after")
+        fig.tight_layout()
+        return fig
+
+
+class GapDiagnosis:
+    """Sim-to-real gap diagnosis for a model family (scikit-learn style: fit, then read).
+
+    Parameters
+    ----------
+    family : ModelFamily
+    effects : sequence of str, optional
+        Candidates to try (default the family's whole library).
+    bic_threshold : float
+        Evidence needed for a candidate: Delta BIC below minus this value (10 is
+        "very strong" on Kass and Raftery's scale).
+    min_shrink_pct : float
+        Holdout gap shrinkage a supported candidate must reach, %.
+    tie_tolerance : float
+        Candidates whose holdout gap after lies within this fraction of the best one's
+        are reported as indistinguishable from it.
+    alpha : float
+        Significance level of the localisation.
+    progress : callable, optional
+        ``progress(message)`` for long runs.
+    estimator_settings : dict, optional
+        Passed to the output-error estimator.
+    """
+
+    def __init__(
+        self,
+        family: ModelFamily,
+        effects=None,
+        *,
+        bic_threshold: float = 10.0,
+        min_shrink_pct: float = 5.0,
+        tie_tolerance: float = 0.02,
+        alpha: float = 0.01,
+        progress=None,
+        estimator_settings=None,
+    ):
+        self.family = family
+        self.effects = list(family.candidates) if effects is None else list(effects)
+        unknown = [e for e in self.effects if e not in family.candidates]
+        if unknown:
+            raise ValueError(f"effects: unknown effect {unknown[0]!r} for the {family.name} family")
+        self.bic_threshold = float(bic_threshold)
+        self.min_shrink_pct = float(min_shrink_pct)
+        self.tie_tolerance = float(tie_tolerance)
+        self.alpha = float(alpha)
+        self.progress = progress or (lambda message: None)
+        self.estimator_settings = dict(estimator_settings or {})
+        self.result_: DiagnosisResult | None = None
+
+    # ---------------------------------------------------------------- pieces
+    def _fit(self, records, effect=None, fixed=None, start=None):
+        prob = self.family.problem(records, effect=effect, fixed=fixed)
+        settings = {**self.family.estimator_settings, **self.estimator_settings}
+        res = prob.fit(start=start, **settings)
+        return prob, res
+
+    def _score_holdout(self, holdout, shared, start=None):
+        prob, res = self._fit(holdout, effect=shared["__effect__"], fixed=shared, start=start)
+        return prob, res, gap(prob.z, res.y_fit, prob.slices)
+
+    def fit(self, train: Sequence, holdout: Sequence) -> DiagnosisResult:
+        """Diagnose ``train`` records, scoring on ``holdout`` records."""
+        train, holdout = list(train), list(holdout)
+        if not train or not holdout:
+            raise ValueError("diagnose: needs at least one training and one holdout record")
+        self.family.check_records(train, holdout)
+        fam = self.family
+        self.progress("fitting the baseline")
+        bprob, bres = self._fit(train)
+        base_shared = bprob.decode(bres.parameters)
+        base_shared["__effect__"] = None
+        gap_train0 = gap(bprob.z, bres.y_fit, bprob.slices)
+        hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared)
+        # Candidates start from the baseline optimum (their extras at the "off" value), so
+        # each fit is a short refinement and cannot fall into a far local minimum.
+        warm_train = dict(zip(bprob.names, bres.parameters, strict=True))
+        warm_hold = dict(zip(hprob0.names, hres0.parameters, strict=True))
+        n_eff = np.array(
+            [effective_sample_size(bres.residuals[:, k]) for k in range(bres.residuals.shape[1])]
+        )
+        bic0 = _bic(bres.residuals, bprob.slices, len(bprob.names), n_eff)
+
+        self.progress("localising the residual")
+        loc = self._localise(train, bprob, bres)
+
+        ranking = []
+        for i, effect in enumerate(self.effects):
+            self.progress(f"candidate {i + 1}/{len(self.effects)}: {effect}")
+            try:
+                cprob, cres = self._fit(train, effect=effect, start=warm_train)
+                shared = cprob.decode(cres.parameters)
+                shared["__effect__"] = effect
+                hprob, hres, gap_hold = self._score_holdout(holdout, shared, start=warm_hold)
+            except (ValueError, FloatingPointError) as exc:
+                ranking.append(
+                    CandidateResult(
+                        effect,
+                        {},
+                        math.inf,
+                        math.nan,
+                        math.nan,
+                        math.nan,
+                        math.nan,
+                        [],
+                        False,
+                        message=str(exc),
+                    )  # fmt: skip
+                )
+                continue
+            gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
+            bic = _bic(cres.residuals, cprob.slices, len(cprob.names), n_eff)
+            extra = {k: v for k, v in shared.items() if k in fam.candidates[effect].shared}
+            ranking.append(
+                CandidateResult(
+                    effect=effect,
+                    parameters=extra,
+                    delta_bic=bic - bic0,
+                    gap_train=gap_tr,
+                    gap_holdout=gap_hold,
+                    shrink_train_pct=100.0 * (1.0 - gap_tr / gap_train0),
+                    shrink_holdout_pct=100.0 * (1.0 - gap_hold / gap_hold0),
+                    channel_gaps_holdout=list(channel_gaps(hprob.z, hres.y_fit, hprob.slices)),
+                    converged=bool(cres.converged),
+                    message=cres.message,
+                )
+            )
+        for c in ranking:
+            c.supported = bool(
+                c.delta_bic < -self.bic_threshold and c.shrink_holdout_pct > self.min_shrink_pct
+            )
+        ranking.sort(
+            key=lambda c: (not c.supported, -np.nan_to_num(c.shrink_holdout_pct, nan=-1e9))
+        )
+
+        verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bres)
+        overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict, base_shared)
+        result = DiagnosisResult(
+            family=fam.name,
+            baseline={
+                "gap_train": gap_train0,
+                "gap_holdout": gap_hold0,
+                "channel_gaps_train": list(channel_gaps(bprob.z, bres.y_fit, bprob.slices)),
+                "channel_gaps_holdout": list(channel_gaps(hprob0.z, hres0.y_fit, hprob0.slices)),
+                "parameters": {k: v for k, v in base_shared.items() if k != "__effect__"},
+                "converged": bool(bres.converged),
+                "n_effective": [float(x) for x in n_eff],
+            },
+            localisation=loc,
+            ranking=ranking,
+            verdict=verdict,
+            holdout_overlay=overlay,
+            notes=notes,
+        )
+        self.result_ = result
+        return result
+
+    def _localise(self, train, bprob, bres):
+        locs = []
+        for i, sl in enumerate(bprob.slices):
+            t, angle, rate = self.family.oscillation(train[i])
+            f0 = _fundamental(t, angle)
+            z = bprob.z[sl]
+            locs.append(
+                localise(
+                    t, bres.residuals[sl], self.family.output_names, z.std(axis=0) + 1e-300,
+                    angle=angle, rate=rate, fundamental_hz=f0, alpha=self.alpha,
+                    extra_bands=self.family.extra_bands(train[i]),
+                )
+            )  # fmt: skip
+        loc = locs[0] if len(locs) == 1 else {"records": locs, **locs[0]}
+        loc["significant"] = any(lc["significant"] for lc in locs)
+        return loc
+
+    def _verdict(self, ranking, gap_hold0, loc, train, bres):
+        notes = []
+        supported = [c for c in ranking if c.supported]
+        if supported:
+            best = supported[0]
+            ties = [
+                c.effect
+                for c in supported[1:]
+                if c.gap_holdout <= best.gap_holdout * (1.0 + self.tie_tolerance)
+            ]
+            margin = (
+                (supported[1].gap_holdout - best.gap_holdout) / best.gap_holdout
+                if len(supported) > 1
+                else math.inf
+            )
+            confidence = "high" if not ties and margin > 0.1 else ("medium" if not ties else "low")
+            return (
+                {
+                    "effect": best.effect,
+                    "confidence": confidence,
+                    "indistinguishable_from": ties,
+                    "gap_before": gap_hold0,
+                    "gap_after": best.gap_holdout,
+                    "shrink_holdout_pct": best.shrink_holdout_pct,
+                    "delta_bic": best.delta_bic,
+                },
+                notes,
+            )
+        if loc.get("significant"):
+            effect = "unexplained"
+            notes.append("significant residual structure that no candidate closes")
+            try:
+                notes.extend(self.family.suggest_terms(train, bres))
+            except (ValueError, np.linalg.LinAlgError) as exc:
+                notes.append(f"no term suggestion ({exc})")
+        else:
+            effect = "none"
+            notes.append("baseline residual within the noise null; no candidate supported")
+        return (
+            {
+                "effect": effect,
+                "confidence": "medium",
+                "indistinguishable_from": [],
+                "gap_before": gap_hold0,
+                "gap_after": gap_hold0,
+                "shrink_holdout_pct": 0.0,
+                "delta_bic": 0.0,
+            },
+            notes,
+        )
+
+    def _overlay(self, holdout, hprob0, hres0, ranking, verdict, base_shared):
+        sl = hprob0.slices[0]
+        t, _, _ = self.family.oscillation(holdout[0])
+        ov = {
+            "time_s": t,
+            "measured": hprob0.z[sl, 0],
+            "baseline": hres0.y_fit[sl, 0],
+            "after": None,
+            "label": self.family.output_names[0],
+        }
+        return ov
+
+
+def _fundamental(t, x):
+    """Dominant frequency of x from the FFT peak (parabolic refinement)."""
+    x = np.asarray(x, dtype=float) - np.mean(x)
+    n = x.size
+    dt = float(np.median(np.diff(t)))
+    spec = np.abs(np.fft.rfft(x * np.hanning(n), 8 * n))
+    f = np.fft.rfftfreq(8 * n, dt)
+    k = int(np.argmax(spec[1:]) + 1)
+    if 1 <= k < spec.size - 1:
+        a, b, c = np.log(spec[k - 1 : k + 2] + 1e-300)
+        d = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+        return float(f[k] + d * (f[1] - f[0]))
+    return float(f[k])

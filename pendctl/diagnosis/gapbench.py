@@ -1,0 +1,152 @@
+"""The blind benchmark of the gap diagnosis (``pendctl gapbench``, ``make gapbench``).
+
+Sealed cases come from the truth simulator (:mod:`pendctl.diagnosis.truth`): one hidden
+effect each at a randomised magnitude, winds and seeds, plus no-effect cases and cases
+with effects outside the candidate library. :func:`run_gapbench` hands only the flights
+to :func:`pendctl.diagnosis.diagnose` and keeps the answers to score it afterwards:
+
+- confusion matrix (true effect x verdict), top-1 and top-2 accuracy on in-library cases
+  (top-2: the true effect is the verdict, in its indistinguishable set, or second);
+- false-alarm rate: no-effect cases given any verdict other than ``none``;
+- the share of out-of-library cases called ``unexplained``;
+- predicted (training) vs realised (holdout) shrinkage of the verdict's effect.
+
+Magnitudes are drawn uniformly from ``magnitude_range`` (default 0.3-1.0 of each effect's
+documented range: below that most effects are within the noise, which the no-effect
+cases already test).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import diagnose
+from .truth import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, make_case
+
+__all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "run_gapbench"]
+
+
+@dataclass(frozen=True)
+class BenchCase:
+    effect: str | None
+    magnitude: float
+    seed: int
+
+
+def sealed_cases(n_cases: int = 60, seed: int = 2026, magnitude_range=(0.3, 1.0), n_none=None,
+                 n_out=None) -> list:  # fmt: skip
+    """The case list: in-library effects in turn, no-effect and out-of-library cases mixed in.
+
+    With the defaults, 60 cases = 4 per library effect (44), 10 no-effect, 6 out-of-library.
+    """
+    rng = np.random.default_rng(seed)
+    n_none = max(1, round(n_cases / 6)) if n_none is None else n_none
+    n_out = max(1, round(n_cases / 10)) if n_out is None else n_out
+    n_in = n_cases - n_none - n_out
+    effects = [LIBRARY_EFFECTS[i % len(LIBRARY_EFFECTS)] for i in range(n_in)]
+    effects += [None] * n_none
+    effects += [OUT_OF_LIBRARY_EFFECTS[i % len(OUT_OF_LIBRARY_EFFECTS)] for i in range(n_out)]
+    seeds = rng.integers(1, 2**31 - 1, len(effects))
+    mags = rng.uniform(*magnitude_range, len(effects))
+    order = rng.permutation(len(effects))
+    return [
+        BenchCase(effects[i], 0.0 if effects[i] is None else float(mags[i]), int(seeds[i]))
+        for i in order
+    ]
+
+
+@dataclass
+class GapBenchResult:
+    cases: list
+    verdicts: list
+    rows: list = field(default_factory=list)
+
+    def scores(self) -> dict:
+        in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
+        none = [r for r in self.rows if r["truth"] == "none"]
+        out = [r for r in self.rows if r["truth"] in OUT_OF_LIBRARY_EFFECTS]
+        top1 = np.mean([r["verdict"] == r["truth"] for r in in_lib]) if in_lib else math.nan
+        top2 = np.mean([r["truth"] in r["top2"] for r in in_lib]) if in_lib else math.nan
+        fa = np.mean([r["verdict"] != "none" for r in none]) if none else math.nan
+        unexpl = np.mean([r["verdict"] == "unexplained" for r in out]) if out else math.nan
+        return {
+            "n_cases": len(self.rows),
+            "top1_in_library": float(top1),
+            "top2_in_library": float(top2),
+            "false_alarm_rate": float(fa),
+            "out_of_library_unexplained": float(unexpl),
+        }
+
+    def confusion(self):
+        truths = sorted({r["truth"] for r in self.rows})
+        verdicts = sorted({r["verdict"] for r in self.rows} | set(truths))
+        table = {t: dict.fromkeys(verdicts, 0) for t in truths}
+        for r in self.rows:
+            table[r["truth"]][r["verdict"]] += 1
+        return truths, verdicts, table
+
+    def markdown(self) -> str:
+        s = self.scores()
+        lines = [
+            f"cases: {s['n_cases']}",
+            f"top-1 accuracy (in library): {100 * s['top1_in_library']:.1f} % (target >= 90 %)",
+            f"top-2 accuracy (in library): {100 * s['top2_in_library']:.1f} %",
+            f"false alarms (no-effect cases): {100 * s['false_alarm_rate']:.1f} % (target <= 10 %)",
+            "out-of-library called unexplained: "
+            f"{100 * s['out_of_library_unexplained']:.1f} % (target >= 80 %)",
+            "",
+        ]
+        truths, verdicts, table = self.confusion()
+        short = [v[:10] for v in verdicts]
+        lines.append("| truth \\ verdict | " + " | ".join(short) + " |")
+        lines.append("|---" * (len(verdicts) + 1) + "|")
+        for t in truths:
+            lines.append(f"| {t} | " + " | ".join(str(table[t][v] or ".") for v in verdicts) + " |")
+        lines.append("")
+        lines.append(
+            "| case | truth | magnitude | verdict | predicted shrink % | realised shrink % | s |"
+        )
+        lines.append("|---|---|---|---|---|---|---|")
+        for i, r in enumerate(self.rows):
+            lines.append(
+                f"| {i} | {r['truth']} | {r['magnitude']:.2f} | {r['verdict']} | "
+                f"{r['shrink_train_pct']:.1f} | {r['shrink_holdout_pct']:.1f} | "
+                f"{r['seconds']:.0f} |"
+            )
+        return "\n".join(lines)
+
+
+def run_gapbench(n_cases=60, seed=2026, duration_s=300.0, progress=None, cases=None, **options):
+    """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes)."""
+    progress = progress or (lambda message: None)
+    cases = sealed_cases(n_cases, seed) if cases is None else cases
+    result = GapBenchResult(cases=cases, verdicts=[])
+    for i, case in enumerate(cases):
+        t0 = time.perf_counter()
+        sealed = make_case(case.effect, case.magnitude, case.seed, duration_s, duration_s)
+        # Only the flights go in; the answer stays in `case`.
+        d = diagnose(sealed.train, sealed.holdout, **options)
+        v = d.verdict
+        top = [c.effect for c in d.ranking if c.supported][:2]
+        top2 = set(top) | set(v.get("indistinguishable_from", [])) | {v["effect"]}
+        best = next((c for c in d.ranking if c.effect == v["effect"]), None)
+        row = {
+            "truth": case.effect or "none",
+            "magnitude": case.magnitude,
+            "verdict": v["effect"],
+            "top2": sorted(top2),
+            "shrink_train_pct": best.shrink_train_pct if best else 0.0,
+            "shrink_holdout_pct": v["shrink_holdout_pct"],
+            "seconds": time.perf_counter() - t0,
+        }
+        result.verdicts.append(v)
+        result.rows.append(row)
+        progress(
+            f"[{i + 1}/{len(cases)}] truth {row['truth']} ({case.magnitude:.2f}) -> "
+            f"{row['verdict']} in {row['seconds']:.0f} s"
+        )
+    return result

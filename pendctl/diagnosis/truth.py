@@ -1,0 +1,1414 @@
+"""Truth simulator: the higher-fidelity model behind the sealed test flights of the diagnosis.
+
+The diagnosis (``effects.md``) is scored on flights whose answer it cannot see. They come
+from this module, which is written apart from the baseline simulator on purpose, so that
+the diagnosis cannot recognise the equations of its own model: its own right-hand side,
+taken from ``conventions.md`` in vector form, integrated by scipy's DOP853 (rtol 1e-9)
+piece by piece between the wind samples, where the linearly interpolated wind has kinks
+that an error-controlled integrator should not have to step over. With no effect switched
+on it reproduces :func:`pendctl.simulate.simulate` (``model="full"``) to a few 1e-9 rad.
+
+Vector form
+-----------
+Planar vectors are complex numbers, ``n1 -> 1`` and ``n3 -> 1j`` (down), so that
+``b1 = sin(theta) + 1j cos(theta)`` (canopy P_C to capsule P_L) and ``b3 = 1j * b1``.
+The rigid dumbbell is written as two particles held at distance L:
+
+* the canopy carries its weight ``W_C n3`` and the aerodynamic force
+  ``F_C = -A_x b1 + A_z b3``; the capsule its weight ``W_L n3`` (and, with
+  ``capsule_drag``, ``F_L``);
+* the centre of mass moves with ``(F_C + F_L + (W_C + W_L) n3) / (m_C + m_L)`` (Eq. 1);
+* the line turns with the b3-component of the particles' relative acceleration,
+  ``-L theta_ddot = b3 . (a_L - a_C)``, the riser tension (along b1) dropping out; this
+  is Eq. 2 (``W_L = m_L g``);
+* the canopy's air velocity is ``v_C = v_CM - W + R_C theta_dot b3`` with R_C = L - R_L
+  (Table 1), ``alpha = theta - atan2(v_C . n1, v_C . n3)``, ``q = rho |v_C|^2 / 2``.
+
+Neither particle's lever arm enters the turning equation, so Table 1's R_L, which does
+not follow from the masses (erratum E1), only sets the point where the canopy meets the
+air. The elastic riser keeps that: its two particles sit at the mass-centre arms and the
+aerodynamic reference point lies on the CM-canopy line at R_C from the CM, so a stiff
+riser tends to the rigid model.
+
+Effects
+-------
+Each effect of :data:`EFFECTS` is switched on with a dimensionless magnitude in [0, 1]
+that maps to a documented physical range (:attr:`EffectSpec.range`, formula in
+:attr:`EffectSpec.mapping`); magnitude 0 switches it off, so the run is exactly the
+baseline. The truth forms differ on purpose from the candidate augmentations the
+diagnosis fits (:attr:`EffectSpec.candidate`); ``docs/effects_truth.md`` gives the
+formulas. ``canopy_breathing`` and ``out_of_plane`` lie outside the diagnosis' library.
+
+A sealed case (:func:`make_case`) is a training and a holdout flight of one vehicle (the
+``cdt311`` parameters with the five aerodynamic parameters varied by up to 10 %) carrying
+the same effect, with different winds, initial states and noise. The flights hold the
+columns of :data:`FLIGHT_COLUMNS` and a sidecar of name, n_chutes and the sea-level
+density, whatever the effect; the answer stays in the :class:`TruthCase`.
+
+Examples
+--------
+>>> import pendctl
+>>> from pendctl.diagnosis.truth import EFFECTS, simulate_truth
+>>> EFFECTS["capsule_drag"].range
+(0.0, 400.0)
+>>> run = simulate_truth(pendctl.preset("cdt311"), {"capsule_drag": 0.5}, duration_s=60.0)
+>>> run.time_s.size, run.settings["capsule_drag"]["CDS_capsule_ft2"]
+(601, 200.0)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.signal import lfilter, lfilter_zi
+
+from ..flightdata import FlightData, resolve_wind_to_plane
+from ..params import G_FTPS2, Parameters, preset
+from ..simulate import Wind
+from ..synthetic import FlightRecipe, _gauss_markov, wind_north_east
+
+__all__ = [
+    "LIBRARY_EFFECTS",
+    "OUT_OF_LIBRARY_EFFECTS",
+    "ALL_EFFECTS",
+    "FLIGHT_COLUMNS",
+    "STATE_NAMES",
+    "EffectSpec",
+    "EFFECTS",
+    "resolve_effects",
+    "icao_density_ratio",
+    "TruthRun",
+    "TruthCase",
+    "simulate_truth",
+    "make_case",
+]
+
+#: Effects the diagnosis has a candidate augmentation for (effects.md).
+LIBRARY_EFFECTS = (
+    "vertical_wind",
+    "density_altitude",
+    "riser_elasticity",
+    "capsule_drag",
+    "sensor_bias",
+    "sensor_delay",
+    "cn_shape",
+    "damping_alpha",
+    "initial_conditions",
+    "aero_lag",
+    "apparent_mass",
+)
+#: Effects outside the library, for the blind benchmark (expected verdict: ``unexplained``).
+OUT_OF_LIBRARY_EFFECTS = ("canopy_breathing", "out_of_plane")
+ALL_EFFECTS = LIBRARY_EFFECTS + OUT_OF_LIBRARY_EFFECTS
+#: Columns of every truth flight, whatever its effect.
+FLIGHT_COLUMNS = (
+    "time_s",
+    "theta_rad",
+    "v_down_air_fps",
+    "v_lat_air_fps",
+    "wind_plane_fps",
+    "altitude_ft",
+)
+#: Rigid-equivalent states of :attr:`TruthRun.states` (CM and the canopy-capsule line).
+STATE_NAMES = ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s")
+
+_M_PER_FT = 0.3048
+_SECH2_ONE = 1.0 / math.cosh(1.0) ** 2
+# Time tolerance when sorting output samples into integration pieces, s.
+_T_TOL = 1e-9
+
+
+# --------------------------------------------------------------------------- effect table
+def _sign(rng) -> float:
+    """+1 without a generator, else a random sign (the direction of a bias, a drift, a yaw)."""
+    return 1.0 if rng is None else float(rng.choice((-1.0, 1.0)))
+
+
+def _check_magnitude(magnitude, name: str) -> float:
+    if isinstance(magnitude, bool) or not isinstance(magnitude, (int, float, np.number)):
+        raise ValueError(f"effects[{name!r}]: magnitude must be a number, got {magnitude!r}")
+    m = float(magnitude)
+    if not (0.0 <= m <= 1.0):
+        raise ValueError(f"effects[{name!r}]: magnitude must be in [0, 1], got {magnitude!r}")
+    return m
+
+
+@dataclass(frozen=True)
+class EffectSpec:
+    """One truth-side effect and the map from its magnitude to physical settings.
+
+    Attributes
+    ----------
+    name : str
+        Identifier (``effects.md``).
+    summary : str
+        The truth form in one line.
+    quantity, unit : str
+        The headline physical setting the magnitude sets, and its unit.
+    range : tuple of float
+        Values of ``quantity`` as the magnitude goes from 0+ to 1. Magnitude 0 itself
+        switches the effect off.
+    mapping : str
+        Formula from the magnitude ``m`` to all settings.
+    candidate : str
+        The candidate augmentation the diagnosis fits; the truth form differs from it.
+    in_library : bool
+        False for the effects the diagnosis has no candidate for.
+
+    Examples
+    --------
+    >>> spec = EFFECTS["sensor_delay"]
+    >>> spec.settings(0.5)
+    {'delay_s': 0.5, 'filter_time_s': 0.05}
+    >>> spec.value(1.0), spec.unit
+    (1.0, 's')
+    """
+
+    name: str
+    summary: str
+    quantity: str
+    unit: str
+    range: tuple
+    mapping: str
+    candidate: str
+    in_library: bool
+    make: Callable = field(repr=False, compare=False)
+
+    def settings(self, magnitude, rng=None) -> dict:
+        """Physical settings at ``magnitude``; ``rng`` draws the random signs (else +1)."""
+        return self.make(_check_magnitude(magnitude, self.name), rng)
+
+    def value(self, magnitude) -> float:
+        """The headline setting ``quantity`` at ``magnitude``."""
+        return self.settings(magnitude)[self.quantity]
+
+    @property
+    def setting_names(self) -> tuple:
+        return tuple(self.make(1.0, None))
+
+
+def _spec(name, summary, quantity, unit, mapping, candidate, make, in_library=True):
+    lo = round(make(1e-12, None)[quantity], 9)  # the limit m -> 0+
+    hi = round(make(1.0, None)[quantity], 12)
+    return EffectSpec(name, summary, quantity, unit, (lo, hi), mapping, candidate, in_library, make)
+
+
+EFFECTS: dict[str, EffectSpec] = {
+    s.name: s
+    for s in (
+        _spec(
+            "vertical_wind",
+            "unmeasured W_z(t): sum of n_modes random-phase sinusoids, periods log-uniform in "
+            "[20, 120] s, fixed rms; drives the physics, absent from the record",
+            "rms_fps",
+            "ft/s",
+            "rms = 5 m ft/s (typical 1-5 ft/s)",
+            "piecewise-linear W_z(t), knots every ~30 s",
+            lambda m, rng: {
+                "rms_fps": 5.0 * m,
+                "n_modes": 4,
+                "period_min_s": 20.0,
+                "period_max_s": 120.0,
+            },
+        ),
+        _spec(
+            "density_altitude",
+            "rho = rho_sidecar * rho_ICAO(f h) / rho_ICAO(0) along the descent (ambiance), "
+            "h the recorded altitude (start 12,000-25,000 ft in make_case)",
+            "density_altitude_factor",
+            "-",
+            "f = m (f = 1: the ICAO standard atmosphere at the recorded altitude)",
+            "exponential rho(h) with an estimated scale height",
+            lambda m, rng: {"density_altitude_factor": m},
+        ),
+        _spec(
+            "riser_elasticity",
+            "two particles (4 translational DOF) joined by a tension-only spring-damper riser; "
+            "theta is the riser line's angle, the velocities those of the CM",
+            "bounce_hz",
+            "Hz",
+            "f_b = 1.5 * 0.2**m Hz, damping ratio 0.2 - 0.15 m (m = 0: rigid riser)",
+            "a linear bounce mode added to the rigid model",
+            lambda m, rng: {"bounce_hz": 1.5 * 0.2**m, "damping_ratio": 0.2 - 0.15 * m},
+        ),
+        _spec(
+            "capsule_drag",
+            "F_L = -rho/2 (C_D S)_L |v_L| v_L at P_L (v_L the capsule's air velocity), "
+            "with its moment about the CM",
+            "CDS_capsule_ft2",
+            "ft^2",
+            "(C_D S)_L = 400 m ft^2 (typical 50-400 ft^2)",
+            "a linear damping force on the capsule's air-relative velocity",
+            lambda m, rng: {"CDS_capsule_ft2": 400.0 * m},
+        ),
+        _spec(
+            "sensor_bias",
+            "theta_meas = theta + b (1 + d (t/T - 1/2)): a constant offset with a slow linear "
+            "drift of d (a few percent) over the record",
+            "bias_deg",
+            "deg",
+            "|b| = 3 m deg, d = 0.04 (random signs in make_case; typical 0.5-3 deg)",
+            "a constant offset",
+            lambda m, rng: {"bias_deg": 3.0 * m * _sign(rng), "drift_fraction": 0.04 * _sign(rng)},
+        ),
+        _spec(
+            "sensor_delay",
+            "theta channel = first-order filter (0.05 s) of theta(t - D) computed on a 200 Hz "
+            "grid: the angle lags the velocity channels by D + 0.05 s",
+            "delay_s",
+            "s",
+            "D = 1.0 m s (typical 0.2-1.0 s), filter time constant 0.05 s",
+            "a pure delay by interpolation",
+            lambda m, rng: {"delay_s": 1.0 * m, "filter_time_s": 0.05},
+        ),
+        _spec(
+            "cn_shape",
+            "static C_N = alpha (alpha^2 - a^2) [g_inf + (g_0 - g_inf) sech^2(alpha/a)]: the "
+            "cubic's slope at 0, a larger zero a and a shallower slope there (Fig. 5)",
+            "alpha_o_ratio",
+            "-",
+            "a = alpha_o (1 + 0.15 m), slope at a = C_N_alpha (1 - 0.25 m)",
+            "cubic + quintic correction term",
+            lambda m, rng: {"alpha_o_ratio": 1.0 + 0.15 * m, "slope_ratio": 1.0 - 0.25 * m},
+        ),
+        _spec(
+            "damping_alpha",
+            "C_Nadot(alpha) = C_Nadot (1 - d exp(-(alpha/w)^2)): the unsteady term dips near "
+            "alpha = 0 (Fig. 6)",
+            "dip_depth",
+            "-",
+            "d = 0.6 m, w = alpha_o",
+            "C_Nadot0 + C_Nadot2 alpha^2",
+            lambda m, rng: {"dip_depth": 0.6 * m, "dip_width_ratio": 1.0},
+        ),
+        _spec(
+            "initial_conditions",
+            "drag area S(t) = S [f0 + (1 - f0) s(t/t_f)] with the smootherstep "
+            "s = 6x^5 - 15x^4 + 10x^3; starts at the faster terminal speed of f0 S, with "
+            "random extra swing rate and lateral velocity",
+            "fill_time_s",
+            "s",
+            "t_f = 20 m s, f0 = 1 - 0.5 m, rate std 0.1 m rad/s, lateral std 10 m ft/s",
+            "exponential approach of S with an estimated time constant, estimated initial states",
+            lambda m, rng: {
+                "fill_time_s": 20.0 * m,
+                "initial_area_fraction": 1.0 - 0.5 * m,
+                "rate_std_rad_s": 0.1 * m,
+                "lateral_std_fps": 10.0 * m,
+            },
+        ),
+        _spec(
+            "aero_lag",
+            "Wagner-like indicial response of the static C_N(alpha): half at once, half through "
+            "the critically damped two-pole lag 1/(tau/2 s + 1)^2 (delay tau); the C_Nadot "
+            "term stays instantaneous",
+            "time_constant_s",
+            "s",
+            "tau = 3 m s (typical 0.5-3 s), lagged fraction 0.5",
+            "a first-order lag",
+            lambda m, rng: {"time_constant_s": 3.0 * m, "lagged_fraction": 0.5},
+        ),
+        _spec(
+            "apparent_mass",
+            "added mass of the canopy, m_n along b3 and m_a along b1, reacting to the "
+            "canopy's acceleration in the translational and rotational equations",
+            "normal_mass_ratio",
+            "-",
+            "m_n = 0.6 m m_C, m_a = 0.3 m_n (typical m_n 0.1-0.6 m_C)",
+            "a single added inertia scaling the rotational equation",
+            lambda m, rng: {"normal_mass_ratio": 0.6 * m, "axial_to_normal": 0.3},
+        ),
+        _spec(
+            "canopy_breathing",
+            "drag area S (1 + a sin(2 pi f_b t + phi)), f_b between 3.3 and 3.7 times the "
+            "swing's natural frequency (not a harmonic), random phase",
+            "amplitude",
+            "-",
+            "a = 0.08 m (typical 3-8 %)",
+            "none (out of the library)",
+            lambda m, rng: {
+                "amplitude": 0.08 * m,
+                "frequency_ratio_min": 3.3,
+                "frequency_ratio_max": 3.7,
+            },
+            in_library=False,
+        ),
+        _spec(
+            "out_of_plane",
+            "2-D pendulum: a lightly damped transverse swing phi (stable transverse C_N slope, "
+            "coupled through q and C_A, driven by the cross-plane wind), the swing plane yawing "
+            "linearly away from the recorded plane; the record holds the in-plane projection "
+            "and |V_hor,air|",
+            "transverse_swing_deg",
+            "deg",
+            "phi_0 = 10 m deg at random phase, yaw 40 m deg over the record, a share m of the "
+            "cross-plane wind drives the transverse mode, C_N,phi slope 0.02",
+            "none (out of the library)",
+            lambda m, rng: {
+                "transverse_swing_deg": 10.0 * m,
+                "yaw_deg": 40.0 * m * _sign(rng),
+                "transverse_CN_slope": 0.02,
+                "cross_wind_share": m,
+            },
+            in_library=False,
+        ),
+    )
+}
+
+
+def resolve_effects(effects, rng=None) -> dict:
+    """Physical settings of the switched-on effects.
+
+    Parameters
+    ----------
+    effects : mapping or None
+        Effect name to a magnitude in [0, 1], or to a dict of settings overriding those
+        of ``dict["magnitude"]`` (default 1). Magnitude 0 switches an effect off.
+    rng : numpy.random.Generator, optional
+        Draws the random signs (bias, drift, yaw); without it they are +1.
+
+    Returns
+    -------
+    dict
+        Name to settings, in :data:`ALL_EFFECTS` order, for the effects that are on.
+
+    Examples
+    --------
+    >>> resolve_effects({"aero_lag": 0.5, "capsule_drag": 0.0})
+    {'aero_lag': {'time_constant_s': 1.5, 'lagged_fraction': 0.5}}
+    >>> resolve_effects({"riser_elasticity": {"bounce_hz": 4.0, "damping_ratio": 0.1}})
+    {'riser_elasticity': {'bounce_hz': 4.0, 'damping_ratio': 0.1}}
+    """
+    if effects is None:
+        return {}
+    if not isinstance(effects, Mapping):
+        raise ValueError(
+            f"effects: expected a mapping of effect name to magnitude, got {effects!r}"
+        )
+    unknown = [k for k in effects if k not in EFFECTS]
+    if unknown:
+        raise ValueError(
+            f"effects: unknown effect {unknown[0]!r}; choose from {', '.join(ALL_EFFECTS)}"
+        )
+    out = {}
+    for name in ALL_EFFECTS:
+        if name not in effects:
+            continue
+        spec, value = EFFECTS[name], effects[name]
+        if isinstance(value, Mapping):
+            given = dict(value)
+            magnitude = _check_magnitude(given.pop("magnitude", 1.0), name)
+            if magnitude == 0.0:
+                continue
+            bad = [k for k in given if k not in spec.setting_names]
+            if bad:
+                raise ValueError(
+                    f"effects[{name!r}]: unknown setting {bad[0]!r}; "
+                    f"known: {', '.join(spec.setting_names)}"
+                )
+            for key, v in given.items():
+                if isinstance(v, bool) or not isinstance(v, (int, float, np.number)):
+                    raise ValueError(f"effects[{name!r}][{key!r}]: expected a number, got {v!r}")
+                if not math.isfinite(float(v)):
+                    raise ValueError(f"effects[{name!r}][{key!r}]: must be finite, got {v!r}")
+            settings = spec.settings(magnitude, rng)
+            settings.update({k: float(v) for k, v in given.items()})
+        else:
+            if _check_magnitude(value, name) == 0.0:
+                continue
+            settings = spec.settings(value, rng)
+        _check_settings(name, settings)
+        out[name] = settings
+    return out
+
+
+def _check_settings(name: str, s: dict) -> None:
+    positive = {
+        "riser_elasticity": ("bounce_hz",),
+        "sensor_delay": ("filter_time_s",),
+        "aero_lag": ("time_constant_s", "lagged_fraction"),
+        "vertical_wind": ("n_modes", "period_min_s", "period_max_s"),
+        "cn_shape": ("alpha_o_ratio", "slope_ratio"),
+        "damping_alpha": ("dip_width_ratio",),
+        "initial_conditions": ("fill_time_s", "initial_area_fraction"),
+        "canopy_breathing": ("frequency_ratio_min", "frequency_ratio_max"),
+    }.get(name, ())
+    for key in positive:
+        if not s[key] > 0.0:
+            raise ValueError(f"effects[{name!r}][{key!r}]: must be > 0, got {s[key]!r}")
+    for key, value in s.items():
+        if key not in positive and key not in ("bias_deg", "drift_fraction", "yaw_deg"):
+            if value < 0.0:
+                raise ValueError(f"effects[{name!r}][{key!r}]: must be >= 0, got {value!r}")
+    if name == "cn_shape" and s["slope_ratio"] <= _SECH2_ONE:
+        raise ValueError(
+            f"effects['cn_shape']['slope_ratio']: must exceed sech(1)^2 = {_SECH2_ONE:.4f} "
+            "(restoring C_N at large alpha)"
+        )
+    if name == "aero_lag" and not 0.0 < s["lagged_fraction"] <= 1.0:
+        raise ValueError("effects['aero_lag']['lagged_fraction']: must be in (0, 1]")
+    if name == "initial_conditions" and s["initial_area_fraction"] > 1.0:
+        raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 1")
+
+
+# ------------------------------------------------------------------------- atmosphere
+_DENSITY_TABLE: tuple | None = None
+
+
+def _density_ratio_table():
+    """rho_ICAO(h) / rho_ICAO(0) on a 20-ft grid from -2,000 to 60,000 ft (ambiance)."""
+    global _DENSITY_TABLE
+    if _DENSITY_TABLE is None:
+        from ambiance import Atmosphere
+
+        h_ft = np.arange(-2000.0, 60000.0 + 20.0, 20.0)
+        rho = np.asarray(Atmosphere(h_ft * _M_PER_FT).density, dtype=float)
+        rho0 = float(Atmosphere(0.0).density[0])
+        _DENSITY_TABLE = (float(h_ft[0]), 20.0, rho / rho0)
+    return _DENSITY_TABLE
+
+
+def icao_density_ratio(altitude_ft):
+    """rho/rho(sea level) of the ICAO standard atmosphere (``ambiance``), array or scalar."""
+    h0, dh, table = _density_ratio_table()
+    return np.interp(np.asarray(altitude_ft, dtype=float), h0 + dh * np.arange(table.size), table)
+
+
+# ------------------------------------------------------------------------------ model
+def _dot(a: complex, b: complex) -> float:
+    return a.real * b.real + a.imag * b.imag
+
+
+class _TruthModel:
+    """Prepared right-hand side of one truth flight (constants, settings, realisation)."""
+
+    def __init__(self, params, settings, realisation, wind, wind_perp, altitude0_ft, duration_s):
+        p = params
+        self.p = p
+        self.settings = settings
+        self.wind = wind
+        self.wind_perp = np.zeros_like(wind.time_s) if wind_perp is None else wind_perp
+        self.h0 = float(altitude0_ft)
+        self.duration = float(duration_s)
+        self.m_C, self.m_L = p.m_C_slug, p.m_L_slug
+        self.m = self.m_C + self.m_L
+        self.L, self.R_C, self.R_L = p.L_ft, p.R_C_ft, p.R_L_ft
+        self.W_C, self.W_L = p.W_C_lbf, p.W_L_lbf
+        self.nS = p.n_chutes * p.S_ref_ft2
+        self.rho = p.rho_slug_ft3
+        self.buoyancy = self.m_C * G_FTPS2 - self.W_C  # entrapped air: mass without weight
+        on = settings.__contains__
+
+        # density
+        self.density_factor = (
+            settings["density_altitude"]["density_altitude_factor"]
+            if on("density_altitude")
+            else 0.0
+        )
+        if self.density_factor:
+            self._dens = _density_ratio_table()
+
+        # aerodynamics: Eq. 5, the static C_N (cubic or database shape), C_Nadot(alpha)
+        self.ca0 = p.CA0 - 0.5 * p.CA_alpha * p.alpha_o
+        self.ca2 = 0.5 * p.CA_alpha / p.alpha_o
+        self.cn_shape = on("cn_shape")
+        if self.cn_shape:
+            s = settings["cn_shape"]
+            a = p.alpha_o * s["alpha_o_ratio"]
+            g0 = 0.5 * p.CN_alpha / a**2  # keeps the cubic's slope -C_N_alpha/2 at 0
+            ga = 0.5 * p.CN_alpha * s["slope_ratio"] / a**2  # slope 2 a^2 g(a) at alpha = a
+            self.cn_a = a
+            self.cn_ginf = (ga - _SECH2_ONE * g0) / (1.0 - _SECH2_ONE)
+            self.cn_gdip = g0 - self.cn_ginf
+        self.cn3 = 0.5 * p.CN_alpha / p.alpha_o**2
+        self.ao2 = p.alpha_o**2
+        self.cnad = p.CN_alphadot
+        self.damping_alpha = on("damping_alpha")
+        if self.damping_alpha:
+            s = settings["damping_alpha"]
+            self.dip_depth = s["dip_depth"]
+            self.dip_w = s["dip_width_ratio"] * p.alpha_o
+
+        # drag-area law: inflation at the start, breathing
+        self.fill = on("initial_conditions")
+        if self.fill:
+            s = settings["initial_conditions"]
+            self.fill_time = s["fill_time_s"]
+            self.fill_f0 = s["initial_area_fraction"]
+        self.breathing = on("canopy_breathing")
+        if self.breathing:
+            self.breath_a = settings["canopy_breathing"]["amplitude"]
+            self.breath_w = 2.0 * math.pi * realisation["canopy_breathing"]["frequency_hz"]
+            self.breath_phase = realisation["canopy_breathing"]["phase_rad"]
+
+        self.vertical_wind = on("vertical_wind")
+        if self.vertical_wind:
+            r = realisation["vertical_wind"]
+            self.vw = tuple(
+                zip(r["amplitude_fps"], 2.0 * np.pi / np.asarray(r["period_s"]), r["phase_rad"],
+                    strict=True)
+            )  # fmt: skip
+
+        self.cds_L = settings["capsule_drag"]["CDS_capsule_ft2"] if on("capsule_drag") else 0.0
+
+        self.apparent = on("apparent_mass")
+        if self.apparent:
+            s = settings["apparent_mass"]
+            self.m_n = s["normal_mass_ratio"] * self.m_C
+            self.m_a = s["axial_to_normal"] * self.m_n
+
+        self.riser = on("riser_elasticity")
+        # Mass-centre arms (erratum E1: Table 1's R_L is not m_C L / m).
+        self.Rbar_C = self.m_L * self.L / self.m
+        self.Rbar_L = self.m_C * self.L / self.m
+        if self.riser:
+            s = settings["riser_elasticity"]
+            mu = self.m_C * self.m_L / self.m  # reduced mass of the stretch mode
+            omega = 2.0 * math.pi * s["bounce_hz"]
+            self.k_riser = mu * omega**2
+            self.c_riser = 2.0 * s["damping_ratio"] * math.sqrt(self.k_riser * mu)
+            self.l_rest = self.L - self.W_L / self.k_riser  # length L under the capsule's weight
+            # aerodynamic reference point on the CM-canopy line, at R_C from the CM
+            self.lam = self.R_C / self.Rbar_C
+
+        self.lag = on("aero_lag")
+        if self.lag:
+            self.lag_tau = 0.5 * settings["aero_lag"]["time_constant_s"]
+            self.lag_share = settings["aero_lag"]["lagged_fraction"]
+
+        self.oop = on("out_of_plane")
+        if self.oop:
+            s = settings["out_of_plane"]
+            self.cn_phi = s["transverse_CN_slope"]
+            self.cross_share = s["cross_wind_share"]
+            self.yaw_rate = math.radians(s["yaw_deg"]) / self.duration
+
+        self.n_mech = 8 if self.riser else 6
+        self.i_lag = self.n_mech
+        self.i_oop = self.n_mech + (2 if self.lag else 0)
+        self.n_states = self.i_oop + (3 if self.oop else 0)
+        self._seg = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self.frozen_lag = False
+
+    # ---------------------------------------------------------------- environment
+    def set_piece(self, a: float, b: float) -> None:
+        """Winds on [a, b] as value + slope (the piece lies between two wind samples)."""
+        wt = self.wind.time_s
+        ta, tb = (a, b) if b > a else (a, a + 1.0)
+        wx = np.interp([ta, tb], wt, self.wind.wind_plane_fps)
+        wz = np.interp([ta, tb], wt, self.wind.wind_down_fps)
+        wp = np.interp([ta, tb], wt, self.wind_perp)
+        span = tb - ta
+        self._seg = (
+            a,
+            wx[0], (wx[1] - wx[0]) / span,
+            wz[0], (wz[1] - wz[0]) / span,
+            wp[0], (wp[1] - wp[0]) / span,
+        )  # fmt: skip
+
+    def psi(self, t):
+        """Yaw of the swing plane from the recorded plane, rad (out_of_plane)."""
+        return self.yaw_rate * np.clip(t, 0.0, self.duration)
+
+    def air(self, t: float):
+        """(W_x, W_z, W_perp) of the swing plane at t: known winds + the unmeasured W_z."""
+        a, wx, sx, wz, sz, wp, sp = self._seg
+        dt = t - a
+        wx += sx * dt
+        wz += sz * dt
+        wp += sp * dt
+        if self.vertical_wind:
+            wz += self.unmeasured_wz(t)
+        if self.oop:
+            psi = self.yaw_rate * min(max(t, 0.0), self.duration)
+            c, s = math.cos(psi), math.sin(psi)
+            wx, wp = c * wx + s * wp, self.cross_share * (c * wp - s * wx)
+        return wx, wz, wp
+
+    def unmeasured_wz(self, t: float) -> float:
+        return sum(a * math.sin(w * t + ph) for a, w, ph in self.vw)
+
+    def area_factor(self, t: float) -> float:
+        f = 1.0
+        if self.fill:
+            x = min(max(t / self.fill_time, 0.0), 1.0)
+            f = self.fill_f0 + (1.0 - self.fill_f0) * x**3 * (10.0 + x * (6.0 * x - 15.0))
+        if self.breathing:
+            f *= 1.0 + self.breath_a * math.sin(self.breath_w * t + self.breath_phase)
+        return f
+
+    def density(self, altitude_ft: float) -> float:
+        if not self.density_factor:
+            return self.rho
+        h0, dh, table = self._dens
+        r = (self.density_factor * altitude_ft - h0) / dh
+        i = min(max(int(r), 0), table.size - 2)
+        f = r - i
+        return self.rho * (table[i] + f * (table[i + 1] - table[i]))
+
+    # --------------------------------------------------------------- aerodynamics
+    def static_cn(self, alpha: float) -> float:
+        if self.cn_shape:
+            a = self.cn_a
+            sech2 = 1.0 / math.cosh(alpha / a) ** 2
+            return alpha * (alpha * alpha - a * a) * (self.cn_ginf + self.cn_gdip * sech2)
+        return self.cn3 * (alpha * alpha - self.ao2) * alpha
+
+    def cnadot(self, alpha: float) -> float:
+        if self.damping_alpha:
+            return self.cnad * (1.0 - self.dip_depth * math.exp(-((alpha / self.dip_w) ** 2)))
+        return self.cnad
+
+    def canopy_force(self, t, s, th, thd, b1, b3, v_rel, altitude_ft, phi, phid, probe):
+        """(F_C, A_x, A_z,phi, C_N,qs): the in-plane aerodynamic force on the canopy as a
+        complex vector, its axial part, the transverse normal force and the quasi-steady
+        C_N that drives the lag."""
+        vp = 0.0
+        alpha_p = 0.0
+        if self.oop:
+            vp = s[self.i_oop] - self._wp - self.R_C * phid * math.cos(phi)
+            alpha_p = phi - math.atan2(vp, v_rel.imag)
+        rho = self.density(altitude_ft)
+        q = 0.5 * rho * (v_rel.real**2 + v_rel.imag**2 + vp * vp)
+        alpha = th - math.atan2(v_rel.real, v_rel.imag)
+        nqs = self.nS * q * self.area_factor(t)
+        ca = self.ca0 + self.ca2 * (alpha * alpha + alpha_p * alpha_p)
+        cn_qs = self.static_cn(alpha)
+        if self.lag:
+            # Wagner-like: a share responds at once, the rest through the two-pole lag.
+            cn = (1.0 - self.lag_share) * cn_qs + self.lag_share * s[self.i_lag + 1]
+        else:
+            cn = cn_qs
+        a_x = nqs * ca
+        a_z = -nqs * (cn - self.cnadot(alpha) * thd)
+        a_zp = -nqs * self.cn_phi * alpha_p if self.oop else 0.0
+        if probe is not None:
+            probe.update(alpha_rad=alpha, q_psf=q, rho_slug_ft3=rho, cn_static=cn_qs,
+                         cn_effective=cn, area_factor=self.area_factor(t),
+                         alpha_phi_rad=alpha_p)  # fmt: skip
+        return -a_x * b1 + a_z * b3, a_x, a_zp, cn_qs
+
+    def capsule_force(self, v_rel: complex, altitude_ft: float) -> complex:
+        if not self.cds_L:
+            return 0j
+        return -0.5 * self.density(altitude_ft) * self.cds_L * abs(v_rel) * v_rel
+
+    # -------------------------------------------------------------------- the rhs
+    def rhs(self, t, s, probe=None):
+        wx, wz, self._wp = self.air(t)
+        air = complex(wx, wz)
+        phi = phid = 0.0
+        if self.oop:
+            phi, phid = s[self.i_oop + 1], s[self.i_oop + 2]
+        out = np.empty(self.n_states)
+        if self.riser:
+            th, thd, f_c, a_x, a_zp, cn_qs, v_cm = self._riser(t, s, air, phi, phid, out, probe)
+        else:
+            th, thd, f_c, a_x, a_zp, cn_qs, v_cm = self._rigid(t, s, air, phi, phid, out, probe)
+        if self.lag:
+            c1, c2 = s[self.i_lag], s[self.i_lag + 1]
+            if self.frozen_lag:
+                out[self.i_lag] = out[self.i_lag + 1] = 0.0
+            else:
+                out[self.i_lag] = (cn_qs - c1) / self.lag_tau
+                out[self.i_lag + 1] = (c1 - c2) / self.lag_tau
+        if self.oop:
+            # Transverse plane (n2, n3): the analogue of Eqs. 1-2 with a stable C_N slope,
+            # in axes turning with the swing plane (the rotating-frame term -psi' u).
+            v_y = s[self.i_oop]
+            out[self.i_oop] = -(a_x * math.sin(phi) + a_zp * math.cos(phi)) / self.m - (
+                self.yaw_rate * v_cm.real
+            )
+            out[self.i_oop + 1] = phid
+            out[self.i_oop + 2] = -(self.buoyancy * math.sin(phi) - a_zp) / (self.m_C * self.L)
+            if self.riser:
+                out[2] += self.yaw_rate * v_y
+                out[6] += self.yaw_rate * v_y
+            else:
+                out[2] += self.yaw_rate * v_y
+        if probe is not None:
+            probe.update(wind_x_fps=wx, wind_z_fps=wz, wind_perp_fps=self._wp, theta_rad=th,
+                         theta_dot_rad_s=thd)  # fmt: skip
+        return out
+
+    def _rigid(self, t, s, air, phi, phid, out, probe):
+        z, u, w, th, thd = s[1], s[2], s[3], s[4], s[5]
+        sin_th, cos_th = math.sin(th), math.cos(th)
+        b1 = complex(sin_th, cos_th)
+        b3 = 1j * b1
+        v_cm = complex(u, w)
+        v_c = v_cm - air + self.R_C * thd * b3
+        f_c, a_x, a_zp, cn_qs = self.canopy_force(
+            t, s, th, thd, b1, b3, v_c, self.h0 - z + self.R_C * cos_th, phi, phid, probe
+        )
+        f_l = self.capsule_force(v_cm - air - self.R_L * thd * b3, self.h0 - z - self.R_L * cos_th)
+        force = f_c + f_l + (self.W_C + self.W_L) * 1j
+        # m_C L theta_ddot without added mass: the b3-part of the canopy's and capsule's
+        # accelerations, -L theta_ddot = b3 . (a_L - a_C).
+        g_rot = _dot(b3, self.W_C * 1j + f_c) - self.m_C / self.m_L * _dot(b3, self.W_L * 1j + f_l)
+        if self.apparent:
+            # Added-mass reaction -(m_a a_C1 b1 + m_n a_C3 b3) on the canopy, with the
+            # canopy's acceleration a_C = a_CM + R_C theta_ddot b3 + R_C theta_dot^2 b1.
+            m_n, m_a, r_c = self.m_n, self.m_a, self.R_C
+            a1 = (_dot(b1, force) - m_a * r_c * thd * thd) / (self.m + m_a)
+            m11, m12 = self.m + m_n, m_n * r_c
+            m21, m22 = m_n, self.m_C * self.L + m_n * r_c
+            f3 = _dot(b3, force)
+            det = m11 * m22 - m12 * m21
+            a3 = (f3 * m22 - m12 * g_rot) / det
+            thdd = (m11 * g_rot - m21 * f3) / det
+            acc = a1 * b1 + a3 * b3
+        else:
+            acc = force / self.m
+            thdd = g_rot / (self.m_C * self.L)
+        out[0], out[1], out[2], out[3], out[4], out[5] = u, w, acc.real, acc.imag, thd, thdd
+        if probe is not None:
+            probe.update(tension_lbf=math.nan, stretch_ft=0.0)
+        return th, thd, f_c, a_x, a_zp, cn_qs, v_cm
+
+    def _riser(self, t, s, air, phi, phid, out, probe):
+        r_c, v_c = complex(s[0], s[1]), complex(s[2], s[3])
+        r_l, v_l = complex(s[4], s[5]), complex(s[6], s[7])
+        d = r_l - r_c
+        length = abs(d)
+        b1 = d / length
+        b3 = 1j * b1
+        th = math.atan2(d.real, d.imag)
+        dv = v_l - v_c
+        length_dot = _dot(b1, dv)
+        thd = -_dot(b3, dv) / length
+        v_cm = (self.m_C * v_c + self.m_L * v_l) / self.m
+        v_ref = v_cm + self.lam * (v_c - v_cm) - air
+        f_c, a_x, a_zp, cn_qs = self.canopy_force(
+            t, s, th, thd, b1, b3, v_ref, self.h0 - r_c.imag, phi, phid, probe
+        )
+        f_l = self.capsule_force(v_l - air, self.h0 - r_l.imag)
+        tension = max(0.0, self.k_riser * (length - self.l_rest) + self.c_riser * length_dot)
+        f_canopy = self.W_C * 1j + f_c + tension * b1
+        if self.apparent:
+            acc_c = (_dot(b1, f_canopy) / (self.m_C + self.m_a)) * b1 + (
+                _dot(b3, f_canopy) / (self.m_C + self.m_n)
+            ) * b3
+        else:
+            acc_c = f_canopy / self.m_C
+        acc_l = (self.W_L * 1j + f_l - tension * b1) / self.m_L
+        out[0], out[1], out[2], out[3] = v_c.real, v_c.imag, acc_c.real, acc_c.imag
+        out[4], out[5], out[6], out[7] = v_l.real, v_l.imag, acc_l.real, acc_l.imag
+        if probe is not None:
+            probe.update(tension_lbf=tension, stretch_ft=length - self.L)
+        return th, thd, f_c, a_x, a_zp, cn_qs, v_cm
+
+    # ------------------------------------------------------------------ state maps
+    def initial_vector(self, rigid_state, t0: float, realisation) -> np.ndarray:
+        x, z, u, w, th, thd = (float(v) for v in rigid_state)
+        y = np.zeros(self.n_states)
+        if self.riser:
+            b1 = complex(math.sin(th), math.cos(th))
+            b3 = 1j * b1
+            r, v = complex(x, z), complex(u, w)
+            r_c, r_l = r - self.Rbar_C * b1, r + self.Rbar_L * b1
+            v_c, v_l = v + self.Rbar_C * thd * b3, v - self.Rbar_L * thd * b3
+            y[:8] = r_c.real, r_c.imag, v_c.real, v_c.imag, r_l.real, r_l.imag, v_l.real, v_l.imag
+        else:
+            y[:6] = x, z, u, w, th, thd
+        if self.oop:
+            r = realisation["out_of_plane"]
+            self.set_piece(t0, t0 + 1.0)
+            y[self.i_oop] = self.air(t0)[2]  # drifting with the transverse wind
+            y[self.i_oop + 1] = r["phi0_rad"]
+            y[self.i_oop + 2] = r["phi_dot0_rad_s"]
+        if self.lag:
+            self.set_piece(t0, t0 + 1.0)
+            probe = {}
+            self.rhs(t0, y, probe)
+            y[self.i_lag] = y[self.i_lag + 1] = probe["cn_static"]
+        return y
+
+    def rigid_states(self, Y: np.ndarray) -> np.ndarray:
+        """(N, 6) CM position and velocity, line angle and rate from integrated states."""
+        if not self.riser:
+            return Y[:, :6].copy()
+        r_c, v_c = Y[:, 0] + 1j * Y[:, 1], Y[:, 2] + 1j * Y[:, 3]
+        r_l, v_l = Y[:, 4] + 1j * Y[:, 5], Y[:, 6] + 1j * Y[:, 7]
+        r = (self.m_C * r_c + self.m_L * r_l) / self.m
+        v = (self.m_C * v_c + self.m_L * v_l) / self.m
+        d, dv = r_l - r_c, v_l - v_c
+        b3 = 1j * d / np.abs(d)
+        th = np.arctan2(d.real, d.imag)
+        thd = -(b3.real * dv.real + b3.imag * dv.imag) / np.abs(d)
+        return np.column_stack([r.real, r.imag, v.real, v.imag, th, thd])
+
+    def theta_seen(self, time_s: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        """The swing angle a sensor in the recorded plane sees (before sensor effects)."""
+        th = self.rigid_states(Y)[:, 4]
+        if not self.oop:
+            return th
+        # Riser direction (tan theta, tan phi, 1) in the swing plane, turned by psi into
+        # the recorded plane and projected on it.
+        psi = self.psi(time_s)
+        tan_phi = np.tan(Y[:, self.i_oop + 1])
+        return np.arctan(np.tan(th) * np.cos(psi) - tan_phi * np.sin(psi))
+
+
+# ------------------------------------------------------------------------ integration
+def _integrate(model: _TruthModel, y0, t_eval, breaks, rtol):
+    """DOP853 piece by piece between ``breaks``, forward or backward along ``t_eval``.
+
+    Returns the states at ``t_eval`` (monotonic; ``t_eval[0]`` is the time of ``y0``).
+    """
+    t0, t_end = float(t_eval[0]), float(t_eval[-1])
+    sign = 1.0 if t_end >= t0 else -1.0
+    b = np.asarray(breaks, dtype=float)
+    inner = np.unique(b[(sign * (b - t0) > _T_TOL) & (sign * (t_end - b) > _T_TOL)])
+    pieces = np.concatenate([inner[:: int(sign)], [t_end]])
+    ordered = sign * np.asarray(t_eval, dtype=float)  # increasing
+    Y = np.empty((ordered.size, np.size(y0)))
+    Y[0] = y0
+    y, a, j = np.asarray(y0, dtype=float), t0, 1
+    for b in pieces:
+        lo, hi = min(a, b), max(a, b)
+        model.set_piece(lo, hi)
+        k = j + int(np.searchsorted(ordered[j:], sign * b + _T_TOL, side="right"))
+        te = np.clip(t_eval[j:k], lo, hi)
+        if te.size == 0 or abs(te[-1] - b) > _T_TOL:
+            te = np.append(te, b)
+        sol = solve_ivp(model.rhs, (a, b), y, method="DOP853", rtol=rtol, atol=rtol, t_eval=te)
+        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+            raise RuntimeError(f"truth integration failed after t = {a:.6g} s: {sol.message}")
+        Y[j:k] = sol.y[:, : k - j].T
+        y, a, j = sol.y[:, -1], b, k
+    return Y
+
+
+def _realise(name, settings, rng, params: Parameters, duration_s):
+    """Per-flight random draws of an effect (phases, frequencies, initial disturbances)."""
+    if name == "vertical_wind":
+        n = int(settings["n_modes"])
+        lo, hi = settings["period_min_s"], settings["period_max_s"]
+        period = np.exp(rng.uniform(math.log(lo), math.log(hi), n))
+        phase = rng.uniform(0.0, 2.0 * math.pi, n)
+        weight = rng.uniform(0.5, 1.0, n)
+        amp = weight * settings["rms_fps"] * math.sqrt(2.0 / float(np.sum(weight**2)))
+        return {"period_s": period, "phase_rad": phase, "amplitude_fps": amp}
+    if name == "canopy_breathing":
+        ratio = rng.uniform(settings["frequency_ratio_min"], settings["frequency_ratio_max"])
+        return {
+            "frequency_hz": ratio * _natural_frequency_hz(params),
+            "phase_rad": rng.uniform(0.0, 2.0 * math.pi),
+        }
+    if name == "initial_conditions":
+        return {
+            "extra_rate_rad_s": settings["rate_std_rad_s"] * rng.standard_normal(),
+            "extra_lateral_fps": settings["lateral_std_fps"] * rng.standard_normal(),
+        }
+    if name == "out_of_plane":
+        amp = math.radians(settings["transverse_swing_deg"])
+        phase = rng.uniform(0.0, 2.0 * math.pi)
+        c = params.n_chutes * params.q_ss_psf * params.S_ref_ft2 / (params.m_C_slug * params.L_ft)
+        k = (params.m_C_slug * G_FTPS2 - params.W_C_lbf) / (params.m_C_slug * params.L_ft)
+        omega = math.sqrt(k + c * settings["transverse_CN_slope"])
+        return {
+            "phi0_rad": amp * math.cos(phase),
+            "phi_dot0_rad_s": -amp * omega * math.sin(phase),
+        }
+    return {}
+
+
+def _natural_frequency_hz(params: Parameters) -> float:
+    """Small-swing frequency of the rigid model (gravity and the C_N slope at 0), Hz."""
+    mL = params.m_C_slug * params.L_ft
+    k = (params.m_C_slug * G_FTPS2 - params.W_C_lbf) / mL
+    c = params.n_chutes * params.q_ss_psf * params.S_ref_ft2 / mL
+    k1 = k - 0.5 * c * params.CN_alpha
+    return math.sqrt(k1) / (2.0 * math.pi) if k1 > 0 else math.sqrt(k) / (2.0 * math.pi)
+
+
+# ------------------------------------------------------------------------------ results
+@dataclass(eq=False)
+class TruthRun:
+    """One truth flight: the record as a sensor sees it, and what lies behind it.
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times, s (0 to the duration).
+    theta_rad, v_down_air_fps, v_lat_air_fps : ndarray
+        Measured channels: sensor effects and (if asked) noise included. V_n3,air is
+        formed against the known winds only, so it carries an unmeasured vertical wind.
+    wind_plane_fps : ndarray
+        Best-estimated horizontal wind in the recorded plane (what the record holds).
+    altitude_ft : ndarray
+        CM altitude.
+    states : ndarray, shape (N, 6)
+        True CM position and velocity and the canopy-capsule line's angle and rate
+        (:data:`STATE_NAMES`); for ``out_of_plane`` in the yawed swing plane.
+    clean : dict of ndarray
+        The three measured channels without noise.
+    truth : dict of ndarray
+        ``theta_true_rad`` (line angle in the recorded plane before the sensor),
+        ``alpha_rad``, ``rho_slug_ft3``, ``area_factor``, ``cn_static`` (quasi-steady
+        C_N(alpha)) and ``cn_effective`` (after the lag), ``wind_down_true_fps`` (known +
+        unmeasured), ``riser_stretch_ft``, ``riser_tension_lbf``, ``phi_rad`` (transverse
+        swing).
+    params : Parameters
+    settings : dict
+        Physical settings of the effects that are on (:func:`resolve_effects`).
+    realisation : dict
+        The flight's random draws per effect (phases, periods, initial disturbances).
+    seed : int
+    """
+
+    time_s: np.ndarray
+    theta_rad: np.ndarray
+    v_down_air_fps: np.ndarray
+    v_lat_air_fps: np.ndarray
+    wind_plane_fps: np.ndarray
+    altitude_ft: np.ndarray
+    states: np.ndarray
+    clean: dict
+    truth: dict
+    params: Parameters
+    settings: dict
+    realisation: dict
+    seed: int
+    state_names: tuple = STATE_NAMES
+
+    def to_flight(self, name: str = "truth") -> FlightData:
+        """The record as :class:`~pendctl.flightdata.FlightData` (:data:`FLIGHT_COLUMNS`).
+
+        Sidecar: ``name``, ``n_chutes`` and the sea-level ``rho_slug_ft3`` the baseline
+        holds; nothing about the effects.
+        """
+        return FlightData(
+            time_s=self.time_s.copy(),
+            theta_rad=self.theta_rad.copy(),
+            v_down_air_fps=self.v_down_air_fps.copy(),
+            v_lat_air_fps=self.v_lat_air_fps.copy(),
+            wind_plane_fps=self.wind_plane_fps.copy(),
+            altitude_ft=self.altitude_ft.copy(),
+            name=name,
+            n_chutes=self.params.n_chutes,
+            rho_slug_ft3=self.params.rho_slug_ft3,
+        )
+
+    def plot(self, axes=None):
+        """Measured and true swing angle, and V_n3,air, against time; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+        ax_th, ax_v = axes
+        ax_th.plot(self.time_s, np.degrees(self.theta_rad), lw=0.8, label="theta, measured")
+        ax_th.plot(self.time_s, np.degrees(self.truth["theta_true_rad"]), lw=1.0,
+                   label="theta, true")  # fmt: skip
+        ax_th.set_ylabel("swing angle [deg]")
+        ax_v.plot(self.time_s, self.v_down_air_fps, lw=0.8, label="V_n3,air, measured")
+        ax_v.set_ylabel("V_n3,air [ft/s]")
+        ax_v.set_xlabel("time [s]")
+        on = ", ".join(self.settings) or "no effect"
+        ax_th.set_title(f"truth flight ({on})")
+        for ax in axes:
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="upper right")
+        return axes
+
+    def __repr__(self) -> str:
+        on = ", ".join(self.settings) or "none"
+        return (
+            f"TruthRun(effects=[{on}], n={self.time_s.size}, "
+            f"t=[0, {self.time_s[-1]:g}] s, seed={self.seed})"
+        )
+
+
+def simulate_truth(
+    params: Parameters,
+    effects=None,
+    wind: Wind | None = None,
+    initial_state=None,
+    duration_s: float = 300.0,
+    dt_s: float = 0.1,
+    seed: int = 0,
+    *,
+    altitude0_ft: float = 15000.0,
+    wind_perp_fps=None,
+    noise=None,
+    rtol: float = 1e-9,
+) -> TruthRun:
+    """Simulate one truth flight with the given effects switched on.
+
+    Parameters
+    ----------
+    params : Parameters
+        Truth parameter set (the baseline's Table 1 / Table 2 values, possibly varied).
+    effects : mapping, optional
+        Effect name to magnitude in [0, 1] or to explicit settings
+        (:func:`resolve_effects`). Several may be on at once. Default: none.
+    wind : pendctl.simulate.Wind, optional
+        Known winds: in-plane horizontal and vertical (the vertical part is known and
+        subtracted from V_n3,air, unlike ``vertical_wind``). Default still air.
+    initial_state : array_like of 6, optional
+        ``x, z, u, w, theta, theta_dot`` of the CM and the line at t = 0. Default:
+        steady descent at V_ss drifting with the wind, theta = 0.05 rad.
+    duration_s, dt_s : float
+        Record length and sample interval, s.
+    seed : int
+        Seeds the per-flight random draws of the effects (one independent stream per
+        effect) and the noise.
+    altitude0_ft : float
+        Altitude of the CM at t = 0 (density and the ``altitude_ft`` column).
+    wind_perp_fps : array_like, optional
+        Horizontal wind across the recorded plane on ``wind.time_s``; only
+        ``out_of_plane`` uses it. Default zero.
+    noise : bool or pendctl.synthetic.FlightRecipe, optional
+        Measurement noise by the synthetic-flight recipe (white + AR(1)); True takes the
+        default :class:`~pendctl.synthetic.FlightRecipe` levels. Default none.
+    rtol : float
+        Relative tolerance of DOP853 (absolute tolerance ``rtol``, too).
+
+    Returns
+    -------
+    TruthRun
+
+    Notes
+    -----
+    Magnitudes give the random signs of ``sensor_bias`` and ``out_of_plane`` as +1;
+    :func:`make_case` draws them. With ``sensor_delay`` the angle before the record comes
+    from integrating back from t = 0 over the delay plus eight filter time constants (an
+    ``aero_lag`` state is held there, since a lag integrated backwards diverges); the
+    record itself is the same as without the delay.
+
+    Examples
+    --------
+    >>> import numpy as np, pendctl
+    >>> p = pendctl.preset("cdt311")
+    >>> run = simulate_truth(p, {"sensor_bias": 0.5}, duration_s=30.0)
+    >>> round(float(np.degrees(np.mean(run.theta_rad - run.truth["theta_true_rad"]))), 6)
+    1.5
+    """
+    if not isinstance(params, Parameters):
+        raise ValueError(f"params: expected a pendctl.Parameters, got {type(params).__name__}")
+    for key, value in (("duration_s", duration_s), ("dt_s", dt_s)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+            raise ValueError(f"{key}: expected a number of seconds, got {value!r}")
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{key}: must be a positive number of seconds, got {value!r}")
+    if duration_s < dt_s:
+        raise ValueError(f"duration_s: must be at least dt_s = {dt_s!r}, got {duration_s!r}")
+    if not (isinstance(altitude0_ft, (int, float, np.number)) and math.isfinite(altitude0_ft)):
+        raise ValueError(f"altitude0_ft: must be a finite number, got {altitude0_ft!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    if not (0.0 < rtol < 1e-3):
+        raise ValueError(f"rtol: must be in (0, 1e-3), got {rtol!r}")
+    wind = Wind.constant() if wind is None else wind
+    if not isinstance(wind, Wind):
+        raise ValueError(f"wind: expected a pendctl.simulate.Wind, got {type(wind).__name__}")
+    perp = None
+    if wind_perp_fps is not None:
+        perp = np.asarray(wind_perp_fps, dtype=float)
+        if perp.shape != wind.time_s.shape or not np.all(np.isfinite(perp)):
+            raise ValueError("wind_perp_fps: expected finite values on wind.time_s")
+
+    settings = resolve_effects(effects)
+    streams = np.random.SeedSequence(int(seed)).spawn(len(ALL_EFFECTS) + 1)
+    noise_stream = streams[-1]
+    rngs = {name: np.random.default_rng(streams[i]) for i, name in enumerate(ALL_EFFECTS)}
+    realisation = {
+        name: _realise(name, s, rngs[name], params, duration_s) for name, s in settings.items()
+    }
+
+    n_out = int(round(duration_s / dt_s)) + 1
+    time_s = np.arange(n_out) * float(dt_s)
+    duration = float(time_s[-1])
+    model = _TruthModel(params, settings, realisation, wind, perp, altitude0_ft, duration)
+
+    delay = settings.get("sensor_delay")
+    if delay:
+        # The delayed angle needs the motion before the record: integrate back from t = 0
+        # over a pre-roll (delay + 8 filter time constants) on a grid of 200 Hz or finer.
+        per_sample = max(1, math.ceil(dt_s / 0.005 - 1e-9))
+        h_fine = dt_s / per_sample
+        steps_pre = math.ceil((delay["delay_s"] + 8.0 * delay["filter_time_s"]) / h_fine - 1e-9)
+        t_grid = np.arange((n_out - 1) * per_sample + 1) * h_fine
+        t_pre_grid = -np.arange(steps_pre + 1) * h_fine
+        out_index = np.arange(n_out) * per_sample
+    else:
+        t_grid, out_index = time_s, np.arange(n_out)
+
+    if initial_state is None:
+        wx0, _ = wind.at(0.0)
+        S0 = np.array([0.0, 0.0, float(wx0), params.V_ss_fps, 0.05, 0.0])
+    else:
+        S0 = np.asarray(initial_state, dtype=float).copy()
+        if S0.shape != (6,) or not np.all(np.isfinite(S0)):
+            raise ValueError(
+                "initial_state: expected 6 finite values (x_ft, z_ft, u_fps, w_fps, "
+                "theta_rad, theta_dot_rad_s)"
+            )
+    if "initial_conditions" in settings:
+        s, r = settings["initial_conditions"], realisation["initial_conditions"]
+        S0[2] += r["extra_lateral_fps"]
+        S0[3] /= math.sqrt(s["initial_area_fraction"])  # terminal speed of the smaller area
+        S0[5] += r["extra_rate_rad_s"]
+
+    breaks = list(wind.time_s) + [0.0]
+    if "initial_conditions" in settings:
+        breaks.append(settings["initial_conditions"]["fill_time_s"])
+    y0 = model.initial_vector(S0, 0.0, realisation)
+    Y = _integrate(model, y0, t_grid, breaks, rtol)
+
+    # Sensor: angle in the recorded plane, delayed and filtered, biased.
+    theta_seen = model.theta_seen(t_grid, Y)
+    theta_meas = theta_seen[out_index]
+    if delay:
+        model.frozen_lag = True  # a lag integrated backwards would blow up; hold it
+        Y_pre = _integrate(model, y0, t_pre_grid, breaks, rtol)
+        model.frozen_lag = False
+        t_all = np.concatenate([t_pre_grid[:0:-1], t_grid])
+        seen_all = np.concatenate([model.theta_seen(t_pre_grid, Y_pre)[:0:-1], theta_seen])
+        shifted = np.interp(t_all - delay["delay_s"], t_all, seen_all)
+        tau = delay["filter_time_s"]
+        a = math.exp(-h_fine / tau)
+        b0 = 1.0 - tau * (1.0 - a) / h_fine  # exact for an input linear between grid points
+        b1 = tau * (1.0 - a) / h_fine - a
+        zi = lfilter_zi([b0, b1], [1.0, -a]) * shifted[0]  # at rest before the pre-roll
+        filtered = lfilter([b0, b1], [1.0, -a], shifted, zi=zi)[0]
+        theta_meas = filtered[steps_pre:][out_index]
+    if "sensor_bias" in settings:
+        s = settings["sensor_bias"]
+        drift = 1.0 + s["drift_fraction"] * (time_s / duration - 0.5)
+        theta_meas = theta_meas + math.radians(s["bias_deg"]) * drift
+
+    # Velocity channels and truth diagnostics on the record's samples.
+    Y_out = Y[out_index]
+    states = model.rigid_states(Y_out)
+    probes = []
+    pieces = np.unique(np.concatenate([np.asarray(breaks, float), [0.0, duration]]))
+    pieces = pieces[(pieces >= 0.0) & (pieces <= duration)]
+    piece_of = np.clip(np.searchsorted(pieces, time_s, side="right"), 1, pieces.size - 1)
+    for i in np.unique(piece_of):
+        model.set_piece(pieces[i - 1], pieces[i])
+        for k in np.flatnonzero(piece_of == i):
+            probe = {}
+            model.rhs(time_s[k], Y_out[k], probe)
+            probes.append(probe)
+
+    def column(key):
+        return np.array([pr[key] for pr in probes])
+
+    wx_true, wz_true, wp_true = column("wind_x_fps"), column("wind_z_fps"), column("wind_perp_fps")
+    wx_known, wz_known = wind.at(time_s)
+    u_rel = states[:, 2] - wx_true
+    if model.oop:
+        v_lat = np.hypot(u_rel, Y_out[:, model.i_oop] - wp_true)
+    else:
+        v_lat = np.abs(u_rel)
+    clean = {
+        "theta_rad": theta_meas,
+        "v_down_air_fps": states[:, 3] - wz_known,
+        "v_lat_air_fps": v_lat,
+    }
+    measured = dict(clean)
+    if noise is not None and noise is not False:
+        recipe = FlightRecipe(name="noise", seed=0) if noise is True else noise
+        if not isinstance(recipe, FlightRecipe):
+            raise ValueError(f"noise: expected a bool or a FlightRecipe, got {noise!r}")
+        rng = np.random.default_rng(noise_stream)
+        for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
+            white = recipe.noise_std[key] * rng.standard_normal(n_out)
+            colored = _gauss_markov(rng, n_out, dt_s, recipe.colored_std[key], recipe.noise_time_s)
+            measured[key] = clean[key] + white + colored
+    truth = {
+        "theta_true_rad": theta_seen[out_index],
+        "alpha_rad": column("alpha_rad"),
+        "rho_slug_ft3": column("rho_slug_ft3"),
+        "area_factor": column("area_factor"),
+        "wind_down_true_fps": wz_true,
+        "cn_static": column("cn_static"),
+        "cn_effective": column("cn_effective"),
+        "riser_stretch_ft": column("stretch_ft"),
+        "riser_tension_lbf": column("tension_lbf"),
+        "phi_rad": Y_out[:, model.i_oop + 1] if model.oop else np.zeros(n_out),
+    }
+    return TruthRun(
+        time_s=time_s,
+        theta_rad=measured["theta_rad"],
+        v_down_air_fps=measured["v_down_air_fps"],
+        v_lat_air_fps=measured["v_lat_air_fps"],
+        wind_plane_fps=np.asarray(wx_known, dtype=float),
+        altitude_ft=float(altitude0_ft) - states[:, 1],
+        states=states,
+        clean=clean,
+        truth=truth,
+        params=params,
+        settings=settings,
+        realisation=realisation,
+        seed=int(seed),
+    )
+
+
+# ---------------------------------------------------------------------------- cases
+@dataclass(eq=False)
+class TruthCase:
+    """A sealed diagnosis case: two flights of one vehicle with one effect, and the answer.
+
+    Attributes
+    ----------
+    effect : str
+        ``"none"`` or a name of :data:`EFFECTS` (the answer).
+    magnitude : float
+        Its magnitude in [0, 1] (the answer; 0 for ``"none"``).
+    seed : int
+    train, holdout : FlightData
+        The records handed to the diagnosis (no trace of the answer).
+    params : Parameters
+        Truth baseline parameters (``cdt311`` with the aerodynamic parameters varied).
+    settings : dict
+        Physical settings of the effect, shared by both flights (empty for ``"none"``).
+    train_run, holdout_run : TruthRun
+        Everything behind the records.
+    """
+
+    effect: str
+    magnitude: float
+    seed: int
+    train: FlightData
+    holdout: FlightData
+    params: Parameters
+    settings: dict
+    train_run: TruthRun = field(repr=False)
+    holdout_run: TruthRun = field(repr=False)
+
+    @property
+    def answer(self) -> tuple:
+        """``(effect, magnitude)``."""
+        return self.effect, self.magnitude
+
+    def __repr__(self) -> str:
+        return (
+            f"TruthCase(effect={self.effect!r}, magnitude={self.magnitude:g}, seed={self.seed}, "
+            f"train={self.train.n_samples} samples, holdout={self.holdout.n_samples} samples)"
+        )
+
+
+def _flight_recipe(rng, name, seed, duration_s, dt_s) -> FlightRecipe:
+    """A seed-derived variation of the synthetic-flight wind recipe."""
+    return FlightRecipe(
+        name=name,
+        seed=seed,
+        duration_s=float(duration_s),
+        dt_s=float(dt_s),
+        theta0_deg=float(rng.uniform(5.0, 18.0)),
+        altitude0_ft=float(rng.uniform(12000.0, 25000.0)),
+        plane_azimuth_deg=float(rng.uniform(0.0, 360.0)),
+        wind_toward_deg=float(rng.uniform(0.0, 360.0)),
+        mean_speed_fps=(float(rng.uniform(14.0, 28.0)), float(rng.uniform(6.0, 14.0))),
+        turn_deg=float(rng.uniform(-30.0, 30.0)),
+        gust_std_fps=float(rng.uniform(1.5, 4.0)),
+        gust_time_s=float(rng.uniform(8.0, 25.0)),
+    )
+
+
+def _case_flight(params, effects, flight_seq, name, duration_s, dt_s):
+    wind_seq, state_seq, sim_seq = flight_seq.spawn(3)
+    sim_seed = int(sim_seq.generate_state(1)[0])
+    rng = np.random.default_rng(state_seq)
+    recipe = _flight_recipe(rng, name, sim_seed, duration_s, dt_s)
+    wind_t = np.arange(0.0, math.ceil(duration_s) + 1.0, 1.0)
+    north, east = wind_north_east(recipe, np.random.default_rng(wind_seq), wind_t)
+    plane, perp = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
+    wind = Wind(wind_t, plane, np.zeros_like(plane))
+    theta0 = math.radians(recipe.theta0_deg) * float(rng.choice((-1.0, 1.0)))
+    initial = [
+        0.0,
+        0.0,
+        float(plane[0]) + rng.uniform(-3.0, 3.0),
+        params.V_ss_fps * rng.uniform(0.98, 1.02),
+        theta0,
+        rng.uniform(-0.04, 0.04),
+    ]
+    run = simulate_truth(
+        params, effects, wind, initial, duration_s, dt_s, sim_seed,
+        altitude0_ft=recipe.altitude0_ft, wind_perp_fps=perp, noise=recipe,
+    )  # fmt: skip
+    return run, run.to_flight(name)
+
+
+def make_case(
+    effect,
+    magnitude: float,
+    seed: int,
+    duration_s: float = 300.0,
+    holdout_duration_s: float = 300.0,
+    *,
+    dt_s: float = 0.1,
+    name: str = "case",
+) -> TruthCase:
+    """Make a sealed diagnosis case: a training and a holdout flight with one effect.
+
+    Parameters
+    ----------
+    effect : str or None
+        A name of :data:`EFFECTS`, or None / ``"none"`` for a flight without effect.
+    magnitude : float
+        In [0, 1] (ignored for no effect).
+    seed : int
+        Everything follows from it: the vehicle's aerodynamic parameters (``cdt311``
+        varied uniformly by up to +/-10 %), the effect's random signs, and per flight the
+        winds (the synthetic recipe with seed-varied mean speed, direction, shear and
+        gusts), the initial state, the altitude (12,000-25,000 ft), the effect's
+        realisation and the noise.
+    duration_s, holdout_duration_s : float
+        Lengths of the two records, s.
+    dt_s : float
+        Sample interval (10 Hz).
+    name : str
+        The flights are named ``{name}_train`` and ``{name}_holdout``.
+
+    Returns
+    -------
+    TruthCase
+
+    Examples
+    --------
+    >>> case = make_case("capsule_drag", 0.5, seed=3, duration_s=40.0, holdout_duration_s=40.0)
+    >>> case.answer, list(case.train.columns) == list(FLIGHT_COLUMNS)
+    (('capsule_drag', 0.5), True)
+    """
+    if effect is None or effect == "none":
+        effect, magnitude = "none", 0.0
+    elif effect not in EFFECTS:
+        raise ValueError(f"effect: unknown {effect!r}; choose none or one of {', '.join(EFFECTS)}")
+    magnitude = _check_magnitude(magnitude, effect)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    params_seq, settings_seq, train_seq, holdout_seq = np.random.SeedSequence(int(seed)).spawn(4)
+
+    base = preset("cdt311")
+    factors = 1.0 + np.random.default_rng(params_seq).uniform(-0.1, 0.1, 5)
+    params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
+
+    settings = {}
+    if effect != "none" and magnitude > 0.0:
+        settings = {
+            effect: EFFECTS[effect].settings(magnitude, np.random.default_rng(settings_seq))
+        }
+    train_run, train = _case_flight(params, settings, train_seq, f"{name}_train", duration_s, dt_s)
+    holdout_run, holdout = _case_flight(
+        params, settings, holdout_seq, f"{name}_holdout", holdout_duration_s, dt_s
+    )
+    return TruthCase(
+        effect=effect,
+        magnitude=magnitude,
+        seed=int(seed),
+        train=train,
+        holdout=holdout,
+        params=params,
+        settings=settings,
+        train_run=train_run,
+        holdout_run=holdout_run,
+    )

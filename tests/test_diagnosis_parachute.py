@@ -1,0 +1,89 @@
+"""The parachute diagnosis on sealed truth-simulator cases, and its input checks."""
+
+import dataclasses
+
+import pytest
+
+from pendctl.diagnosis import ParachuteFamily, diagnose
+from pendctl.diagnosis.truth import make_case
+
+CONTRACT = {"baseline", "localisation", "ranking", "verdict"}
+
+
+@pytest.fixture(scope="module")
+def capsule_case():
+    return make_case("capsule_drag", 0.7, seed=11, duration_s=150.0, holdout_duration_s=150.0)
+
+
+@pytest.fixture(scope="module")
+def capsule_result(capsule_case):
+    return diagnose(
+        capsule_case.train,
+        capsule_case.holdout,
+        effects=["capsule_drag", "sensor_bias", "cn_shape"],
+    )
+
+
+def test_names_the_hidden_effect_and_shrinks_the_holdout_gap(capsule_result):
+    v = capsule_result.verdict
+    assert v["effect"] == "capsule_drag"
+    assert v["shrink_holdout_pct"] > 20.0
+    assert v["gap_after"] < v["gap_before"]
+    best = capsule_result.ranking[0]
+    assert best.effect == "capsule_drag" and best.supported
+    assert best.delta_bic < -10.0
+
+
+def test_json_contract_keys(capsule_result):
+    d = capsule_result.to_dict()
+    assert CONTRACT <= set(d)
+    assert {"gap_train", "gap_holdout"} <= set(d["baseline"])
+    assert {"channels", "time_windows", "frequency", "phase_plane"} <= set(d["localisation"])
+    for w in d["localisation"]["time_windows"]:
+        assert {"t_start_s", "t_end_s", "share"} <= set(w)
+    for f in d["localisation"]["frequency"]:
+        assert {"f_hz", "share"} <= set(f)
+    for r in d["ranking"]:
+        assert {
+            "effect",
+            "delta_bic",
+            "shrink_train_pct",
+            "shrink_holdout_pct",
+            "parameters",
+        } <= set(r)
+    assert {"effect", "confidence", "gap_before", "gap_after", "shrink_holdout_pct"} <= set(
+        d["verdict"]
+    )
+    # shrink_holdout_pct = 100 (1 - gap_after / gap_before), as cli.md defines it.
+    v = d["verdict"]
+    assert v["shrink_holdout_pct"] == pytest.approx(100 * (1 - v["gap_after"] / v["gap_before"]))
+
+
+def test_sensor_bias_is_recovered():
+    case = make_case("sensor_bias", 0.8, seed=21, duration_s=150.0, holdout_duration_s=150.0)
+    res = diagnose(case.train, case.holdout, effects=["sensor_bias", "capsule_drag"])
+    assert res.verdict["effect"] == "sensor_bias"
+
+
+def test_different_sampling_is_rejected(capsule_case):
+    slow = capsule_case.holdout.resample(0.2)
+    with pytest.raises(ValueError, match="different sampling"):
+        diagnose(capsule_case.train, slow, effects=["capsule_drag"])
+
+
+def test_short_holdout_is_rejected(capsule_case):
+    short = capsule_case.holdout.window(0.0, 30.0, min_periods=1.0)
+    with pytest.raises(ValueError, match="periods"):
+        diagnose(capsule_case.train, short, effects=["capsule_drag"])
+
+
+def test_missing_column_for_a_requested_effect(capsule_case):
+    no_alt = dataclasses.replace(capsule_case.train, altitude_ft=None)
+    with pytest.raises(ValueError, match="altitude_ft"):
+        diagnose(no_alt, capsule_case.holdout, effects=["density_altitude"])
+    # With the default library the effect is dropped (diagnose notes it) instead.
+    family = ParachuteFamily()
+    dropped = family.require_columns(
+        list(family.candidates), [no_alt, capsule_case.holdout], explicit=False
+    )
+    assert dropped == [("density_altitude", "altitude_ft")]
