@@ -235,6 +235,11 @@ def _cmd_montecarlo(args) -> int:
             f"  P({name} > {block['limit']:g}) = {block['probability']:.4f} "
             f"[{lo:.4f}, {hi:.4f}] (illustrative limit)"
         )
+    if len(result.not_landed):
+        _info(
+            f"  {len(result.not_landed)} run(s) did not land (state left the model's domain); "
+            "see exceedance.*.counting_not_landed"
+        )
     _info(f"wrote {result.results_path} ({result.elapsed_s:.1f} s)")
     _write_json(args.json, result.to_dict())
     return 0

@@ -12,11 +12,13 @@ Extra states: ``cn_lag`` (lagged normal-force coefficient), ``e_ft`` and ``e_dot
 
 - ``Q_CL``: linear damping of the capsule's air-relative velocity, lbf/(ft/s);
 - ``Q_TAU``: first-order lag time constant of C_N,total, s (0 = quasi-steady);
-- ``Q_MU``: added rotational inertia as a fraction of the dumbbell's;
+- ``Q_MU``: added mass of the canopy as a fraction of m_C: it adds Q_MU m_C to the mass
+  that Eq. 1 accelerates and scales the rotational inertia by (1 + Q_MU);
 - ``Q_WB``, ``Q_ZB``: bounce frequency (rad/s) and damping ratio of a linear riser
   stretch mode driven by the axial force (0 = rigid);
 - ``Q_KH``: inverse scale height of an exponential atmosphere rho0 exp(-h KH), 1/ft;
-- ``Q_C5``: quintic term of C_N, C5 (alpha^5 - alpha_o^4 alpha) / alpha_o^4;
+- ``Q_C5``, ``Q_C7``: quintic and septic terms of C_N, C5 (alpha^5 - alpha_o^4 alpha) /
+  alpha_o^4 + C7 (alpha^7 - alpha_o^6 alpha) / alpha_o^6 (zeros kept at +/- alpha_o);
 - ``Q_CNAD2``: C_Nadot(alpha) = C_Nadot (1 + CNAD2 alpha^2);
 - ``Q_RINF``, ``Q_TINF``: inflation, S(t) = S (1 - RINF exp(-t / TINF)).
 """
@@ -30,8 +32,8 @@ import numpy as np
 
 from .. import _kernels as K
 
-Q_CL, Q_TAU, Q_MU, Q_WB, Q_ZB, Q_KH, Q_C5, Q_CNAD2, Q_RINF, Q_TINF = range(K.N_P, K.N_P + 10)
-N_Q = K.N_P + 10
+Q_CL, Q_TAU, Q_MU, Q_WB, Q_ZB, Q_KH, Q_C5, Q_CNAD2, Q_RINF, Q_TINF, Q_C7 = range(K.N_P, K.N_P + 11)
+N_Q = K.N_P + 11
 N_AUG = 9  # x, z, u, w, theta, theta_dot, cn_lag, e_ft, e_dot_fps
 
 
@@ -58,6 +60,7 @@ def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
     ca = P[K.P_CA0] + 0.5 * P[K.P_CAA] * ao * (a2 / (ao * ao) - 1.0)
     cn = P[K.P_CNA] / (2.0 * ao * ao) * (a2 * alpha - ao * ao * alpha)
     cn += P[Q_C5] * (a2 * a2 * alpha - ao**4 * alpha) / ao**4
+    cn += P[Q_C7] * (a2 * a2 * a2 * alpha - ao**6 * alpha) / ao**6
     cnad = P[K.P_CNAD] * (1.0 + P[Q_CNAD2] * a2)
     cn_total = cn - P[K.P_SIGN] * cnad * thd
     area = P[K.P_S]
@@ -87,8 +90,9 @@ def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
         torque = rl * (cth * flx - sth * flz)
     out[0] = s[2]
     out[1] = s[3]
-    out[2] = fx / m
-    out[3] = fz / m
+    m_eff = m + P[Q_MU] * P[K.P_MC]
+    out[2] = fx / m_eff
+    out[3] = fz / m_eff
     out[4] = thd
     inertia = P[K.P_MC] * P[K.P_ML] * P[K.P_L] ** 2 / m
     thdd = -((P[K.P_MC] * P[K.P_G] - P[K.P_WC]) * sth - az) / (P[K.P_MC] * P[K.P_L])

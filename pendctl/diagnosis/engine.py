@@ -40,10 +40,20 @@ indistinguishable set reported beside it. With no supported candidate the verdic
 ``none`` when the baseline residual shows no significant structure in the localisation,
 otherwise ``unexplained`` (with a description of the residual and a sparse-regression
 term suggestion from the family, when it has one).
+
+Pairs (families with ``combinations = True`` only): when no single candidate is
+supported, the pairs ``a+b`` of tried candidates in which at least one member alone is
+backed by the training data (Delta BIC below ``-bic_threshold``) are fitted and scored the
+same way and held to the same rules. Two effects present at once can each be compensated by the
+baseline's own parameters when added alone (a viscous coefficient that is a compromise
+between a constant and a quadratic loss); only the pair then closes the gap. A supported
+pair is the verdict: ``effect`` is the member that does better alone on the holdout,
+``combined_with`` names the other, and the confidence is at most ``medium``.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -155,6 +165,8 @@ class ModelFamily:
     candidates: dict = {}
     #: Output-error settings suited to the family's models.
     estimator_settings: dict = {}
+    #: Whether :meth:`problem` accepts a pair ``"a+b"`` of candidates (module notes).
+    combinations: bool = False
 
     def check_records(self, train: Sequence, holdout: Sequence) -> None:
         """Raise a one-line ValueError for records the family cannot diagnose."""
@@ -166,6 +178,15 @@ class ModelFamily:
         """(time_s, angle, rate) of the oscillating channel, for the localisation."""
         raise NotImplementedError
 
+    def candidate_start(self, effect, records, problem, result) -> dict:
+        """Data-driven start values ``name -> value`` for a candidate's extras (optional).
+
+        ``problem`` and ``result`` are the baseline's fit on ``records``; a family can read
+        an effect's signature off the baseline residual (a bounce frequency, a slow drift)
+        instead of starting a frequency-like parameter blind.
+        """
+        return {}
+
     def extra_bands(self, record) -> dict | None:
         """Further localisation bins ``name -> boolean mask`` for a record (optional)."""
         return None
@@ -173,6 +194,14 @@ class ModelFamily:
     def suggest_terms(self, records, residuals) -> list:
         """Sparse-regression suggestion of missing terms from the residual (optional)."""
         return []
+
+    def localisation_extras(self, sides: dict) -> dict:
+        """Family-specific localisation entries, merged into ``localisation`` (optional).
+
+        ``sides`` maps ``"train"`` and ``"holdout"`` to ``(records, problem, fit)`` of the
+        re-identified baseline (the holdout fit has the training parameters fixed).
+        """
+        return {}
 
 
 # --------------------------------------------------------------------------- measures
@@ -578,6 +607,9 @@ class GapDiagnosis:
         are reported as indistinguishable from it.
     alpha : float
         Significance level of the localisation.
+    warmup_periods : float
+        The baseline is first fitted on this many periods at the start of each record,
+        then on the whole record from there.
     progress : callable, optional
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
@@ -593,6 +625,7 @@ class GapDiagnosis:
         min_shrink_pct: float = 5.0,
         tie_tolerance: float = 0.02,
         alpha: float = 0.01,
+        warmup_periods: float = 4.0,
         progress=None,
         estimator_settings=None,
     ):
@@ -605,6 +638,7 @@ class GapDiagnosis:
         self.min_shrink_pct = float(min_shrink_pct)
         self.tie_tolerance = float(tie_tolerance)
         self.alpha = float(alpha)
+        self.warmup_periods = float(warmup_periods)
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
         self.result_: DiagnosisResult | None = None
@@ -620,6 +654,26 @@ class GapDiagnosis:
         prob, res = self._fit(holdout, effect=shared["__effect__"], fixed=shared, start=start)
         return prob, res, gap(prob.z, res.y_fit, prob.slices)
 
+    def _warm_start(self, records, fixed=None):
+        """Fit the first few periods first: a self-excited oscillation fitted over a long
+        record from a guessed phase can lock onto the wrong cycle (phase slip)."""
+        t, angle, _ = self.family.oscillation(records[0])
+        f0 = _fundamental(t, angle)
+        if not (np.isfinite(f0) and f0 > 0):
+            return None
+        horizon = self.warmup_periods / f0
+        short = [
+            r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
+            if r.duration_s > 1.5 * horizon
+            else r
+            for r in records
+        ]
+        if all(s is r for s, r in zip(short, records, strict=True)):
+            return None
+        effect = fixed["__effect__"] if fixed else None
+        prob, res = self._fit(short, effect=effect, fixed=fixed)
+        return dict(zip(prob.names, res.parameters, strict=True))
+
     def fit(self, train: Sequence, holdout: Sequence) -> DiagnosisResult:
         """Diagnose ``train`` records, scoring on ``holdout`` records."""
         train, holdout = list(train), list(holdout)
@@ -628,11 +682,12 @@ class GapDiagnosis:
         self.family.check_records(train, holdout)
         fam = self.family
         self.progress("fitting the baseline")
-        bprob, bres = self._fit(train)
+        bprob, bres = self._fit(train, start=self._warm_start(train))
         base_shared = bprob.decode(bres.parameters)
         base_shared["__effect__"] = None
         gap_train0 = gap(bprob.z, bres.y_fit, bprob.slices)
-        hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared)
+        hold_start = self._warm_start(holdout, fixed=base_shared)
+        hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared, start=hold_start)
         # Candidates start from the baseline optimum (their extras at the "off" value), so
         # each fit is a short refinement and cannot fall into a far local minimum.
         warm_train = dict(zip(bprob.names, bres.parameters, strict=True))
@@ -644,52 +699,70 @@ class GapDiagnosis:
 
         self.progress("localising the residual")
         loc = self._localise(train, bprob, bres)
+        loc.update(
+            fam.localisation_extras(
+                {"train": (train, bprob, bres), "holdout": (holdout, hprob0, hres0)}
+            )
+        )
 
-        ranking = []
-        for i, effect in enumerate(self.effects):
-            self.progress(f"candidate {i + 1}/{len(self.effects)}: {effect}")
+        def evaluate(effect):
+            members = effect.split("+")
             try:
-                cprob, cres = self._fit(train, effect=effect, start=warm_train)
+                start = dict(warm_train)
+                for member in members:
+                    start.update(fam.candidate_start(member, train, bprob, bres))
+                cprob, cres = self._fit(train, effect=effect, start=start)
                 shared = cprob.decode(cres.parameters)
                 shared["__effect__"] = effect
                 hprob, hres, gap_hold = self._score_holdout(holdout, shared, start=warm_hold)
             except (ValueError, FloatingPointError) as exc:
-                ranking.append(
-                    CandidateResult(
-                        effect,
-                        {},
-                        math.inf,
-                        math.nan,
-                        math.nan,
-                        math.nan,
-                        math.nan,
-                        [],
-                        False,
-                        message=str(exc),
-                    )  # fmt: skip
-                )
-                continue
+                return CandidateResult(
+                    effect,
+                    {},
+                    math.inf,
+                    math.nan,
+                    math.nan,
+                    math.nan,
+                    math.nan,
+                    [],
+                    False,
+                    message=str(exc),
+                )  # fmt: skip
             gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
             bic = _bic(cres.residuals, cprob.slices, len(cprob.names), n_eff)
-            extra = {k: v for k, v in shared.items() if k in fam.candidates[effect].shared}
-            ranking.append(
-                CandidateResult(
-                    effect=effect,
-                    parameters=extra,
-                    delta_bic=bic - bic0,
-                    gap_train=gap_tr,
-                    gap_holdout=gap_hold,
-                    shrink_train_pct=100.0 * (1.0 - gap_tr / gap_train0),
-                    shrink_holdout_pct=100.0 * (1.0 - gap_hold / gap_hold0),
-                    channel_gaps_holdout=list(channel_gaps(hprob.z, hres.y_fit, hprob.slices)),
-                    converged=bool(cres.converged),
-                    message=cres.message,
+            names = {k for m in members for k in fam.candidates[m].shared}
+            extra = {k: v for k, v in shared.items() if k in names}
+            return CandidateResult(
+                effect=effect,
+                parameters=extra,
+                delta_bic=bic - bic0,
+                gap_train=gap_tr,
+                gap_holdout=gap_hold,
+                shrink_train_pct=100.0 * (1.0 - gap_tr / gap_train0),
+                shrink_holdout_pct=100.0 * (1.0 - gap_hold / gap_hold0),
+                channel_gaps_holdout=list(channel_gaps(hprob.z, hres.y_fit, hprob.slices)),
+                converged=bool(cres.converged),
+                message=cres.message,
+            )
+
+        def mark(results):
+            for c in results:
+                c.supported = bool(
+                    c.delta_bic < -self.bic_threshold and c.shrink_holdout_pct > self.min_shrink_pct
                 )
-            )
-        for c in ranking:
-            c.supported = bool(
-                c.delta_bic < -self.bic_threshold and c.shrink_holdout_pct > self.min_shrink_pct
-            )
+
+        ranking = []
+        for i, effect in enumerate(self.effects):
+            self.progress(f"candidate {i + 1}/{len(self.effects)}: {effect}")
+            ranking.append(evaluate(effect))
+        mark(ranking)
+        if fam.combinations and not any(c.supported for c in ranking):
+            backed = {c.effect for c in ranking if c.delta_bic < -self.bic_threshold}
+            pairs = [(a, b) for a, b in itertools.combinations(self.effects, 2) if {a, b} & backed]
+            for i, (a, b) in enumerate(pairs):
+                self.progress(f"pair {i + 1}/{len(pairs)}: {a}+{b}")
+                ranking.append(evaluate(f"{a}+{b}"))
+            mark(ranking)
         ranking.sort(
             key=lambda c: (not c.supported, -np.nan_to_num(c.shrink_holdout_pct, nan=-1e9))
         )
@@ -749,18 +822,32 @@ class GapDiagnosis:
                 else math.inf
             )
             confidence = "high" if not ties and margin > 0.1 else ("medium" if not ties else "low")
-            return (
-                {
-                    "effect": best.effect,
-                    "confidence": confidence,
-                    "indistinguishable_from": ties,
-                    "gap_before": gap_hold0,
-                    "gap_after": best.gap_holdout,
-                    "shrink_holdout_pct": best.shrink_holdout_pct,
-                    "delta_bic": best.delta_bic,
-                },
-                notes,
-            )
+            verdict = {
+                "effect": best.effect,
+                "confidence": confidence,
+                "indistinguishable_from": ties,
+                "gap_before": gap_hold0,
+                "gap_after": best.gap_holdout,
+                "shrink_holdout_pct": best.shrink_holdout_pct,
+                "delta_bic": best.delta_bic,
+            }
+            if "+" in best.effect:
+                # Lead with the member that does better alone on the holdout.
+                alone = {c.effect: c for c in ranking if "+" not in c.effect}
+                members = sorted(
+                    best.effect.split("+"),
+                    key=lambda m: np.nan_to_num(alone[m].gap_holdout, nan=math.inf),
+                )
+                verdict["effect"] = members[0]
+                verdict["combined_with"] = members[1:]
+                verdict["confidence"] = "low" if confidence == "low" else "medium"
+                notes.append(
+                    f"no single candidate closes the gap; {members[0]} together with "
+                    f"{' and '.join(members[1:])} does (holdout gap {gap_hold0:.4g} -> "
+                    f"{best.gap_holdout:.4g}); alone: "
+                    + ", ".join(f"{m} {alone[m].gap_holdout:.4g}" for m in members)
+                )
+            return verdict, notes
         if loc.get("significant"):
             effect = "unexplained"
             notes.append("significant residual structure that no candidate closes")

@@ -8,21 +8,23 @@ augmented kernel of :mod:`pendctl.diagnosis._augmented`:
 ========================  =====================================================  ===========
 effect                    candidate form                                         parameters
 ========================  =====================================================  ===========
-``vertical_wind``         piecewise-linear W_z(t), knots every 30 s               per record
+``vertical_wind``         piecewise-linear W_z(t), knots every 15 s               per record
 ``density_altitude``      rho = rho_ref exp(-h KH) along the recorded altitude    shared
 ``riser_elasticity``      linear riser-stretch mode driven by the axial force    shared
 ``capsule_drag``          linear damping of the capsule's air-relative velocity  shared
 ``sensor_bias``           constant offset of the measured theta                  per record
 ``sensor_delay``          theta channel delayed by tau (linear interpolation)    shared
-``cn_shape``              quintic term added to the cubic C_N of Eq. 6           shared
+``cn_shape``              quintic and septic terms added to the cubic of Eq. 6   shared
 ``damping_alpha``         C_Nadot (1 + c2 alpha^2)                               shared
 ``initial_conditions``    drag area S (1 - r exp(-t / tau)) at the record start   shared
 ``aero_lag``              first-order lag of C_N,total                           shared
-``apparent_mass``         added rotational inertia (fraction)                    shared
+``apparent_mass``         added canopy mass, translation and rotation (fraction)  shared
 ========================  =====================================================  ===========
 
-Vertical wind enters the measured V_n3,air as conventions.md defines it (w - W_z with the
-candidate's W_z).
+An unmeasured vertical wind drives the dynamics but not the record: V_n3,air in a flight
+file is the CM velocity less the *best-estimated* wind (none in the Down direction, the
+paper's complaint), so the candidate's W_z enters the physics only, and its signature is
+the slow structure it leaves in V_n3,air (effects.md).
 """
 
 from __future__ import annotations
@@ -41,12 +43,13 @@ from .engine import Candidate, FitProblem, ModelFamily
 
 __all__ = ["ParachuteFamily", "PARACHUTE_CANDIDATES"]
 
-_KNOT_SPACING_S = 30.0
+# Vertical-wind knots: 15 s resolves gusts of periods down to about 30 s.
+_KNOT_SPACING_S = 15.0
 
 PARACHUTE_CANDIDATES = {
     c.name: c
     for c in (
-        Candidate("vertical_wind", "piecewise-linear vertical wind, knots every 30 s",
+        Candidate("vertical_wind", "piecewise-linear vertical wind, knots every 15 s",
                   per_record=("wz_knots",)),
         Candidate("density_altitude", "exponential density along the recorded altitude",
                   shared=("rho_lapse_per_kft",), requires=("altitude_ft",)),
@@ -57,14 +60,16 @@ PARACHUTE_CANDIDATES = {
         Candidate("sensor_bias", "constant theta offset", per_record=("theta_bias_rad",)),
         Candidate("sensor_delay", "theta channel delayed relative to the velocities",
                   shared=("theta_delay_s",)),
-        Candidate("cn_shape", "quintic term in C_N(alpha)", shared=("CN_quintic",)),
+        Candidate("cn_shape", "quintic and septic terms in C_N(alpha)",
+                  shared=("CN_quintic", "CN_septic")),
         Candidate("damping_alpha", "C_Nadot(alpha) = C_Nadot (1 + c2 alpha^2)",
                   shared=("CNadot_alpha2_per_rad2",)),
         Candidate("initial_conditions", "drag area still growing at the record start",
                   shared=("inflation_ratio", "inflation_tau_s")),
         Candidate("aero_lag", "first-order lag of the normal force",
                   shared=("normal_force_lag_s",)),
-        Candidate("apparent_mass", "added rotational inertia", shared=("added_inertia_ratio",)),
+        Candidate("apparent_mass", "added canopy mass (translation and rotation)",
+                  shared=("added_inertia_ratio",)),
     )
 }  # fmt: skip
 
@@ -77,6 +82,7 @@ _EXTRA = {
     "capsule_damping_lbf_per_fps": (0.5, 0.0, 300.0, A.Q_CL, 1.0),
     "theta_delay_s": (0.02, 0.0, 3.0, None, 1.0),
     "CN_quintic": (0.0, -2.0, 2.0, A.Q_C5, 1.0),
+    "CN_septic": (0.0, -2.0, 2.0, A.Q_C7, 1.0),
     "CNadot_alpha2_per_rad2": (0.0, -20.0, 20.0, A.Q_CNAD2, 1.0),
     "inflation_ratio": (0.05, 0.0, 0.95, A.Q_RINF, 1.0),
     "inflation_tau_s": (5.0, 0.3, 60.0, A.Q_TINF, 1.0),
@@ -288,14 +294,9 @@ class ParachuteFamily(ModelFamily):
                 S0[:, 5] = ic[:, 1]
                 Wx = np.tile(su.wx, (B, 1))
                 Wz = np.tile(su.wz, (B, 1))
-                wz_model_out = None
                 if "wz_knots" in extras:
                     knots = P[:, extras["wz_knots"]]
-                    add = np.array([np.interp(su.wind_time, su.knot_t, kn) for kn in knots])
-                    Wz = Wz + add
-                    wz_model_out = np.array(
-                        [np.interp(su.sim.time_s, su.knot_t, kn) for kn in knots]
-                    )
+                    Wz = Wz + np.array([np.interp(su.wind_time, su.knot_t, kn) for kn in knots])
                     S0[:, 3] += knots[:, 0]
                 if np.any(ok):
                     states = A.integrate_aug_batch(
@@ -323,8 +324,6 @@ class ParachuteFamily(ModelFamily):
                     if "theta_bias_rad" in extras:
                         theta = theta + P[ok][:, extras["theta_bias_rad"]]
                     v_down = states[:, :, 3] - wz_t
-                    if wz_model_out is not None:
-                        v_down = v_down - wz_model_out[ok]
                     v_lat = np.abs(states[:, :, 2] - wx_t)
                     Y[ok, slices[i], 0] = theta
                     Y[ok, slices[i], 1] = v_down
@@ -348,6 +347,31 @@ class ParachuteFamily(ModelFamily):
         )
 
     # ------------------------------------------------------------------ residual
+    def candidate_start(self, effect, records, problem, result):
+        """Start the bounce frequency at the V_n3,air residual's spectral peak and the
+        vertical-wind knots at the smoothed V_n3,air residual (its signature)."""
+        start = {}
+        for i, sl in enumerate(problem.slices):
+            v = result.residuals[sl, 1]
+            su = self._setup(records[i])
+            dt = records[i].dt_s
+            if effect == "riser_elasticity" and i == 0:
+                spec = np.abs(np.fft.rfft((v - v.mean()) * np.hanning(v.size)))
+                f = np.fft.rfftfreq(v.size, dt)
+                band = (f > 0.15) & (f < min(2.5, 0.45 / dt))
+                if np.any(band):
+                    f_peak = f[band][np.argmax(spec[band])]
+                    start["bounce_omega_rad_s"] = float(2 * np.pi * f_peak)
+            if effect == "vertical_wind":
+                k = max(1, int(round(5.0 / dt)))
+                smooth = np.convolve(
+                    np.pad(v, k, mode="edge"), np.ones(2 * k + 1) / (2 * k + 1), "valid"
+                )
+                knots = np.interp(su.knot_t, su.time_s, smooth)
+                for j, value in enumerate(knots):
+                    start[f"wz_{j}_fps@{i}"] = float(value)
+        return start
+
     def extra_bands(self, record):
         """Amplitude bands of the swing (the first, middle and last thirds of the record)."""
         n = record.n_samples
