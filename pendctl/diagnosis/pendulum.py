@@ -30,7 +30,10 @@ effect                candidate form                                         par
 ====================  =====================================================  ==============
 
 ``mu`` and ``q`` are bounded below by zero (a friction or drag that feeds energy in is
-not physical); ``k3``, ``b`` and ``tau`` take either sign.
+not physical), and so is ``c``; ``k3``, ``b`` and ``tau`` take either sign. The family
+accepts pairs ``"a+b"`` (``combinations = True``): when no single effect is supported the
+engine tries them (a constant plus a quadratic loss, each alone absorbed by a compromise
+viscous ``c``, is the MultiArm case).
 
 Choices that matter:
 
@@ -42,8 +45,8 @@ Choices that matter:
 - **Sensor bias is shared**, one offset for all records: a calibration offset belongs
   to the sensor, so it must transfer to the holdout, which then tests it (a per-record
   offset would let every holdout piece absorb its own mean residual). A slow drift of the
-  offset (the MultiArm record's equilibrium drifts by 1.2e-3 rad over 55 s) is below
-  what the shared offset can resolve against the damping error.
+  centre is then left in the residual: on the MultiArm record it is 1.2e-3 rad over
+  55 s, a tenth of the damping-law residual there.
 - **Sensor delay needs the rate channel.** The system is autonomous, so a delayed theta
   from one initial state is the undelayed theta from a shifted initial state: with theta
   as the only output a delay is exactly absorbed by the free initial state. It is
@@ -89,6 +92,7 @@ __all__ = [
     "PendulumFamily",
     "PENDULUM_CANDIDATES",
     "AMPLITUDE_BANDS_RAD",
+    "classify_decay",
     "DecayEnvelope",
     "decay_envelope",
     "join_consecutive",
@@ -703,6 +707,13 @@ class DecayEnvelope:
         ax.set_xlabel("amplitude A [rad]")
         ax.set_ylabel("log-decrement per cycle [-]")
         ax.legend(fontsize=8)
+        from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+        for ax in axes:  # plain numbers on the log axes
+            ax.xaxis.set_major_formatter(ScalarFormatter())
+            ax.xaxis.set_minor_formatter(NullFormatter())
+        axes[0].yaxis.set_major_formatter(ScalarFormatter())
+        axes[0].yaxis.set_minor_formatter(NullFormatter())
         return axes
 
 
