@@ -261,6 +261,119 @@ def _cmd_gapbench(args) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- identify
+def _flight_from_args(args):
+    """The flight of ``args.flight``, strictly read, cut to ``--t-start``/``--t-end``."""
+    from .flightdata import read_flight
+
+    flight = read_flight(args.flight, plane_azimuth_deg=args.plane_azimuth)
+    if args.t_start is not None or args.t_end is not None:
+        flight = flight.window(args.t_start, args.t_end)
+    return flight
+
+
+def _cmd_identify(args) -> int:
+    """``pendctl identify``: fit report to stderr, the cli.md JSON to ``--json``.
+
+    Exit status 0 also when the fit does not converge: the JSON then says
+    ``"converged": false`` and a warning goes to stderr (non-convergence is a result
+    about the data and the model, not bad input).
+    """
+    from .identify.parachute import identify
+
+    flight = _flight_from_args(args)
+    # Start values and Table 1: preset (or --params-file), then the flight's sidecar,
+    # then --param on top.
+    base = load_toml(args.params_file) if args.params_file else preset(args.preset)
+    params = flight.parameters(base=base)
+    if args.param:
+        params = params.replace(**dict(args.param))
+    settings = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
+    _info(
+        f"identifying {flight.name}: {flight.n_samples} samples, "
+        f"t = {flight.time_s[0]:g}..{flight.time_s[-1]:g} s, initial state "
+        + ("from the first samples" if args.no_initial_state else "estimated")
+        + "..."
+    )
+    est = identify(
+        flight,
+        params,
+        estimate_initial_state=not args.no_initial_state,
+        progress=lambda message: _info(f"  {message}"),
+        **settings,
+    )
+    _info(est.report())
+    if not est.converged:
+        _info(f"pendctl identify: warning: the fit did not converge ({est.result.message})")
+    _write_json(args.json, est.to_dict())
+    if args.json is not None:
+        _info(f"wrote {args.json}")
+    return 0
+
+
+def _read_estimates(path: Path) -> dict:
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise UsageError(f"{path}: estimates file not found") from None
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read the estimates file ({exc.strerror})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise UsageError(
+            f"{path}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
+        ) from None
+    if not isinstance(data, dict):
+        raise UsageError(f"{path}: expected a JSON object with key 'parameters'")
+    return data
+
+
+def _cmd_predict(args) -> int:
+    from .identify.parachute import predict, prediction_parameters
+
+    estimates = _read_estimates(args.estimates)
+    flight = _flight_from_args(args)
+    try:
+        params = prediction_parameters(flight, estimates)
+    except ValueError as exc:
+        raise UsageError(f"{args.estimates}: {exc}") from None
+    _info(f"predicting {flight.name} with the estimates of {args.estimates}...")
+    result = predict(flight, params, estimate_initial_state=not args.no_initial_state)
+    th = result.fit["theta_rad"]
+    _info(
+        f"  theta rms {th['rms']:.4g} rad, amplitude error {th['amplitude_error_pct']:+.2f} %, "
+        f"frequency error {th['frequency_error_pct']:+.2f} %"
+    )
+    for key in ("v_down_air_fps", "v_lat_air_fps"):
+        _info(f"  {key} rms {result.fit[key]['rms']:.4g}")
+    _write_json(args.json, result.to_dict())
+    if args.json is not None:
+        _info(f"wrote {args.json}")
+    return 0
+
+
+def _add_flight_options(p: argparse.ArgumentParser):
+    p.add_argument("flight", type=Path, metavar="FLIGHT.csv", help="flight-data CSV")
+    p.add_argument(
+        "--no-initial-state",
+        action="store_true",
+        help="take the initial state from the first samples instead of estimating it",
+    )
+    p.add_argument(
+        "--t-start", type=_finite_float, metavar="S", help="first time of the window used, s"
+    )
+    p.add_argument(
+        "--t-end", type=_finite_float, metavar="S", help="last time of the window used, s"
+    )
+    p.add_argument(
+        "--plane-azimuth",
+        type=_finite_float,
+        metavar="DEG",
+        help="azimuth of n1 for north/east wind columns (overrides the sidecar)",
+    )
+
+
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="pendctl", description=__doc__.splitlines()[0])
     from . import __version__
@@ -328,6 +441,28 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--overwrite", action="store_true", help="discard the folder, do not resume")
     p.set_defaults(func=_cmd_montecarlo)
+
+    p = sub.add_parser(
+        "identify",
+        help="output-error estimate of the aerodynamic parameters from a flight",
+        description="Estimate CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot (and the "
+        "initial state) by output error. Exit status 0 also when the fit does not "
+        'converge; the JSON then has "converged": false and a warning goes to stderr.',
+    )
+    _add_flight_options(p)
+    _add_params_options(p)
+    p.add_argument(
+        "--max-iterations", type=_count, help="Gauss-Newton iteration limit (default 100)"
+    )
+    p.set_defaults(func=_cmd_identify)
+
+    p = sub.add_parser("predict", help="fit metrics of identified parameters on another flight")
+    _add_flight_options(p)
+    p.add_argument(
+        "--estimates", type=Path, required=True, help="the JSON written by pendctl identify"
+    )
+    p.add_argument("--json", type=Path, help="write the machine-readable result here")
+    p.set_defaults(func=_cmd_predict)
     return parser
 
 
