@@ -1,0 +1,256 @@
+"""Result cache of the report build, keyed by what the results depend on.
+
+A key is the SHA-256 of: the item's name, its inputs (a JSON-ready dict: parameters,
+options), the pendctl version, the Python, numpy, scipy, sympy, control and matplotlib
+versions, and the source of every pendctl module the item's entry modules import,
+directly or not (:func:`module_closure`, from the import statements of the source, so a
+lazy import inside a function counts too). Changing any of them gives a new key; the old
+entry is then simply not found.
+
+Two kinds of entries live under ``<root>``:
+
+* ``results/<name>-<key>.pkl``: a computed result object (pickle), for the expensive
+  computations (:meth:`ResultCache.load_result` / :meth:`ResultCache.store_result`);
+* ``sections/<name>-<key>/``: a rendered report section, i.e. its document blocks and
+  numbers as JSON plus its figure and table files, so that a re-run with unchanged inputs
+  neither recomputes nor redraws it (:meth:`ResultCache.load_section` /
+  :meth:`ResultCache.store_section`).
+
+Examples
+--------
+>>> import tempfile
+>>> cache = ResultCache(tempfile.mkdtemp())
+>>> key = cache.key("demo", {"n": 3}, modules=("pendctl.params",))
+>>> cache.load_result("demo", key) is None
+True
+>>> cache.store_result("demo", key, [1, 2, 3])
+True
+>>> cache.load_result("demo", key)
+[1, 2, 3]
+>>> key != cache.key("demo", {"n": 4}, modules=("pendctl.params",))
+True
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+import hashlib
+import json
+import pickle
+import shutil
+import sys
+from pathlib import Path
+
+__all__ = ["ResultCache", "module_closure", "source_digest"]
+
+_PACKAGE_ROOT = Path(__file__).resolve().parents[1]  # .../pendctl
+_VERSIONED = ("numpy", "scipy", "sympy", "control", "matplotlib", "numba", "pandas")
+
+
+def _module_file(name: str) -> Path | None:
+    """Source file of pendctl module ``name`` (``pendctl.a.b``), or None if there is none."""
+    parts = name.split(".")
+    if parts[0] != "pendctl":
+        return None
+    base = _PACKAGE_ROOT.joinpath(*parts[1:])
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _resolve(module: str, is_package: bool, node: ast.ImportFrom) -> list[str]:
+    """Modules an ``import from`` statement needs: the submodules it names, and the base
+    module when it takes names from the base's own namespace."""
+    if node.level == 0:
+        base = node.module or ""
+    else:
+        parts = module.split(".")
+        keep = len(parts) - node.level + (1 if is_package else 0)
+        base = ".".join(parts[:keep] + ([node.module] if node.module else []))
+    subs = [f"{base}.{a.name}" for a in node.names if _module_file(f"{base}.{a.name}")]
+    from_namespace = len(subs) < len(node.names)
+    return ([base] if from_namespace else []) + subs
+
+
+@functools.cache
+def _imports(module: str) -> tuple[str, ...]:
+    path = _module_file(module)
+    if path is None:
+        return ()
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    is_package = path.name == "__init__.py"
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            found += _resolve(module, is_package, node)
+        elif isinstance(node, ast.Call) and getattr(node.func, "attr", "") == "import_module":
+            # importlib.import_module(f".{name}", __name__): the package's lazy submodules
+            if is_package:
+                found += [
+                    f"{module}.{p.stem}" for p in path.parent.glob("*.py") if p.stem != "__init__"
+                ]
+    # Parent packages are not followed: their __init__ runs, but what a module computes
+    # does not depend on the siblings a package re-exports.
+    out = [n for n in dict.fromkeys(found) if n.startswith("pendctl")]
+    return tuple(n for n in out if _module_file(n) is not None)
+
+
+def module_closure(modules) -> tuple[str, ...]:
+    """The pendctl modules that ``modules`` import, directly or not (themselves included).
+
+    Examples
+    --------
+    >>> "pendctl.params" in module_closure(["pendctl.simulate"])
+    True
+    """
+    seen: set[str] = set()
+    stack = [m for m in modules if _module_file(m) is not None]
+    while stack:
+        name = stack.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        stack.extend(_imports(name))
+    return tuple(sorted(seen))
+
+
+def source_digest(modules=(), files=()) -> str:
+    """SHA-256 over the sources of :func:`module_closure` of ``modules`` and of ``files``."""
+    h = hashlib.sha256()
+    for name in module_closure(modules):
+        h.update(name.encode())
+        h.update(_module_file(name).read_bytes())
+    for path in sorted(map(Path, files)):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _versions() -> dict:
+    from importlib import metadata
+
+    out = {"python": sys.version.split()[0]}
+    for dist in ("pendctl", *_VERSIONED):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+class ResultCache:
+    """Pickled results and rendered sections under ``root``, keyed by :meth:`key`.
+
+    Parameters
+    ----------
+    root : path
+        Cache folder (created on first store).
+    enabled : bool
+        With False nothing is read (every load misses); stores still write, so the next
+        enabled run finds fresh entries.
+    """
+
+    def __init__(self, root, enabled: bool = True):
+        self.root = Path(root)
+        self.enabled = bool(enabled)
+
+    def key(self, name: str, inputs: dict, modules=(), files=()) -> str:
+        """Hex key of ``name`` with ``inputs`` (JSON-ready), the sources of ``modules`` (and
+        the modules they import) and the content of ``files``."""
+        payload = json.dumps(
+            {
+                "name": name,
+                "inputs": inputs,
+                "versions": _versions(),
+                "sources": source_digest(modules, files),
+            },
+            sort_keys=True,
+            default=repr,
+        )
+        return hashlib.sha256(payload.encode()).hexdigest()[:20]
+
+    # ------------------------------------------------------------------ results
+    def _result_path(self, name, key) -> Path:
+        return self.root / "results" / f"{name}-{key}.pkl"
+
+    def load_result(self, name: str, key: str):
+        """The stored object, or None when absent, disabled or unreadable."""
+        path = self._result_path(name, key)
+        if not self.enabled or not path.is_file():
+            return None
+        try:
+            with path.open("rb") as f:
+                return pickle.load(f)
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            return None
+
+    def store_result(self, name: str, key: str, obj) -> bool:
+        """Pickle ``obj``; False (nothing stored) when it cannot be pickled."""
+        path = self._result_path(name, key)
+        try:
+            data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        except (pickle.PicklingError, TypeError, AttributeError):
+            return False
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".part")
+        tmp.write_bytes(data)
+        tmp.replace(path)
+        _prune(path.parent, name, keep=path.name)
+        return True
+
+    # ------------------------------------------------------------------ sections
+    def _section_dir(self, name, key) -> Path:
+        return self.root / "sections" / f"{name}-{key}"
+
+    def load_section(self, name: str, key: str, out_dir) -> dict | None:
+        """Restore a section's files into ``out_dir``; its ``{"blocks", "numbers"}`` or None."""
+        folder = self._section_dir(name, key)
+        index = folder / "section.json"
+        if not self.enabled or not index.is_file():
+            return None
+        try:
+            entry = json.loads(index.read_text(encoding="utf-8"))
+            for rel in entry["files"]:
+                target = Path(out_dir) / rel
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(folder / "files" / rel, target)
+        except (OSError, ValueError, KeyError):
+            return None
+        return entry
+
+    def store_section(self, name: str, key: str, blocks: list, numbers: dict, out_dir):
+        """Keep a section's blocks, numbers and the files its blocks name."""
+        folder = self._section_dir(name, key)
+        tmp = folder.with_name(folder.name + ".part")
+        shutil.rmtree(tmp, ignore_errors=True)
+        files = []
+        for block in blocks:
+            files += [block[k] for k in ("png", "svg", "csv") if k in block]
+        for rel in files:
+            target = tmp / "files" / rel
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(Path(out_dir) / rel, target)
+        tmp.mkdir(parents=True, exist_ok=True)
+        entry = {"blocks": blocks, "numbers": numbers, "files": files}
+        (tmp / "section.json").write_text(json.dumps(entry), encoding="utf-8")
+        shutil.rmtree(folder, ignore_errors=True)
+        tmp.replace(folder)
+        _prune(folder.parent, name, keep=folder.name)
+
+
+def _prune(folder: Path, name: str, keep: str):
+    """Remove the entries of ``name`` with other keys (stale: their inputs changed)."""
+    for old in folder.glob(f"{name}-*"):
+        if old.name == keep or old.name.endswith(".part"):
+            continue
+        # only exact "<name>-<20 hex>" entries: "identify" must not remove "identify-fast-..."
+        stem = old.name.removesuffix(".pkl")
+        if stem[len(name) + 1 :].isalnum() and len(stem) == len(name) + 21:
+            if old.is_dir():
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                old.unlink(missing_ok=True)

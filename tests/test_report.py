@@ -1,0 +1,335 @@
+"""pendctl.report: the fast build writes every figure and table, the page is self-contained,
+its numbers are the API's, a re-run comes from the cache; and the pieces (document, PDF,
+mathtext, cache keys) on their own."""
+
+import csv
+import html as html_lib
+import json
+import math
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+import pendctl  # noqa: E402
+from pendctl.report import FIGURES, TABLES, Report, build_report  # noqa: E402
+from pendctl.report.cache import ResultCache, module_closure  # noqa: E402
+from pendctl.report.mathtex import is_renderable, split_inline_math, to_mathtext  # noqa: E402
+from pendctl.report.sections import TABLE2_FORMATS  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+P = pendctl.preset("cdt311")
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """One fast build (cold), then the same build again (everything from the cache)."""
+    out = tmp_path_factory.mktemp("report")
+    first = build_report(out, fast=True, progress=False)
+    second = build_report(out, fast=True, progress=False, pdf=False)
+    return out, first, second
+
+
+def _csv_rows(path):
+    with open(path, newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+class _Tables(HTMLParser):
+    """The cells of every <table id=...> of the page, by id."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self._id, self._row, self._cell = {}, None, None, None
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "table":
+            self._id = dict(attrs).get("id")
+            self.tables[self._id] = []
+        elif tag == "tr" and self._id:
+            self._row = []
+        elif tag in ("td", "th") and self._row is not None:
+            self._cell = ""
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self._row.append(self._cell.strip())
+            self._cell = None
+        elif tag == "tr" and self._row is not None:
+            self.tables[self._id].append(self._row)
+            self._row = None
+        elif tag == "table":
+            self._id = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+
+
+@pytest.fixture(scope="module")
+def page(built):
+    out, first, _ = built
+    text = first.html_path.read_text(encoding="utf-8")
+    parser = _Tables()
+    parser.feed(text)
+    return text, parser.tables
+
+
+# ----------------------------------------------------------------------------- outputs
+def test_every_figure_written_as_png_and_svg(built):
+    out, first, _ = built
+    assert sorted(first.figures) == sorted(FIGURES)
+    for name in FIGURES:
+        png, svg = out / "figures" / f"{name}.png", out / "figures" / f"{name}.svg"
+        image = mpimg.imread(png)
+        assert image.shape[0] > 200 and image.shape[1] > 300, name
+        # not a blank canvas: a plot has many distinct colours
+        assert np.unique(image.reshape(-1, image.shape[-1])[::37], axis=0).shape[0] > 20, name
+        text = svg.read_text(encoding="utf-8")
+        assert text.lstrip().startswith("<?xml") and "<svg" in text and len(text) > 5000, name
+
+
+def test_every_table_written_as_csv(built):
+    out, first, _ = built
+    assert sorted(first.tables) == sorted(TABLES)
+    for name in TABLES:
+        rows = _csv_rows(out / "tables" / f"{name}.csv")
+        assert rows and all(any(v for v in r.values()) for r in rows), name
+
+
+def test_html_is_self_contained_and_pdf_has_pages(built, page):
+    out, first, _ = built
+    text, _ = page
+    # nothing to fetch: no scripts, no remote sources; figures and formulas are data URIs
+    assert "<script" not in text
+    assert not re.search(r"""(src|href)=["']https?:""", text)
+    assert text.count('src="data:image/png;base64,') == len(FIGURES)
+    assert text.count('src="data:image/svg+xml;base64,') > 40  # Eqs. 11, 14, 19, errata...
+    assert 'class="tex"' not in text  # no formula fell back to its LaTeX source
+    for name in FIGURES:
+        assert f'href="figures/{name}.svg"' in text
+    pdf = first.pdf_path.read_bytes()
+    assert pdf.startswith(b"%PDF") and pdf.rstrip().endswith(b"%%EOF")
+    assert len(re.findall(rb"/Type\s*/Page\b", pdf)) > 15
+    numbers = json.loads(first.json_path.read_text(encoding="utf-8"))
+    assert numbers["settings"]["fast"] is True
+    assert set(numbers["sections"]) >= {"model", "identification", "diagnosis"}
+
+
+def test_sections_in_the_papers_order(page):
+    text, _ = page
+    headings = re.findall(r"<h2 [^>]*>([^<]+)</h2>", text)
+    order = [
+        "Summary",
+        "II. Planar",
+        "III. Output-error",
+        "IV.A Phase",
+        "IV.B Describing",
+        "IV.C Lyapunov",
+        "Linearisation",
+        "Errata",
+        "Sim-to-real",
+        "How to reproduce",
+    ]
+    positions = [next(i for i, h in enumerate(headings) if h.startswith(o)) for o in order]
+    assert positions == sorted(positions)
+    figure_order = [text.index(f'id="{name}"') for name in FIGURES]
+    assert figure_order == sorted(figure_order)
+
+
+# ----------------------------------------------------------------------------- numbers
+def test_table2_equals_identify(built, page):
+    out, _, _ = built
+    _, tables = page
+    est = pendctl.identify(pendctl.synthetic_flight("cdt311"), P)
+    rows = {r["parameter"]: r for r in _csv_rows(out / "tables" / "table2_estimates.csv")}
+    html_rows = {
+        r[0]: dict(zip(tables["table2_estimates"][0], r, strict=True))
+        for r in tables["table2_estimates"][1:]
+    }
+    assert set(rows) == set(est.estimates) == set(pendctl.params.AERO_NAMES)
+    for name, (e, s, sc) in est.estimates.items():
+        csv_row = rows[name]
+        # the CSV keeps full precision
+        assert float(csv_row["estimate"]) == pytest.approx(e, rel=1e-9)
+        assert float(csv_row["s (Cramér-Rao)"]) == pytest.approx(s, rel=1e-6)
+        assert float(csv_row["s (colored residuals)"]) == pytest.approx(sc, rel=1e-6)
+        # the page shows them to the printed precision
+        cell = html_rows[name]
+        assert cell["estimate"] == TABLE2_FORMATS["estimate"].format(e)
+        assert cell["s (colored residuals)"] == TABLE2_FORMATS["s (colored residuals)"].format(sc)
+        # and the synthetic truth (Table 2 of the paper) lies within 4 colored errors
+        assert abs(e - getattr(P, name)) < 4.0 * sc, name
+        assert sc > s > 0.0
+
+
+def test_limit_cycle_table_equals_the_analysis_api(built):
+    out, _, _ = built
+    from pendctl.analysis import find_limit_cycle, parachute_describing_function
+
+    rows = {
+        (r["method"], r["model"]): r
+        for r in _csv_rows(out / "tables" / "limit_cycle_three_ways.csv")
+    }
+    for model in ("rotational", "full"):
+        lc = find_limit_cycle(P, model)
+        row = rows[("shooting", model)]
+        assert float(row["amplitude [rad]"]) == pytest.approx(lc.amplitude_rad, rel=1e-9)
+        assert float(row["period [s]"]) == pytest.approx(lc.period_s, rel=1e-9)
+        # the 900-s simulation settles on the shooting cycle
+        sim = rows[("simulation, 900 s", model)]
+        assert float(sim["amplitude [rad]"]) == pytest.approx(lc.amplitude_rad, rel=1e-4)
+    df = parachute_describing_function(P)
+    row = rows[("describing function (numeric N)", "rotational")]
+    assert float(row["amplitude [rad]"]) == pytest.approx(df.amplitude_rad, rel=1e-9)
+    # the DF approximates the rotational cycle it is derived from within a few per cent
+    rot = float(rows[("shooting", "rotational")]["amplitude [rad]"])
+    assert float(row["amplitude [rad]"]) == pytest.approx(rot, rel=0.05)
+    # the reported error is (DF - full) / full
+    full = float(rows[("shooting", "full")]["amplitude [rad]"])
+    err = float(row["amplitude error [%]"])
+    assert err == pytest.approx(100 * (df.amplitude_rad - full) / full, rel=1e-9)
+
+
+def test_eq19_and_table1_equal_the_derivation(built, page):
+    out, _, _ = built
+    from pendctl.derivation import eq19_coefficients_numeric
+
+    co = eq19_coefficients_numeric(P)
+    rows = {r["coefficient"]: r for r in _csv_rows(out / "tables" / "eq19_coefficients.csv")}
+    for key in ("b", "k1", "k2", "a1", "a2", "a3"):
+        assert float(rows[key]["value (pinned sign)"]) == pytest.approx(co[key], rel=1e-12)
+    # b from the closed form of Eq. 14's damping: -(n q S / (m_C L)) (C_Nadot + C_Nalpha tau / 2)
+    c = P.n_chutes * P.q_ss_psf * P.S_ref_ft2 / (P.m_C_slug * P.L_ft)
+    tau = P.R_C_ft / P.V_ss_fps
+    assert co["b"] == pytest.approx(-c * (P.CN_alphadot + 0.5 * P.CN_alpha * tau), rel=1e-9)
+    t1 = {
+        r["parameter"]: float(r["value"])
+        for r in _csv_rows(out / "tables" / "table1_system_parameters.csv")
+    }
+    assert t1["S_ref (single parachute)"] == 10563.0 and t1["capsule weight"] == 21906.0
+    assert t1["canopy lever arm L − R_L"] == pytest.approx(121.0)
+
+
+def test_diagnosis_verdicts(built):
+    out, first, _ = built
+    rows = _csv_rows(out / "tables" / "diagnosis_verdicts.csv")
+    assert [r["answer"] for r in rows] == ["none", "capsule_drag"]
+    # the fast build still finds the sealed answer, and nothing in the baseline's own data
+    assert [r["verdict"] for r in rows] == ["none", "capsule_drag"]
+    case = first.numbers["diagnosis"]["diagnosis"]["case"]["verdict"]
+    assert float(rows[1]["gap after"]) == pytest.approx(case["gap_after"], rel=1e-12)
+    assert case["gap_after"] < 0.8 * case["gap_before"]
+
+
+# ----------------------------------------------------------------------------- cache
+def test_rerun_comes_from_the_cache(built):
+    out, first, second = built
+    assert not any(first.cached.values())
+    assert all(second.cached.values()) and set(second.cached) == set(first.cached)
+    assert second.wall_time_s < 0.5 * first.wall_time_s
+    assert sorted(second.figures) == sorted(FIGURES)
+    assert second.numbers["identification"] == first.numbers["identification"]
+    for name in FIGURES:
+        assert (out / "figures" / f"{name}.png").stat().st_size > 0
+
+
+def test_cache_key_follows_inputs_and_sources(tmp_path):
+    cache = ResultCache(tmp_path / "cache")
+    src = tmp_path / "module.py"
+    src.write_text("x = 1\n")
+    key = cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
+    assert key == cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
+    assert key != cache.key("demo", {"a": 2}, ("pendctl.params",), files=[src])
+    assert key != cache.key("demo", {"a": 1}, ("pendctl.simulate",), files=[src])
+    src.write_text("x = 2\n")
+    assert key != cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
+    # the closure follows imports: the simulator needs the parameters and the kernels
+    closure = module_closure(["pendctl.simulate"])
+    assert {"pendctl.params", "pendctl._kernels", "pendctl.simulate"} <= set(closure)
+    assert "pendctl.diagnosis.engine" not in closure
+    # an object that cannot be pickled is simply not cached
+    assert cache.store_result("demo", key, lambda: None) is False
+    assert cache.load_result("demo", key) is None
+    disabled = ResultCache(tmp_path / "cache", enabled=False)
+    assert cache.store_result("demo", key, {"v": 1}) and disabled.load_result("demo", key) is None
+
+
+# ----------------------------------------------------------------------------- pieces
+def test_report_document_round_trip(tmp_path):
+    rep = Report(tmp_path, "Demo", "subtitle")
+    rep.section("First", "Text with $\\alpha^2$ inline.")
+    rep.equation(r"\left[\begin{matrix}1 & 2\end{matrix}\right]", "a matrix")
+    rep.table(
+        [
+            {"name": "x", "value": 1.23456789, "ok": True, "missing": None},
+            {"name": "y", "value": math.nan, "ok": False, "missing": None},
+        ],
+        "demo_table",
+        "A table.",
+        "{:.3f}",
+    )
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    rep.figure(fig, "demo_figure", "A figure.")
+    plt.close(fig)
+    html_path, pdf_path = rep.write("demo"), rep.write_pdf("demo")
+    text = html_path.read_text(encoding="utf-8")
+    assert "<td>1.235</td>" in text and "<td>yes</td>" in text and "<td>–</td>" in text
+    assert text.count("data:image/svg+xml") == 2  # the inline alpha^2 and the matrix
+    assert (tmp_path / "figures" / "demo_figure.svg").stat().st_size > 1000
+    rows = _csv_rows(tmp_path / "tables" / "demo_table.csv")
+    assert float(rows[0]["value"]) == 1.23456789  # full precision in the CSV
+    assert pdf_path.read_bytes().startswith(b"%PDF")
+    with pytest.raises(ValueError, match="demo_empty"):
+        rep.table([], "demo_empty", "no rows")
+    with pytest.raises(ValueError, match="layout"):
+        rep.table([{"a": 1}], "demo_layout", "bad", layout="columns")
+
+
+def test_mathtext_rewrites_and_errata_render():
+    assert to_mathtext(r"\underbrace{a + b}_{\text{linear}} + c") == "a + b + c"
+    assert to_mathtext(r"\left[\begin{matrix}0 & 0\end{matrix}\right]") == r"\left[0,\ 0\right]"
+    assert not is_renderable(r"\frac{a}{")
+    assert split_inline_math(r"cost \$5 and $x$") == [(r"cost \$5 and ", False), ("x", True)]
+    from pendctl.derivation import errata_table
+
+    formulas = [
+        piece
+        for row in errata_table()
+        for col in (row.printed, row.derived, row.difference)
+        for piece, is_math in split_inline_math(col)
+        if is_math
+    ]
+    assert len(formulas) > 30
+    assert all(is_renderable(to_mathtext(f)) for f in formulas)
+
+
+def test_command_line_rejects_bad_usage(capsys):
+    from pendctl.report.__main__ import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--no-such-option"])
+    assert exc.value.code == 2
+    assert "usage" in capsys.readouterr().err
+
+
+def test_readme_shows_a_report_figure_and_the_two_commands():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", readme)
+    assert images, "README shows no figure"
+    for image in images:
+        path = ROOT / html_lib.unescape(image)
+        assert path.is_file() and path.stat().st_size > 10_000, image
+        assert path.stem in FIGURES
+    setup = readme.split("## Set-up", 1)[1].split("##", 1)[0]
+    commands = re.findall(r"^make \w+", setup, flags=re.M)
+    assert commands == ["make reports", "make test"]
