@@ -21,8 +21,8 @@ test: $(STAMP) lint
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
-	$(BIN)/ruff check pendctl tests examples benchmarks
-	$(BIN)/ruff format --check pendctl tests examples benchmarks
+	$(BIN)/ruff check pendctl tests examples benchmarks scripts
+	$(BIN)/ruff format --check pendctl tests examples benchmarks scripts
 
 ## Timings, printed as medians and side-by-side ratios (not part of the test suite).
 bench: $(STAMP)

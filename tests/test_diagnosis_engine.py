@@ -59,7 +59,8 @@ def test_localise_flags_a_burst_but_not_stationary_noise():
         false_alarms += any(w["significant"] for w in loc["time_windows"])
     assert false_alarms <= 1  # alpha = 1 % per breakdown
     v = rng.standard_normal((t.size, 2)) * [0.01, 0.3]
-    v[t < 30, 0] += 0.05 * np.sin(2 * np.pi * t[t < 30] / 14)  # the paper's first 15-30 s
+    # The paper's first 15-30 s mismatch, large enough to be material (> 1.5x its share).
+    v[t < 30, 0] += 0.1 * np.sin(2 * np.pi * t[t < 30] / 14)
     loc = localise(t, v, ("a", "b"), np.array([0.2, 1.0]), angle, rate, 1 / 14)
     assert loc["time_windows"][0]["significant"]
     assert not any(w["significant"] for w in loc["time_windows"][2:])

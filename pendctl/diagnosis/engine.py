@@ -293,6 +293,8 @@ def localise(
     alpha=0.01,
     seed=0,
     extra_bands=None,
+    self_contrast=4.0,
+    materiality=1.5,
 ) -> dict:
     """Where the residual lies, each share against a block-bootstrap noise null.
 
@@ -316,6 +318,15 @@ def localise(
         Significance level of each flagged share (Bonferroni over the bins of a breakdown).
     extra_bands : dict, optional
         ``name -> boolean mask (N,)`` of further bins (e.g. amplitude bands).
+    self_contrast : float
+        A harmonic band is significant when its mean residual power per frequency bin
+        exceeds this many times that of the bands beside it (and it holds > 10 % of the
+        residual power): a narrow line, not the smooth spectrum of colored noise.
+    materiality : float
+        A time window, phase sector or amplitude band is flagged only when it is both
+        statistically significant and holds more than this many times its expected share:
+        a residual a few tens of percent larger where the swing is larger is what any
+        model driven by gusts leaves, not evidence of a missing effect.
 
     Returns
     -------
@@ -333,6 +344,9 @@ def localise(
     dt = float(np.median(np.diff(t)))
     tau = n / max(effective_sample_size(np.mean(v, axis=1)), 1.0)
     block = int(max(2.0 / dt, 3 * tau, 10))
+    if fundamental_hz and np.isfinite(fundamental_hz) and fundamental_hz > 0:
+        # Blocks of at least one swing period keep the null's phase structure honest.
+        block = max(block, int(round(1.0 / (fundamental_hz * dt))))
     block = min(block, max(n // 4, 1))
 
     out = {"significant": False}
@@ -360,6 +374,7 @@ def localise(
         e[:, None], lambda x: np.max(window_shares(x[:, 0])), n_boot, block, rng
     )
     flags, q = flag(shares, boot, n_windows)
+    flags = [f and s > materiality / n_windows for f, s in zip(flags, shares, strict=True)]
     out["time_windows"] = [
         {
             "t_start_s": float(t[a]),
@@ -389,27 +404,25 @@ def localise(
             )
 
         shares = band_shares(v)
-        # Null: phase-randomised residuals (same amplitude spectrum smoothed, random
-        # phases) would give the same shares; use a smoothed-spectrum null instead.
+        # Null: a smooth (noise) spectrum puts about as much power per hertz in a harmonic
+        # band as in the bands beside it; periodic structure makes a narrow peak. The
+        # neighbours are the two bands of the same width just outside it.
         spec = np.sum(np.abs(np.fft.rfft(v - v.mean(axis=0), axis=0)) ** 2, axis=1)
-        k = max(int(round(3 * fundamental_hz / (freqs[1] if freqs.size > 1 else 1.0))), 5)
-        smooth = np.convolve(spec, np.ones(2 * k + 1) / (2 * k + 1), mode="same")
-        null = np.array(
-            [
-                np.sum(smooth[np.abs(freqs - h * fundamental_hz) <= width]) / np.sum(smooth[1:])
-                for h in harmonics
-            ]
-        )
-        # Significant when the band holds clearly more than the smoothed spectrum puts there
-        # and the peak is narrow (periodic structure rather than broadband noise).
-        for h, s, s0 in zip(harmonics, shares, null, strict=True):
-            sig = bool(s > 2.0 * s0 and s > 0.05)
+        tot = np.sum(spec[1:])
+        for h, s in zip(harmonics, shares, strict=True):
+            fc = h * fundamental_hz
+            inner = np.abs(freqs - fc) <= width
+            side = (np.abs(freqs - fc) > width) & (np.abs(freqs - fc) <= 2 * width) & (freqs > 0)
+            density = np.mean(spec[inner]) if np.any(inner) else 0.0
+            side_density = np.mean(spec[side]) if np.any(side) else np.inf
+            s0 = float(side_density * np.sum(inner) / tot)
+            sig = bool(density > self_contrast * side_density and s > 0.1)
             out["frequency"].append(
                 {
-                    "f_hz": float(h * fundamental_hz),
+                    "f_hz": float(fc),
                     "harmonic": h,
                     "share": float(s),
-                    "null_share": float(s0),
+                    "null_share": s0,
                     "significant": sig,
                 }  # fmt: skip
             )
@@ -439,7 +452,9 @@ def localise(
                 n_boot, block, rng,
             )  # fmt: skip
             q = np.quantile(boot, 1.0 - alpha)
-            flags = [bool(s - c > q) for s, c in zip(sh, counts, strict=True)]
+            flags = [
+                bool(s - c > q and s > materiality * c) for s, c in zip(sh, counts, strict=True)
+            ]
             out["phase_plane"][key] = [
                 {"bin": b, "share": float(s), "expected_share": float(c), "significant": f}
                 for b, (s, c, f) in enumerate(zip(sh, counts, flags, strict=True))
