@@ -1,0 +1,79 @@
+"""Touchdown risk by Monte Carlo: dispersions, the batched Dask runner, results.
+
+Typical use (10,000 runs on a local Dask cluster, about a minute on two cores)::
+
+    from pendctl.montecarlo import Dispersions, run_montecarlo
+    mc = run_montecarlo(10_000, Dispersions.default(), seed=1)
+    mc.exceedance()["swing_angle_deg"]       # {limit, probability, ci95, ...}
+    mc.plot()
+
+A script that starts the local cluster must guard its entry point with
+``if __name__ == "__main__":`` (the worker processes are spawned and import it).
+See ``docs/montecarlo.md`` for the dispersion file, the engines and the results.
+
+>>> from pendctl.montecarlo import Dispersions
+>>> Dispersions.default().limits   # illustrative: no public Orion limit is known
+{'swing_angle_deg': 35.0, 'horizontal_speed_fps': 45.0, 'vertical_speed_fps': 50.0}
+"""
+
+from .dispersions import (
+    DEFAULT_LIMITS,
+    SCALAR_INPUTS,
+    TABLE2_STDERR,
+    TOUCHDOWN_METRICS,
+    AeroDispersion,
+    Constant,
+    DispersionError,
+    Dispersions,
+    Normal,
+    RunInputs,
+    Uniform,
+    draw_runs,
+    load_dispersions,
+    save_dispersions,
+)
+from .results import (
+    MonteCarloResult,
+    clopper_pearson_interval,
+    logistic_sensitivity,
+    wilson_interval,
+)
+from .runner import (
+    ENGINES,
+    Study,
+    capsule_altitude,
+    capsule_velocity,
+    load_results,
+    run_montecarlo,
+    simulate_chunk,
+    simulate_runs,
+)
+
+__all__ = [
+    "AeroDispersion",
+    "Constant",
+    "Normal",
+    "Uniform",
+    "Dispersions",
+    "DispersionError",
+    "RunInputs",
+    "SCALAR_INPUTS",
+    "TOUCHDOWN_METRICS",
+    "TABLE2_STDERR",
+    "DEFAULT_LIMITS",
+    "draw_runs",
+    "load_dispersions",
+    "save_dispersions",
+    "ENGINES",
+    "Study",
+    "capsule_velocity",
+    "capsule_altitude",
+    "simulate_runs",
+    "simulate_chunk",
+    "run_montecarlo",
+    "load_results",
+    "MonteCarloResult",
+    "wilson_interval",
+    "clopper_pearson_interval",
+    "logistic_sensitivity",
+]

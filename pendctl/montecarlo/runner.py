@@ -1,0 +1,700 @@
+"""Touchdown runs in batches, on Dask or in-process, streamed to resumable Parquet chunks.
+
+A study of ``runs`` runs is cut into chunks of ``chunk_size`` consecutive run indices.
+One task computes one chunk: it draws the chunk's inputs (each run from (seed, run
+index) alone, :func:`~pendctl.montecarlo.dispersions.draw_runs`), integrates them
+through the batch simulator and finds each touchdown. The client writes every finished
+chunk to ``chunk-<k>.parquet`` in the output folder, atomically (a temporary file, then
+a rename), so a file that exists is complete. A run that is started again on the same
+folder skips the chunks it finds; a manifest in the folder guards against mixing
+studies (a different seed, dispersion, parameter set or step). The final table is the
+concatenation sorted by run index, checked to hold every run once.
+
+Engines: ``"sequential"`` (this process, the compiled batch kernel on all cores),
+``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded worker
+process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
+scheduler, by address). Inside a Dask task the kernel runs on one thread so workers do
+not oversubscribe the cores. Every trajectory is integrated on its own with a fixed
+step, and a run's numbers depend only on its inputs, so every engine, worker count and
+thread count gives bit-identical results on one machine (``fastmath`` code is compiled
+per CPU, so a cluster of different CPUs may differ in the last bits).
+
+Descent to the ground: each run is integrated to a bound on its descent time (the
+steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``; the
+touchdown is where the capsule's altitude, h0 - z - R_L cos(theta), crosses zero, found
+on the cubic Hermite interpolant of the states between the two samples around the
+crossing (end derivatives from the model's right-hand side). A run that has not landed
+by its bound is run again with twice the bound (its inputs unchanged).
+
+Accuracy (defaults ``dt_s = 0.5``, ``max_step_s = 0.1``): the integration step 0.1 s
+keeps the theta error near 2e-7 rad over 900 s (:mod:`pendctl.simulate`); the Hermite
+interpolant adds about (omega dt)^4 / 384 of the swing amplitude, below 1e-5 rad.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import sys
+import threading
+import time
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import _kernels as K
+from .._io import atomic_open, atomic_write_text
+from ..params import AERO_NAMES, Parameters, preset
+from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
+
+__all__ = [
+    "ENGINES",
+    "capsule_velocity",
+    "capsule_altitude",
+    "simulate_runs",
+    "Study",
+    "simulate_chunk",
+    "run_montecarlo",
+    "load_results",
+]
+
+ENGINES = ("dask-local", "dask-distributed", "sequential")
+MANIFEST = "manifest.json"
+RESULTS = "results.parquet"
+_FORMAT = 1
+#: Attempts at reaching the ground, each with twice the previous duration bound.
+_ATTEMPTS = 3
+_LAUNCH_LOCK = threading.Lock()
+
+
+# --------------------------------------------------------------------------- physics
+def capsule_velocity(u_fps, w_fps, theta_rad, theta_dot_rad_s, R_L_ft):
+    """Inertial (ground-relative) velocity of the capsule P_L along n1 and n3 (down).
+
+    The capsule sits at r_L = r_CM + R_L b1 with b1 = (sin theta, cos theta), so
+    v_L = v_CM + R_L theta_dot db1/dtheta = v_CM - R_L theta_dot b3, with
+    b3 = (-cos theta, sin theta).
+
+    Returns
+    -------
+    horizontal_fps, down_fps : ndarray
+        ``u + R_L theta_dot cos(theta)`` and ``w - R_L theta_dot sin(theta)``.
+
+    Examples
+    --------
+    >>> vx, vz = capsule_velocity(5.0, 33.0, 0.0, 0.1, 114.0)
+    >>> float(vx), float(vz)
+    (16.4, 33.0)
+    """
+    th = np.asarray(theta_rad, dtype=float)
+    thd = np.asarray(theta_dot_rad_s, dtype=float)
+    return u_fps + R_L_ft * thd * np.cos(th), w_fps - R_L_ft * thd * np.sin(th)
+
+
+def capsule_altitude(altitude0_ft, z_ft, theta_rad, R_L_ft):
+    """Capsule altitude h0 - z - R_L cos(theta), ft (h0: the mass centre's at t = 0)."""
+    return altitude0_ft - z_ft - R_L_ft * np.cos(theta_rad)
+
+
+def _hermite(y0, y1, f0, f1, dt, s):
+    s2, s3 = s * s, s * s * s
+    return (
+        (2 * s3 - 3 * s2 + 1) * y0
+        + (s3 - 2 * s2 + s) * dt * f0
+        + (-2 * s3 + 3 * s2) * y1
+        + (s3 - s2) * dt * f1
+    )
+
+
+def _launch(sim, *args):
+    # The workqueue threading layer is not safe for concurrent launches from several
+    # threads (a threaded Dask worker); omp and tbb are.
+    import numba
+
+    try:
+        safe = numba.threading_layer() in ("omp", "tbb")
+    except ValueError:  # nothing launched yet in this process
+        safe = False
+    if safe:
+        return sim.run(*args)
+    with _LAUNCH_LOCK:
+        return sim.run(*args)
+
+
+def simulate_runs(
+    runs: RunInputs,
+    params: Parameters,
+    dt_s: float = 0.5,
+    max_step_s: float = 0.1,
+    group_size: int = 64,
+):
+    """Integrate runs to the ground and return their touchdown state.
+
+    Runs are sorted by their duration bound and integrated in groups of ``group_size``
+    through :meth:`pendctl.simulate.Simulator.run`, each group to its longest bound, so
+    short descents do not pay for long ones. Memory is bounded by
+    ``group_size x duration / dt_s x 6`` floats.
+
+    Parameters
+    ----------
+    runs : RunInputs
+    params : Parameters
+        Nominal set (Table 1; the aerodynamics come from ``runs``).
+    dt_s, max_step_s : float
+        Output interval and longest integration step, s.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run (same order as ``runs``): ``status`` (``"landed"``,
+        ``"diverged"``: the state became non-finite before the ground, or ``"timeout"``:
+        still airborne at the bound), ``reached_ground``, ``touchdown_time_s``,
+        ``touchdown_theta_deg`` (signed), ``swing_angle_deg`` (magnitude),
+        ``swing_rate_deg_s`` (magnitude), ``horizontal_velocity_fps`` (signed, along n1),
+        ``horizontal_speed_fps``, ``vertical_speed_fps`` (down),
+        ``wind_plane_touchdown_fps``, ``max_swing_angle_deg`` (over the descent) and
+        ``diverged_at_s``.
+    """
+    import pandas as pd
+
+    from ..simulate import Simulator, Wind, standard_density_table
+
+    n = len(runs)
+    table = runs.inputs
+    h0 = table["release_altitude_ft"].to_numpy(float)
+    bound = table["duration_bound_s"].to_numpy(float)
+    aero = table[list(AERO_NAMES)].to_numpy(float)
+    rho = (
+        params.rho_slug_ft3 * table["density_scale"].to_numpy(float)
+        if runs.density == "constant"
+        else None
+    )
+    if runs.density == "standard":
+        d_h, d_rho = standard_density_table()
+    else:
+        d_h = d_rho = np.empty(0)
+    R_L = params.R_L_ft
+
+    out = {
+        "status": np.full(n, "timeout", dtype=object),
+        "reached_ground": np.zeros(n, dtype=bool),
+        "touchdown_time_s": np.full(n, np.nan),
+        "touchdown_theta_deg": np.full(n, np.nan),
+        "swing_angle_deg": np.full(n, np.nan),
+        "swing_rate_deg_s": np.full(n, np.nan),
+        "horizontal_velocity_fps": np.full(n, np.nan),
+        "horizontal_speed_fps": np.full(n, np.nan),
+        "vertical_speed_fps": np.full(n, np.nan),
+        "wind_plane_touchdown_fps": np.full(n, np.nan),
+        "max_swing_angle_deg": np.full(n, np.nan),
+        "diverged_at_s": np.full(n, np.nan),
+    }
+    order = np.argsort(bound, kind="stable")
+    for start in range(0, n, group_size):
+        group = order[start : start + group_size]
+        nw = max(runs.wind_plane_fps[i].size for i in group)
+        duration = float(np.max(bound[group]))
+        grid = Wind(np.arange(nw, dtype=float), np.zeros(nw))
+        sim = Simulator(
+            params, "full", duration, dt_s, wind=grid, density=runs.density,
+            max_step_s=max_step_s,
+        )  # fmt: skip
+        P = sim.pack(aero[group])
+        P[:, K.P_H0] = h0[group]
+        if rho is not None:
+            P[:, K.P_RHO] = rho[group]
+        Wx = np.empty((group.size, nw))
+        Wz = np.empty((group.size, nw))
+        for r, i in enumerate(group):  # hold each run's last value to the common length
+            wx, wz = runs.wind_plane_fps[i], runs.wind_down_fps[i]
+            Wx[r, : wx.size], Wx[r, wx.size :] = wx, wx[-1]
+            Wz[r, : wz.size], Wz[r, wz.size :] = wz, wz[-1]
+        Y = _launch(sim, P, runs.initial_states[group], Wx, Wz)
+        alt = capsule_altitude(h0[group][:, None], Y[:, :, 1], Y[:, :, 4], R_L)
+        if np.any(alt[:, 0] <= 0):
+            raise DispersionError("release.altitude_ft: a run starts with the capsule below 0")
+        # First sample at or below ground, and first non-finite sample (the state left
+        # the model's domain); each is the output length when it never happens.
+        T = alt.shape[1]
+        below = alt <= 0.0
+        bad = ~np.all(np.isfinite(Y), axis=2)
+        first_below = np.where(below.any(axis=1), np.argmax(below, axis=1), T)
+        first_bad = np.where(bad.any(axis=1), np.argmax(bad, axis=1), T)
+        landed = first_below < first_bad
+        diverged = ~landed & (first_bad < T)
+        end = np.minimum(first_below, first_bad)
+        swing = np.where(np.arange(T) < end[:, None], np.abs(Y[:, :, 4]), 0.0)
+        out["max_swing_angle_deg"][group] = np.degrees(swing.max(axis=1))
+        out["status"][group[diverged]] = "diverged"
+        out["diverged_at_s"][group[diverged]] = first_bad[diverged] * dt_s
+        rows = np.flatnonzero(landed)
+        if rows.size == 0:
+            continue
+        k = first_below[rows]
+        i = group[rows]
+        t, S = _touchdown(
+            Y[rows, k - 1], Y[rows, k], (k - 1) * dt_s, dt_s, h0[i], R_L, P[rows], Wx[rows],
+            Wz[rows], d_h, d_rho,
+        )  # fmt: skip
+        vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], R_L)
+        out["status"][i] = "landed"
+        out["reached_ground"][i] = True
+        out["touchdown_time_s"][i] = t
+        out["touchdown_theta_deg"][i] = np.degrees(S[:, 4])
+        out["swing_angle_deg"][i] = np.abs(np.degrees(S[:, 4]))
+        out["swing_rate_deg_s"][i] = np.abs(np.degrees(S[:, 5]))
+        out["horizontal_velocity_fps"][i] = vx
+        out["horizontal_speed_fps"][i] = np.abs(vx)
+        out["vertical_speed_fps"][i] = vz
+        for r, j, tj in zip(rows, i, t, strict=True):
+            out["wind_plane_touchdown_fps"][j] = np.interp(tj, grid.time_s, Wx[r])
+    return pd.DataFrame(out)
+
+
+def _touchdown(S_a, S_b, t_a, dt, h0, R_L, P, Wx, Wz, d_h, d_rho):
+    """(time, state) where the capsule altitude crosses zero between two output samples.
+
+    Rows are runs: states S_a (at t_a, capsule above ground) and S_b (at t_a + dt, at or
+    below). The states are cubic Hermite interpolants with end derivatives from the
+    model's right-hand side; the crossing is bisected on that interpolant (the capsule
+    descends monotonically within one interval).
+    """
+    empty = np.empty(0)
+    F_a, F_b = np.empty_like(S_a), np.empty_like(S_b)
+    for r in range(S_a.shape[0]):
+        for t, S, F in ((t_a[r], S_a, F_a), (t_a[r] + dt, S_b, F_b)):
+            K.full_deriv(
+                float(t), S[r], P[r], 0.0, 1.0, Wx[r], Wz[r], d_h, d_rho,
+                empty, empty, empty, empty, F[r],
+            )  # fmt: skip
+    lo, hi = np.zeros(S_a.shape[0]), np.ones(S_a.shape[0])
+    for _ in range(52):  # to the resolution of a double on [0, 1]
+        mid = 0.5 * (lo + hi)
+        z = _hermite(S_a[:, 1], S_b[:, 1], F_a[:, 1], F_b[:, 1], dt, mid)
+        th = _hermite(S_a[:, 4], S_b[:, 4], F_a[:, 4], F_b[:, 4], dt, mid)
+        above = capsule_altitude(h0, z, th, R_L) > 0.0
+        lo, hi = np.where(above, mid, lo), np.where(above, hi, mid)
+    s = 0.5 * (lo + hi)
+    return t_a + s * dt, _hermite(S_a, S_b, F_a, F_b, dt, s[:, None])
+
+
+# --------------------------------------------------------------------------- study
+@dataclass(frozen=True)
+class Study:
+    """Everything that fixes a study's numbers (kept in the output folder's manifest).
+
+    Attributes
+    ----------
+    dispersions : Dispersions
+    params : Parameters
+    seed : int
+    chunk_size : int
+        Runs per task and per Parquet file.
+    dt_s, max_step_s : float
+        Output interval and longest integration step, s.
+    """
+
+    dispersions: Dispersions
+    params: Parameters
+    seed: int
+    chunk_size: int = 250
+    dt_s: float = 0.5
+    max_step_s: float = 0.1
+
+    def __post_init__(self):
+        _check_seed(self.seed)
+        if isinstance(self.chunk_size, bool) or not (
+            isinstance(self.chunk_size, (int, np.integer)) and self.chunk_size >= 1
+        ):
+            raise ValueError(f"chunk_size: expected a positive integer, got {self.chunk_size!r}")
+        for key in ("dt_s", "max_step_s"):
+            value = getattr(self, key)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{key}: must be a positive number of seconds, got {value!r}")
+
+    def manifest(self) -> dict:
+        from .. import __version__
+
+        return {
+            "format": _FORMAT,
+            "pendctl_version": __version__,
+            "seed": int(self.seed),
+            "chunk_size": int(self.chunk_size),
+            "dt_s": float(self.dt_s),
+            "max_step_s": float(self.max_step_s),
+            "params": self.params.to_dict(),
+            "dispersions": self.dispersions.to_dict(),
+        }
+
+    def chunk_runs(self, k: int, runs: int) -> np.ndarray:
+        return np.arange(k * self.chunk_size, min((k + 1) * self.chunk_size, runs))
+
+
+def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = None):
+    """Inputs and touchdown results of chunk ``k`` of a ``runs``-run study (one task).
+
+    Parameters
+    ----------
+    numba_threads : int, optional
+        Threads of the compiled batch kernel in this call (1 inside Dask workers).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Inputs (:class:`~pendctl.montecarlo.dispersions.RunInputs` columns) beside the
+        touchdown columns of :func:`simulate_runs`, plus ``attempts`` and the
+        ``max_step_s`` of the attempt that is kept.
+    """
+    import numba
+    import pandas as pd
+
+    previous = numba.get_num_threads()
+    if numba_threads is not None:
+        numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        idx = study.chunk_runs(k, runs)
+        runs_in = draw_runs(study.dispersions, study.params, study.seed, idx)
+        inputs = runs_in.inputs.copy()
+        result = simulate_runs(runs_in, study.params, study.dt_s, study.max_step_s)
+        inputs["attempts"] = np.ones(idx.size, dtype=np.int64)
+        inputs["max_step_s"] = np.full(idx.size, study.max_step_s)
+        # A run still airborne at its bound gets twice the bound; a run whose state
+        # diverged (stiff aerodynamics, e.g. a small alpha_o, or the cubic C_N run away at
+        # large alpha) a quarter of its step. Each run's retries depend on its own
+        # outcome only.
+        factor = np.ones(idx.size)
+        step = np.full(idx.size, study.max_step_s)
+        for attempt in range(2, _ATTEMPTS + 1):
+            status = result["status"].to_numpy()
+            retry = np.flatnonzero(status != "landed")
+            if retry.size == 0:
+                break
+            factor[status == "timeout"] *= 2.0
+            step[status == "diverged"] /= 4.0
+            for f, h in sorted({(factor[r], step[r]) for r in retry}):
+                sel = retry[(factor[retry] == f) & (step[retry] == h)]
+                again = draw_runs(
+                    study.dispersions, study.params, study.seed, idx[sel], duration_factor=f
+                )
+                redo = simulate_runs(again, study.params, study.dt_s, float(h))
+                for col in result.columns:
+                    result.loc[sel, col] = redo[col].to_numpy()
+                inputs.loc[sel, "duration_bound_s"] = again.inputs["duration_bound_s"].to_numpy()
+                inputs.loc[sel, "attempts"] = attempt
+                inputs.loc[sel, "max_step_s"] = h
+        result["reached_ground"] = result["reached_ground"].astype(bool)
+        return pd.concat([inputs.reset_index(drop=True), result], axis=1)
+    finally:
+        numba.set_num_threads(previous)
+
+
+# --------------------------------------------------------------------------- storage
+def _chunk_path(out_dir: Path, k: int) -> Path:
+    return out_dir / f"chunk-{k:05d}.parquet"
+
+
+def _chunk_complete(path: Path, expected: np.ndarray) -> bool:
+    import pyarrow.parquet as pq
+
+    if not path.exists():
+        return False
+    try:
+        got = pq.read_table(path, columns=["run_index"]).column("run_index").to_numpy()
+    except Exception:  # noqa: BLE001 - unreadable: compute the chunk again
+        return False
+    return got.shape == expected.shape and bool(np.all(got == expected))
+
+
+def _write_parquet(frame, path: Path):
+    with atomic_open(path, "wb") as handle:
+        frame.to_parquet(handle, engine="pyarrow", index=False)
+
+
+def _comparable(entry):
+    """A manifest entry as JSON would return it, without free-text labels."""
+    entry = json.loads(json.dumps(entry))
+    if isinstance(entry, dict) and isinstance(entry.get("aero"), dict):
+        entry["aero"].pop("source", None)
+    return entry
+
+
+def _prepare_out_dir(out_dir: Path, study: Study, overwrite: bool):
+    out_dir.mkdir(parents=True, exist_ok=True)
+    manifest = study.manifest()
+    path = out_dir / MANIFEST
+    if not path.exists() and not overwrite and any(out_dir.glob("chunk-*.parquet")):
+        raise ValueError(f"out_dir: {out_dir} holds chunk files but no manifest; use overwrite")
+    if path.exists() and not overwrite:
+        try:
+            old = json.loads(path.read_text())
+        except ValueError:
+            raise ValueError(f"{path}: unreadable manifest; remove it or pass overwrite") from None
+        for key in ("format", "seed", "chunk_size", "dt_s", "max_step_s", "params", "dispersions"):
+            if _comparable(old.get(key)) != _comparable(manifest[key]):
+                raise ValueError(
+                    f"out_dir: {out_dir} holds a study with a different {key}; "
+                    "use another folder or overwrite"
+                )
+    # Temporary files of a writer that was killed mid-write (one study process per folder).
+    stale = list(out_dir.glob(".chunk-*.parquet.*.tmp"))
+    if overwrite:
+        stale += list(out_dir.glob("chunk-*.parquet")) + [out_dir / RESULTS]
+    for p in stale:
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
+    atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
+
+
+# --------------------------------------------------------------------------- engines
+def _progress(total, initial, enabled):
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=total, initial=initial, unit="run", desc="montecarlo", disable=not enabled,
+        file=sys.stderr, smoothing=0.1,
+    )  # fmt: skip
+
+
+def _run_sequential(study, todo, runs, sink, numba_threads):
+    for k in todo:
+        sink(k, simulate_chunk(study, k, runs, numba_threads))
+
+
+def _run_dask(client, study, todo, runs, sink):
+    from distributed import as_completed
+
+    # Keys unique to this call: a shared scheduler may run several studies at once.
+    token = uuid.uuid4().hex[:12]
+    futures = [
+        client.submit(simulate_chunk, study, k, runs, 1, pure=False, key=f"pendctl-mc-{token}-{k}")
+        for k in todo
+    ]
+    index = {f.key: k for f, k in zip(futures, todo, strict=True)}
+    try:
+        for future, frame in as_completed(futures, with_results=True):
+            sink(index[future.key], frame)
+            future.release()
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+
+
+@contextlib.contextmanager
+def _dask_client(engine, scheduler, workers):
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if engine == "dask-distributed":
+        client = Client(scheduler, timeout="30s")
+        try:
+            yield client, len(client.nthreads())
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    # The scheduler serves HTTP (health, metrics) even without a dashboard: a free
+    # loopback port rather than 8787 on every interface.
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+    )  # fmt: skip
+    client = Client(cluster)
+    try:
+        yield client, n
+    finally:
+        client.close()
+        cluster.close()
+
+
+def run_montecarlo(
+    runs: int,
+    dispersions: Dispersions | None = None,
+    *,
+    params: Parameters | None = None,
+    seed: int = 0,
+    engine: str | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    out_dir="montecarlo-results",
+    chunk_size: int = 250,
+    dt_s: float = 0.5,
+    max_step_s: float = 0.1,
+    overwrite: bool = False,
+    progress: bool = False,
+    max_chunks: int | None = None,
+):
+    """Run (or resume) a touchdown Monte Carlo study.
+
+    Parameters
+    ----------
+    runs : int
+        Number of runs.
+    dispersions : Dispersions, optional
+        Dispersed inputs and limits; default :meth:`Dispersions.default`.
+    params : Parameters, optional
+        Nominal parameter set; default ``cdt311``.
+    seed : int
+        Study seed; run i's inputs come from (seed, i) alone.
+    engine : {"dask-local", "dask-distributed", "sequential"}, optional
+        Default ``"dask-distributed"`` when ``scheduler`` is given, else ``"dask-local"``.
+    scheduler : str, optional
+        Address of a ``dask.distributed`` scheduler (e.g. ``"tcp://10.0.0.5:8786"``);
+        its workers must import pendctl and, to write nothing themselves, need no
+        shared file system (chunks come back to this process).
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    out_dir : path
+        Folder of the chunk files, the manifest and ``results.parquet``; an existing
+        folder of the same study is resumed.
+    chunk_size : int
+        Runs per task and per file.
+    dt_s, max_step_s : float
+        Output interval and longest integration step, s (see the module notes).
+    overwrite : bool
+        Discard what ``out_dir`` holds instead of resuming it.
+    progress : bool
+        Show a progress bar on stderr.
+    max_chunks : int, optional
+        Compute at most this many missing chunks, then stop and return what the folder
+        holds (the table then lacks runs; a later call completes it).
+
+    Returns
+    -------
+    MonteCarloResult
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pendctl.montecarlo import Dispersions, run_montecarlo
+    >>> d = Dispersions.default().replace(inputs={"release.altitude_ft": 1500.0})
+    >>> mc = run_montecarlo(4, d, seed=3, engine="sequential", out_dir=tempfile.mkdtemp())
+    >>> len(mc.table), mc.complete, bool(mc.table["reached_ground"].all())
+    (4, True, True)
+    """
+    from .results import MonteCarloResult
+
+    if isinstance(runs, bool) or not (isinstance(runs, (int, np.integer)) and runs >= 1):
+        raise ValueError(f"runs: expected a positive integer, got {runs!r}")
+    runs = int(runs)
+    if engine is None:
+        engine = "dask-distributed" if scheduler else "dask-local"
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "dask-distributed" and not scheduler:
+        raise ValueError("scheduler: engine 'dask-distributed' needs a scheduler address")
+    if scheduler and engine != "dask-distributed":
+        raise ValueError(f"scheduler: only used by engine 'dask-distributed', not {engine!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
+    ):
+        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    study = Study(
+        dispersions if dispersions is not None else Dispersions.default(),
+        params if params is not None else preset("cdt311"),
+        seed,
+        chunk_size,
+        float(dt_s),
+        float(max_step_s),
+    )
+    out_dir = Path(out_dir)
+    _prepare_out_dir(out_dir, study, overwrite)
+
+    n_chunks = math.ceil(runs / study.chunk_size)
+    missing = [
+        k
+        for k in range(n_chunks)
+        if not _chunk_complete(_chunk_path(out_dir, k), study.chunk_runs(k, runs))
+    ]
+    reused = n_chunks - len(missing)
+    todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
+    done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
+    bar = _progress(runs, done_runs, progress)
+
+    def sink(k, frame):
+        _write_parquet(frame, _chunk_path(out_dir, k))
+        bar.update(len(frame))
+
+    start = time.perf_counter()
+    try:
+        if engine == "sequential":
+            workers_used = 1
+            if todo:
+                _run_sequential(study, todo, runs, sink, None)
+        else:
+            with _dask_client(engine, scheduler, workers) as (client, workers_used):
+                if todo:
+                    _run_dask(client, study, todo, runs, sink)
+    finally:
+        bar.close()
+    elapsed = time.perf_counter() - start
+    table, complete = _collect(out_dir, study, runs, n_chunks)
+    results_path = out_dir / RESULTS
+    if complete:
+        _write_parquet(table, results_path)
+    return MonteCarloResult(
+        table=table,
+        runs=runs,
+        seed=study.seed,
+        engine={"kind": engine, "workers": int(workers_used)},
+        dispersions=study.dispersions,
+        params=study.params,
+        results_path=results_path if complete else None,
+        out_dir=out_dir,
+        complete=complete,
+        chunks={"computed": len(todo), "reused": reused, "total": n_chunks},
+        elapsed_s=elapsed,
+        integration={"dt_s": study.dt_s, "max_step_s": study.max_step_s},
+    )
+
+
+def _collect(out_dir: Path, study: Study, runs: int, n_chunks: int):
+    """The chunk files in run order; (table, complete) with every run checked once."""
+    import pandas as pd
+
+    frames = []
+    for k in range(n_chunks):
+        path = _chunk_path(out_dir, k)
+        if _chunk_complete(path, study.chunk_runs(k, runs)):
+            frames.append(pd.read_parquet(path))
+    if not frames:
+        return pd.DataFrame(), False
+    table = pd.concat(frames, ignore_index=True).sort_values("run_index", kind="stable")
+    table = table.reset_index(drop=True)
+    idx = table["run_index"].to_numpy()
+    if np.unique(idx).size != idx.size:
+        raise RuntimeError(f"{out_dir}: a run index appears twice among the chunk files")
+    return table, bool(idx.size == runs and np.array_equal(idx, np.arange(runs)))
+
+
+def load_results(out_dir):
+    """Re-open a finished study from its folder (manifest and ``results.parquet``)."""
+    import pandas as pd
+
+    from .dispersions import Dispersions as _D
+    from .results import MonteCarloResult
+
+    out_dir = Path(out_dir)
+    try:
+        manifest = json.loads((out_dir / MANIFEST).read_text())
+        table = pd.read_parquet(out_dir / RESULTS)
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"out_dir: {out_dir} holds no finished study ({exc})") from None
+    params = Parameters.from_dict(manifest["params"], name="manifest")
+    return MonteCarloResult(
+        table=table,
+        runs=len(table),
+        seed=manifest["seed"],
+        engine={"kind": "loaded", "workers": 0},
+        dispersions=_D.from_dict(manifest["dispersions"], where=str(out_dir / MANIFEST)),
+        params=params,
+        results_path=out_dir / RESULTS,
+        out_dir=out_dir,
+        complete=True,
+        chunks={"computed": 0, "reused": math.ceil(len(table) / manifest["chunk_size"])},
+        elapsed_s=0.0,
+        integration={"dt_s": manifest["dt_s"], "max_step_s": manifest["max_step_s"]},
+    )
