@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from pendctl.diagnosis import ParachuteFamily, diagnose
@@ -87,3 +88,11 @@ def test_missing_column_for_a_requested_effect(capsule_case):
         list(family.candidates), [no_alt, capsule_case.holdout], explicit=False
     )
     assert dropped == [("density_altitude", "altitude_ft")]
+
+
+def test_holdout_overlay_shows_before_and_after(capsule_result):
+    ov = capsule_result.holdout_overlay
+    assert ov["after"] is not None and ov["after"].shape == ov["measured"].shape
+    before = np.sqrt(np.mean((ov["measured"] - ov["baseline"]) ** 2))
+    after = np.sqrt(np.mean((ov["measured"] - ov["after"]) ** 2))
+    assert after < before

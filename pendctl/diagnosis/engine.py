@@ -259,7 +259,7 @@ def effective_sample_size(v, max_lag=None) -> float:
     return float(n / max(tau, 1.0))
 
 
-def _bic(residuals, slices, n_params, n_eff):
+def _bic(residuals, n_params, n_eff):
     """BIC with the effective sample size per channel: sum_k n_eff,k ln(mse_k) + p ln(n)."""
     v = residuals
     mse = np.mean(v**2, axis=0)
@@ -357,7 +357,7 @@ def localise(
         for k, name in enumerate(channel_names)
     }
 
-    def flag(shares, boot, nbins):
+    def flag(shares, boot):
         # Upper quantile of the null of the largest share (Bonferroni-style via max).
         q = np.quantile(boot, 1.0 - alpha)
         return [bool(s > q) for s in shares], float(q)
@@ -373,7 +373,7 @@ def localise(
     boot = _block_bootstrap_max(
         e[:, None], lambda x: np.max(window_shares(x[:, 0])), n_boot, block, rng
     )
-    flags, q = flag(shares, boot, n_windows)
+    flags, q = flag(shares, boot)
     flags = [f and s > materiality / n_windows for f, s in zip(flags, shares, strict=True)]
     out["time_windows"] = [
         {
@@ -488,6 +488,7 @@ class CandidateResult:
     converged: bool
     supported: bool = False
     message: str = ""
+    holdout_fit: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self):
         return {
@@ -710,7 +711,7 @@ class GapDiagnosis:
         n_eff = np.array(
             [effective_sample_size(bres.residuals[:, k]) for k in range(bres.residuals.shape[1])]
         )
-        bic0 = _bic(bres.residuals, bprob.slices, len(bprob.names), n_eff)
+        bic0 = _bic(bres.residuals, len(bprob.names), n_eff)
 
         self.progress("localising the residual")
         loc = self._localise(train, bprob, bres)
@@ -744,7 +745,7 @@ class GapDiagnosis:
                     message=str(exc),
                 )  # fmt: skip
             gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
-            bic = _bic(cres.residuals, cprob.slices, len(cprob.names), n_eff)
+            bic = _bic(cres.residuals, len(cprob.names), n_eff)
             names = {k for m in members for k in fam.candidates[m].shared}
             extra = {k: v for k, v in shared.items() if k in names}
             return CandidateResult(
@@ -758,6 +759,7 @@ class GapDiagnosis:
                 channel_gaps_holdout=list(channel_gaps(hprob.z, hres.y_fit, hprob.slices)),
                 converged=bool(cres.converged),
                 message=cres.message,
+                holdout_fit=hres.y_fit[hprob.slices[0], 0],
             )
 
         def mark(results):
@@ -783,7 +785,7 @@ class GapDiagnosis:
         )
 
         verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bres)
-        overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict, base_shared)
+        overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict)
         result = DiagnosisResult(
             family=fam.name,
             baseline={
@@ -886,17 +888,18 @@ class GapDiagnosis:
             notes,
         )
 
-    def _overlay(self, holdout, hprob0, hres0, ranking, verdict, base_shared):
+    def _overlay(self, holdout, hprob0, hres0, ranking, verdict):
+        """First output of the first holdout record: data, baseline, and with the verdict."""
         sl = hprob0.slices[0]
         t, _, _ = self.family.oscillation(holdout[0])
-        ov = {
+        after = next((c.holdout_fit for c in ranking if c.effect == verdict["effect"]), None)
+        return {
             "time_s": t,
             "measured": hprob0.z[sl, 0],
             "baseline": hres0.y_fit[sl, 0],
-            "after": None,
+            "after": after,
             "label": self.family.output_names[0],
         }
-        return ov
 
 
 def _fundamental(t, x):
