@@ -9,6 +9,9 @@ the full ``cdt311`` model over 900 s (max |theta| difference against DOP853 at r
 DP5 with h = 0.1 s reaches 2e-7 rad for the cost of RK4 with h = 0.05 s (2e-6 rad); DP5
 with h = 0.05 s gives 2.4e-9 rad, and 0.2 s gives 1.6e-5 rad (the h^5 law within a
 factor). A batch runs in parallel over trajectories (``prange``), each one sequentially.
+The kernels are compiled without ``fastmath``: reassociation would let two compilations of
+the same code (a fresh one and a cached one, in different processes) round differently,
+and Monte Carlo results must be bit-identical whichever process computes them.
 
 The parameter vector layout is ``P_*`` below; :func:`pendctl.models.pack_params`
 builds it from a :class:`~pendctl.params.Parameters`.
@@ -31,7 +34,7 @@ N_FULL = 6  # x, z, u, w, theta, theta_dot
 N_ROT = 2  # theta, theta_dot
 
 
-@nb.njit(cache=True, fastmath=True, inline="always")
+@nb.njit(cache=True, inline="always")
 def _aero(alpha, P, tab_a, tab_cn, tab_ca, tab_cnad):
     """(C_A, C_N, C_Nadot) at alpha: the cubic of Eqs. 5-6, or the table when given."""
     if tab_a.size == 0:
@@ -45,7 +48,7 @@ def _aero(alpha, P, tab_a, tab_cn, tab_ca, tab_cnad):
     return ca, cn, cnad
 
 
-@nb.njit(cache=True, fastmath=True, inline="always")
+@nb.njit(cache=True, inline="always")
 def _wind(t, w_t0, w_dt, w_x, w_z):
     """Linear interpolation of the uniformly sampled wind tables; zero when absent."""
     nw = w_x.size
@@ -63,7 +66,7 @@ def _wind(t, w_t0, w_dt, w_x, w_z):
     return w_x[i] + f * (w_x[i + 1] - w_x[i]), w_z[i] + f * (w_z[i + 1] - w_z[i])
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def full_deriv(t, s, P, w_t0, w_dt, w_x, w_z, d_h, d_rho, tab_a, tab_cn, tab_ca, tab_cnad, out):
     """Eqs. 1-2 with the aerodynamics of conventions.md; writes ds/dt into ``out``."""
     th = s[4]
@@ -94,7 +97,7 @@ def full_deriv(t, s, P, w_t0, w_dt, w_x, w_z, d_h, d_rho, tab_a, tab_cn, tab_ca,
     out[5] = -((P[P_MC] * P[P_G] - P[P_WC]) * sth - az) / (P[P_MC] * P[P_L])
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def rot_deriv(t, s, P, tab_a, tab_cn, tab_ca, tab_cnad, out):
     """Eq. 11 with the pinned sign: V held at steady descent, alpha from Eq. 13."""
     th = s[0]
@@ -123,7 +126,7 @@ _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _stage_state(s, k, st, h, tmp):
     for m in range(s.size):
         acc = s[m]
@@ -132,7 +135,7 @@ def _stage_state(s, k, st, h, tmp):
         tmp[m] = acc
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _step_update(s, k, h):
     for m in range(s.size):
         acc = 0.0
@@ -141,7 +144,7 @@ def _step_update(s, k, h):
         s[m] += h * acc
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _dp5_full(s0, P, h, nsteps, every, w_t0, w_dt, w_x, w_z, d_h, d_rho, ta, tcn, tca, tcnad, Y):
     n = s0.size
     s = s0.copy()
@@ -162,7 +165,7 @@ def _dp5_full(s0, P, h, nsteps, every, w_t0, w_dt, w_x, w_z, d_h, d_rho, ta, tcn
             j += 1
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _dp5_rot(s0, P, h, nsteps, every, ta, tcn, tca, tcnad, Y):
     s = s0.copy()
     k = np.empty((6, 2))
@@ -180,7 +183,7 @@ def _dp5_rot(s0, P, h, nsteps, every, ta, tcn, tca, tcnad, Y):
             j += 1
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, parallel=True)
 def integrate_full_batch(
     S0, P, h, nsteps, every, w_t0, w_dt, W_x, W_z, d_h, d_rho, ta, tcn, tca, tcnad
 ):
@@ -199,7 +202,7 @@ def integrate_full_batch(
     return Y
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, parallel=True)
 def integrate_rot_batch(S0, P, h, nsteps, every, ta, tcn, tca, tcnad):
     """Fixed-step DP5 of the rotational model: S0 (B, 2), P (B, N_P); returns (B, T, 2)."""
     nb_ = S0.shape[0]

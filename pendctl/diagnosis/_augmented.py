@@ -37,7 +37,7 @@ N_Q = K.N_P + 11
 N_AUG = 9  # x, z, u, w, theta, theta_dot, cn_lag, e_ft, e_dot_fps
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
     th = s[4]
     thd = s[5]
@@ -109,7 +109,7 @@ def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
         out[8] = 0.0
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _dp5_aug(s0, P, h, nsteps, every, w_t0, w_dt, w_x, w_z, Y):
     n = s0.size
     s = s0.copy()
@@ -128,7 +128,7 @@ def _dp5_aug(s0, P, h, nsteps, every, w_t0, w_dt, w_x, w_z, Y):
             j += 1
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, parallel=True)
 def integrate_aug_batch(S0, P, h, nsteps, every, w_t0, w_dt, W_x, W_z):
     """Batch integration: S0 (B, 9), P (B, N_Q), W_x/W_z (B, Nw); returns (B, T, 9)."""
     nb_ = S0.shape[0]

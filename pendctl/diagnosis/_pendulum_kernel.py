@@ -27,7 +27,7 @@ Q_OMEGA0, Q_C, Q_MU, Q_Q, Q_K3, Q_EPS = 0, 1, 2, 3, 4, 5
 N_Q = 6
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def pendulum_deriv(s, Q, out):
     """d(theta, theta_dot)/dt for the parameter row ``Q``; writes into ``out``."""
     th = s[0]
@@ -42,7 +42,7 @@ def pendulum_deriv(s, Q, out):
     )
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _dp5_run(s0, Q, h, n_sub, n_out, Y, row0, direction):
     """Integrate from ``s0``; store every ``n_sub``-th state at rows row0 +/- j of ``Y``."""
     s = s0.copy()
@@ -59,7 +59,7 @@ def _dp5_run(s0, Q, h, n_sub, n_out, Y, row0, direction):
         Y[row0 + direction * j, 1] = s[1]
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _one_row(S0, Q, h, n_sub, n_forward, n_back, Y, b):
     """Row ``b``: forward from the start, then backward over ``n_back`` grid points."""
     Y[b, n_back, 0] = S0[b, 0]
@@ -73,7 +73,7 @@ def _one_row(S0, Q, h, n_sub, n_forward, n_back, Y, b):
 PARALLEL_MIN_BATCH = 8
 
 
-@nb.njit(cache=True, fastmath=True, parallel=True)
+@nb.njit(cache=True, parallel=True)
 def _simulate_parallel(S0, Q, h, n_sub, n_forward, n_back):
     Y = np.empty((S0.shape[0], n_back + n_forward, 2))
     for b in nb.prange(S0.shape[0]):
@@ -81,7 +81,7 @@ def _simulate_parallel(S0, Q, h, n_sub, n_forward, n_back):
     return Y
 
 
-@nb.njit(cache=True, fastmath=True)
+@nb.njit(cache=True)
 def _simulate_serial(S0, Q, h, n_sub, n_forward, n_back):
     Y = np.empty((S0.shape[0], n_back + n_forward, 2))
     for b in range(S0.shape[0]):

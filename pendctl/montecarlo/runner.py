@@ -16,8 +16,8 @@ process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed`
 scheduler, by address). Inside a Dask task the kernel runs on one thread so workers do
 not oversubscribe the cores. Every trajectory is integrated on its own with a fixed
 step, and a run's numbers depend only on its inputs, so every engine, worker count and
-thread count gives bit-identical results on one machine (``fastmath`` code is compiled
-per CPU, so a cluster of different CPUs may differ in the last bits).
+thread count gives bit-identical results on one machine (the kernels are compiled for
+the host CPU, so a cluster of different CPUs may differ in the last bits).
 
 Descent to the ground: each run is integrated to a bound on its descent time (the
 steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``; the
