@@ -57,7 +57,7 @@ def bench_simulate():
         if err <= ACCURACY_RAD:
             break
     t_pendctl = median_time(lambda: sim.run(S0=x0[None]), repeat=7)
-    print(f"pendctl DP5 fixed step h={max_step} s: max|dtheta| = {err:.2e} rad")
+    print(f"pendctl DP5 fixed step h={sim.h:g} s: max|dtheta| = {err:.2e} rad")
 
     # python-control: the loosest tolerance that meets the accuracy.
     sys_ = full_iosys(p)
@@ -80,7 +80,7 @@ def bench_simulate():
     sim.run(S0=S0[:2])  # compile outside the timing
     t_batch = median_time(lambda: sim.run(S0=S0), repeat=3)
     print(
-        f"batch of {n} x 900 s (h={max_step} s, 2 cores): {t_batch:.2f} s "
+        f"batch of {n} x 900 s (h={sim.h:g} s, 2 cores): {t_batch:.2f} s "
         f"({n / t_batch:.0f} trajectories/s; target <= 5 s)"
     )
 
