@@ -12,6 +12,7 @@ The console entry points (shared/spec/cli.md):
 """
 
 from .analysis import analyze
+from .diagnosis import diagnose
 from .flightdata import FlightData, FlightDataError, read_flight, write_flight
 from .identify.parachute import identify, predict
 from .params import ParameterError, Parameters, load_toml, preset, save_toml
@@ -36,5 +37,6 @@ __all__ = [
     "identify",
     "predict",
     "analyze",
+    "diagnose",
     "__version__",
 ]

@@ -86,3 +86,9 @@ def test_aero_vector_round_trip():
     theta = p.aero_vector()
     assert list(theta) == [0.8, -0.2, 0.3, 0.4, 1.5]
     assert p.with_aero_vector(theta * 1.1).CN_alphadot == pytest.approx(1.65, rel=1e-15)
+
+
+def test_console_entry_points_of_the_contract():
+    """cli.md's Python entry points are top-level names of the package."""
+    for name in ("preset", "simulate", "read_flight", "identify", "analyze", "diagnose"):
+        assert callable(getattr(pendctl, name)), name
