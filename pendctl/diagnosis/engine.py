@@ -60,6 +60,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..identify.metrics import dominant_frequency_fft
 from ..identify.output_error import OutputErrorEstimator, OutputErrorResult
 
 __all__ = [
@@ -674,7 +675,7 @@ class GapDiagnosis:
         """Fit the first few periods first: a self-excited oscillation fitted over a long
         record from a guessed phase can lock onto the wrong cycle (phase slip)."""
         t, angle, _ = self.family.oscillation(records[0])
-        f0 = _fundamental(t, angle)
+        f0 = dominant_frequency_fft(t, angle, zero_pad=8)
         if not (np.isfinite(f0) and f0 > 0):
             return None
         horizon = self.warmup_periods / f0
@@ -810,7 +811,7 @@ class GapDiagnosis:
         locs = []
         for i, sl in enumerate(bprob.slices):
             t, angle, rate = self.family.oscillation(train[i])
-            f0 = _fundamental(t, angle)
+            f0 = dominant_frequency_fft(t, angle, zero_pad=8)
             z = bprob.z[sl]
             locs.append(
                 localise(
@@ -900,18 +901,3 @@ class GapDiagnosis:
             "after": after,
             "label": self.family.output_names[0],
         }
-
-
-def _fundamental(t, x):
-    """Dominant frequency of x from the FFT peak (parabolic refinement)."""
-    x = np.asarray(x, dtype=float) - np.mean(x)
-    n = x.size
-    dt = float(np.median(np.diff(t)))
-    spec = np.abs(np.fft.rfft(x * np.hanning(n), 8 * n))
-    f = np.fft.rfftfreq(8 * n, dt)
-    k = int(np.argmax(spec[1:]) + 1)
-    if 1 <= k < spec.size - 1:
-        a, b, c = np.log(spec[k - 1 : k + 2] + 1e-300)
-        d = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
-        return float(f[k] + d * (f[1] - f[0]))
-    return float(f[k])

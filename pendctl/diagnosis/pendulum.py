@@ -1064,9 +1064,13 @@ class PendulumFamily(ModelFamily):
         else:
             omega0, c = math.nan, 0.0
         if not (math.isfinite(omega0) and omega0 > 0):
-            from .engine import _fundamental
+            from ..identify.metrics import dominant_frequency_fft
 
-            omega0 = 2.0 * math.pi * _fundamental(records[0].time_s, records[0].theta_rad)
+            omega0 = (
+                2.0
+                * math.pi
+                * dominant_frequency_fft(records[0].time_s, records[0].theta_rad, zero_pad=8)
+            )
         return float(omega0), float(max(c, 0.0))
 
     def oscillation(self, record):
