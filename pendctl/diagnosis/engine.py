@@ -316,7 +316,8 @@ def localise(
     n_boot : int
         Bootstrap resamples of the null.
     alpha : float
-        Significance level of each flagged share (Bonferroni over the bins of a breakdown).
+        Family-wise significance level of a breakdown: a bin is flagged when its share
+        exceeds the (1 - alpha) quantile of the null distribution of the largest share.
     extra_bands : dict, optional
         ``name -> boolean mask (N,)`` of further bins (e.g. amplitude bands).
     self_contrast : float
@@ -359,7 +360,7 @@ def localise(
     }
 
     def flag(shares, boot):
-        # Upper quantile of the null of the largest share (Bonferroni-style via max).
+        # Upper quantile of the null distribution of the largest share (max statistic).
         q = np.quantile(boot, 1.0 - alpha)
         return [bool(s > q) for s in shares], float(q)
 
