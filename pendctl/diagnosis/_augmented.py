@@ -11,7 +11,9 @@ Extra states: ``cn_lag`` (lagged normal-force coefficient), ``e_ft`` and ``e_dot
 (riser stretch and its rate). Extra parameters (``Q_*``, after the baseline layout):
 
 - ``Q_CL``: linear damping of the capsule's air-relative velocity, lbf/(ft/s);
-- ``Q_TAU``: first-order lag time constant of C_N,total, s (0 = quasi-steady);
+- ``Q_TAU``, ``Q_LAGF``: a fraction LAGF of the static C_N responds through a first-order
+  lag of time constant TAU, s, the rest at once (the one-term indicial approximation;
+  TAU = 0 is quasi-steady); the C_Nadot rate term stays instantaneous;
 - ``Q_MU``: added mass of the canopy as a fraction of m_C: it adds Q_MU m_C to the mass
   that Eq. 1 accelerates and scales the rotational inertia by (1 + Q_MU);
 - ``Q_WB``, ``Q_ZB``: bounce frequency (rad/s) and damping ratio of a linear riser
@@ -32,8 +34,9 @@ import numpy as np
 
 from .. import _kernels as K
 
-Q_CL, Q_TAU, Q_MU, Q_WB, Q_ZB, Q_KH, Q_C5, Q_CNAD2, Q_RINF, Q_TINF, Q_C7 = range(K.N_P, K.N_P + 11)
-N_Q = K.N_P + 11
+(Q_CL, Q_TAU, Q_MU, Q_WB, Q_ZB, Q_KH, Q_C5, Q_CNAD2, Q_RINF, Q_TINF, Q_C7,
+ Q_LAGF) = range(K.N_P, K.N_P + 12)  # fmt: skip
+N_Q = K.N_P + 12
 N_AUG = 9  # x, z, u, w, theta, theta_dot, cn_lag, e_ft, e_dot_fps
 
 
@@ -68,8 +71,8 @@ def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
         area = area * (1.0 - P[Q_RINF] * math.exp(-t / P[Q_TINF]))
     nqs = P[K.P_N] * q * area
     if P[Q_TAU] > 0.0:
-        out[6] = (cn_total - s[6]) / P[Q_TAU]
-        cn_used = s[6]
+        out[6] = (cn - s[6]) / P[Q_TAU]
+        cn_used = cn_total - P[Q_LAGF] * (cn - s[6])
     else:
         out[6] = 0.0
         cn_used = cn_total
@@ -115,6 +118,11 @@ def _dp5_aug(s0, P, h, nsteps, every, w_t0, w_dt, w_x, w_z, Y):
     s = s0.copy()
     k = np.empty((6, n))
     tmp = np.empty(n)
+    if P[Q_TAU] > 0.0:
+        # The lag state starts at the quasi-steady value: out[6] = (C_N - s6) / TAU, s6 = 0.
+        s[6] = 0.0
+        aug_deriv(0.0, s, P, w_t0, w_dt, w_x, w_z, tmp)
+        s[6] = tmp[6] * P[Q_TAU]
     Y[0, :] = s
     j = 1
     for i in range(nsteps):

@@ -12,12 +12,16 @@ family (the parachute of effects.md, the laboratory pendulum, ...):
    window, frequency (the fundamental of the oscillation and its harmonics) and
    oscillation phase/amplitude band, each share tested against a noise null made by
    circular block bootstrap of the residual itself, so only structure that a stationary
-   noise of the same spectrum would rarely produce is flagged.
+   noise of the same spectrum would rarely produce is flagged; and narrow spectral lines
+   at any frequency (a periodic forcing the model lacks), against the smooth spectrum
+   around them.
 3. **Which**: each candidate is fitted jointly with the baseline parameters and initial
    states on the training records. Evidence: Delta BIC on the training fit, with the
-   sample size replaced by the effective number of independent residuals (the residuals
-   are colored; counting every sample would call any wiggle significant), and the
-   holdout gap after the candidate is added (free run, training parameters).
+   sample size replaced by the effective number of independent residuals of the
+   candidate's own residual (:func:`delta_bic`; the residuals are colored, and counting
+   every sample would call any wiggle significant), and on the holdout records (training
+   parameters carried, initial states and per-record extras re-fitted) both the gap after
+   the candidate is added and the same Delta BIC, which charges the re-fitted extras.
 4. **How far**: gap before and after on training and holdout, per channel and overall.
 
 The gap measure (defined here only)
@@ -32,14 +36,18 @@ variances over the records of a side. ``shrink_pct = 100 (1 - gap_after / gap_be
 
 Verdict rules
 -------------
-A candidate is *supported* when its Delta BIC (effective sample size) is below
-``-bic_threshold`` and its holdout shrinkage exceeds ``min_shrink_pct``. The best
-supported candidate, ranked by holdout shrinkage, is the verdict; supported candidates
-whose holdout gap after is within ``tie_tolerance`` (relative) of the best form the
-indistinguishable set reported beside it. With no supported candidate the verdict is
-``none`` when the baseline residual shows no significant structure in the localisation,
-otherwise ``unexplained`` (with a description of the residual and a sparse-regression
-term suggestion from the family, when it has one).
+A candidate is *supported* when its training Delta BIC is below ``-bic_threshold``, its
+holdout shrinkage exceeds ``min_shrink_pct`` and its holdout Delta BIC is negative (a
+vertical wind re-fitted on the holdout flight shrinks any gap a little; it has to earn its
+knots there as well). Supported candidates are ranked by holdout Delta BIC; the best is the
+verdict, and supported candidates whose holdout gap after is within ``tie_tolerance``
+(relative) of the best's form the indistinguishable set reported beside it. With no
+supported candidate the verdict is ``none`` when the baseline residual shows no
+significant structure in the localisation, otherwise ``unexplained`` (with a description
+of the residual and a sparse-regression term suggestion from the family, when it has one).
+The verdict is also ``unexplained`` when the best supported candidate leaves a significant
+narrow spectral line that dominates a channel of its own training residual
+(``dominant_line_share``): it then closes part of the gap but not its cause.
 
 Pairs (families with ``combinations = True`` only): when no single candidate is
 supported, the pairs ``a+b`` of tried candidates in which at least one member alone is
@@ -145,6 +153,10 @@ class Candidate:
         flight's own vertical wind.
     requires : tuple of str
         Data columns the effect needs; a record without them gets a clear error.
+    start_grid : tuple of dict
+        Alternative starts of the extras (``name -> value``) for extras whose effect is
+        invisible at the "off" value (a lag's fraction at zero lag time): each is refined
+        by a few iterations and the best one is carried on.
     """
 
     name: str
@@ -152,6 +164,7 @@ class Candidate:
     shared: tuple = ()
     per_record: tuple = ()
     requires: tuple = ()
+    start_grid: tuple = ()
 
 
 class ModelFamily:
@@ -260,11 +273,24 @@ def effective_sample_size(v, max_lag=None) -> float:
     return float(n / max(tau, 1.0))
 
 
-def _bic(residuals, n_params, n_eff):
-    """BIC with the effective sample size per channel: sum_k n_eff,k ln(mse_k) + p ln(n)."""
-    v = residuals
-    mse = np.mean(v**2, axis=0)
-    return float(np.sum(n_eff * np.log(mse)) + n_params * math.log(np.sum(n_eff)))
+def channel_effective_sizes(residuals) -> np.ndarray:
+    """:func:`effective_sample_size` of every column of ``residuals``."""
+    return np.array([effective_sample_size(residuals[:, k]) for k in range(residuals.shape[1])])
+
+
+def delta_bic(residuals, residuals0, extra_params) -> float:
+    """BIC of a model against the baseline, with effective sample sizes.
+
+    ``sum_k n_k ln(mse_k / mse0_k) + extra_params ln(sum_k n_k)``, where ``n_k`` is the
+    effective number of independent residuals of channel k *under the model* (its own
+    residual). The baseline's residual cannot set it: where a missing effect leaves slow
+    structure (a vertical wind, a drift), that structure makes the baseline residual look
+    strongly correlated and would discount the very evidence that explains it.
+    """
+    n_eff = channel_effective_sizes(residuals)
+    mse = np.mean(residuals**2, axis=0)
+    mse0 = np.mean(residuals0**2, axis=0)
+    return float(np.sum(n_eff * np.log(mse / mse0)) + extra_params * math.log(np.sum(n_eff)))
 
 
 # --------------------------------------------------------------------------- localisation
@@ -430,6 +456,11 @@ def localise(
             )
             out["significant"] |= sig
 
+    # Narrow lines at any frequency: a forcing the model lacks (smooth noise has none).
+    if fundamental_hz and np.isfinite(fundamental_hz) and fundamental_hz > 0:
+        out["lines"] = _spectral_lines(v, dt, fundamental_hz, channel_names, alpha)
+        out["significant"] |= any(c["significant"] for c in out["lines"])
+
     # Phase plane: squared error by oscillation phase sector and amplitude band.
     out["phase_plane"] = {}
     if angle is not None and rate is not None and fundamental_hz:
@@ -474,6 +505,44 @@ def localise(
     return out
 
 
+def _spectral_lines(v, dt, fundamental_hz, channel_names, alpha, min_share=0.1):
+    """The strongest narrow line of each channel's residual spectrum.
+
+    A Hann-windowed periodogram ordinate over the median of its neighbours (half a swing
+    frequency either side, the line's own bins left out) is about exponential with mean
+    1/ln 2 for a smooth noise spectrum; the threshold ln(m / alpha) over the m ordinates
+    of all channels would bound the family-wise false-line rate by alpha if the ordinates
+    were independent. They are not quite (the window couples neighbours, and colored
+    noise is not flat over a neighbourhood), so a line must also hold ``min_share`` of the
+    channel's residual power (its bins +/- 2): a line that matters, not a ripple.
+    """
+    n = v.shape[0]
+    freqs = np.fft.rfftfreq(n, dt)
+    df = freqs[1] - freqs[0]
+    spec = np.abs(np.fft.rfft((v - v.mean(axis=0)) * np.hanning(n)[:, None], axis=0)) ** 2
+    half = max(int(round(0.5 * fundamental_hz / df)), 8)
+    lo = max(int(round(0.5 * fundamental_hz / df)), 3)
+    idx = np.arange(lo, freqs.size - 3)
+    threshold = math.log(idx.size * v.shape[1] / alpha)
+    out = []
+    for k, name in enumerate(channel_names):
+        p = spec[:, k]
+        ratios = np.empty(idx.size)
+        for j, i in enumerate(idx):
+            a, b = max(1, i - half), min(freqs.size, i + half + 1)
+            neigh = np.concatenate([p[a : max(a, i - 2)], p[min(b, i + 3) : b]])
+            ratios[j] = p[i] * math.log(2.0) / max(np.median(neigh), 1e-300)
+        j = int(np.argmax(ratios))
+        i = idx[j]
+        share = float(np.sum(p[i - 2 : i + 3]) / max(np.sum(p[1:]), 1e-300))
+        out.append(
+            {"channel": name, "f_hz": float(freqs[i]), "ratio": float(ratios[j]),
+             "threshold": threshold, "share": share,
+             "significant": bool(ratios[j] > threshold and share > min_share)}
+        )  # fmt: skip
+    return out
+
+
 # --------------------------------------------------------------------------- results
 @dataclass
 class CandidateResult:
@@ -491,11 +560,14 @@ class CandidateResult:
     supported: bool = False
     message: str = ""
     holdout_fit: np.ndarray | None = field(default=None, repr=False)
+    delta_bic_holdout: float = math.nan
+    train_residuals: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self):
         return {
             "effect": self.effect,
             "delta_bic": _num(self.delta_bic),
+            "delta_bic_holdout": _num(self.delta_bic_holdout),
             "shrink_train_pct": _num(self.shrink_train_pct),
             "shrink_holdout_pct": _num(self.shrink_holdout_pct),
             "parameters": {k: _num(v) for k, v in self.parameters.items()},
@@ -628,6 +700,10 @@ class GapDiagnosis:
     warmup_periods : float
         The baseline is first fitted on this many periods at the start of each record,
         then on the whole record from there.
+    dominant_line_share : float
+        A significant spectral line holding more than this share of a channel's residual
+        power after the best supported candidate turns the verdict into ``unexplained``
+        (the candidate closes part of the gap, not its cause).
     progress : callable, optional
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
@@ -644,6 +720,7 @@ class GapDiagnosis:
         tie_tolerance: float = 0.02,
         alpha: float = 0.01,
         warmup_periods: float = 4.0,
+        dominant_line_share: float = 0.5,
         progress=None,
         estimator_settings=None,
     ):
@@ -657,14 +734,15 @@ class GapDiagnosis:
         self.tie_tolerance = float(tie_tolerance)
         self.alpha = float(alpha)
         self.warmup_periods = float(warmup_periods)
+        self.dominant_line_share = float(dominant_line_share)
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- pieces
-    def _fit(self, records, effect=None, fixed=None, start=None):
+    def _fit(self, records, effect=None, fixed=None, start=None, settings=None):
         prob = self.family.problem(records, effect=effect, fixed=fixed)
-        settings = {**self.family.estimator_settings, **self.estimator_settings}
+        settings = {**self.family.estimator_settings, **(settings or self.estimator_settings)}
         res = prob.fit(start=start, **settings)
         return prob, res
 
@@ -710,10 +788,7 @@ class GapDiagnosis:
         # each fit is a short refinement and cannot fall into a far local minimum.
         warm_train = dict(zip(bprob.names, bres.parameters, strict=True))
         warm_hold = dict(zip(hprob0.names, hres0.parameters, strict=True))
-        n_eff = np.array(
-            [effective_sample_size(bres.residuals[:, k]) for k in range(bres.residuals.shape[1])]
-        )
-        bic0 = _bic(bres.residuals, len(bprob.names), n_eff)
+        n_eff = channel_effective_sizes(bres.residuals)
 
         self.progress("localising the residual")
         loc = self._localise(train, bprob, bres)
@@ -723,16 +798,36 @@ class GapDiagnosis:
             )
         )
 
+        def candidate_fit(effect, members):
+            start = dict(warm_train)
+            for member in members:
+                start.update(fam.candidate_start(member, train, bprob, bres))
+            grids = [fam.candidates[m].start_grid for m in members if fam.candidates[m].start_grid]
+            if grids:
+                # A few iterations from each alternative start; the best is carried on.
+                trials = [start] + [{**start, **g} for grid in grids for g in grid]
+                short = {**self.estimator_settings, "max_iterations": 4}
+                best, best_score = None, math.inf
+                for trial in trials:
+                    prob, res = self._fit(train, effect=effect, start=trial, settings=short)
+                    # Costs of fits with their own noise estimates do not compare; the
+                    # concentrated likelihood sum_k ln(mse_k) does.
+                    score = float(np.sum(np.log(np.mean(res.residuals**2, axis=0))))
+                    if np.isfinite(score) and score < best_score:
+                        best, best_score = (prob, res), score
+                start = dict(zip(best[0].names, best[1].parameters, strict=True))
+            return self._fit(train, effect=effect, start=start)
+
         def evaluate(effect):
             members = effect.split("+")
             try:
-                start = dict(warm_train)
-                for member in members:
-                    start.update(fam.candidate_start(member, train, bprob, bres))
-                cprob, cres = self._fit(train, effect=effect, start=start)
+                cprob, cres = candidate_fit(effect, members)
                 shared = cprob.decode(cres.parameters)
                 shared["__effect__"] = effect
-                hprob, hres, gap_hold = self._score_holdout(holdout, shared, start=warm_hold)
+                hstart = dict(warm_hold)
+                for member in members:
+                    hstart.update(fam.candidate_start(member, holdout, hprob0, hres0))
+                hprob, hres, gap_hold = self._score_holdout(holdout, shared, start=hstart)
             except (ValueError, FloatingPointError) as exc:
                 return CandidateResult(
                     effect,
@@ -747,13 +842,14 @@ class GapDiagnosis:
                     message=str(exc),
                 )  # fmt: skip
             gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
-            bic = _bic(cres.residuals, len(cprob.names), n_eff)
             names = {k for m in members for k in fam.candidates[m].shared}
             extra = {k: v for k, v in shared.items() if k in names}
             return CandidateResult(
                 effect=effect,
                 parameters=extra,
-                delta_bic=bic - bic0,
+                delta_bic=delta_bic(
+                    cres.residuals, bres.residuals, len(cprob.names) - len(bprob.names)
+                ),
                 gap_train=gap_tr,
                 gap_holdout=gap_hold,
                 shrink_train_pct=100.0 * (1.0 - gap_tr / gap_train0),
@@ -762,12 +858,21 @@ class GapDiagnosis:
                 converged=bool(cres.converged),
                 message=cres.message,
                 holdout_fit=hres.y_fit[hprob.slices[0], 0],
+                delta_bic_holdout=delta_bic(
+                    hres.residuals, hres0.residuals, len(hprob.names) - len(hprob0.names)
+                ),
+                train_residuals=cres.residuals,
             )
 
         def mark(results):
+            # Training evidence, holdout shrinkage, and the holdout's own information
+            # criterion: per-record extras are re-fitted on the holdout, so its free-run
+            # error alone would favour the most flexible candidate.
             for c in results:
                 c.supported = bool(
-                    c.delta_bic < -self.bic_threshold and c.shrink_holdout_pct > self.min_shrink_pct
+                    c.delta_bic < -self.bic_threshold
+                    and c.shrink_holdout_pct > self.min_shrink_pct
+                    and c.delta_bic_holdout < 0.0
                 )
 
         ranking = []
@@ -782,11 +887,9 @@ class GapDiagnosis:
                 self.progress(f"pair {i + 1}/{len(pairs)}: {a}+{b}")
                 ranking.append(evaluate(f"{a}+{b}"))
             mark(ranking)
-        ranking.sort(
-            key=lambda c: (not c.supported, -np.nan_to_num(c.shrink_holdout_pct, nan=-1e9))
-        )
+        ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.delta_bic_holdout, nan=1e300)))
 
-        verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bres)
+        verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bprob, bres)
         overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict)
         result = DiagnosisResult(
             family=fam.name,
@@ -808,15 +911,31 @@ class GapDiagnosis:
         self.result_ = result
         return result
 
-    def _localise(self, train, bprob, bres):
-        locs = []
+    def _records(self, train, bprob):
+        """Per training record: rows, time, oscillation, its frequency and channel scales."""
         for i, sl in enumerate(bprob.slices):
             t, angle, rate = self.family.oscillation(train[i])
             f0 = dominant_frequency_fft(t, angle, zero_pad=8)
-            z = bprob.z[sl]
+            yield i, sl, t, angle, rate, f0, bprob.z[sl].std(axis=0) + 1e-300
+
+    def _remaining_lines(self, train, bprob, residuals):
+        """Significant spectral lines left in a fit's training residual (all records)."""
+        found = []
+        for _, sl, t, _, _, f0, scale in self._records(train, bprob):
+            if not (np.isfinite(f0) and f0 > 0):
+                continue
+            dt = float(np.median(np.diff(t)))
+            v = residuals[sl] / scale[None, :]
+            lines = _spectral_lines(v, dt, f0, self.family.output_names, self.alpha)
+            found += [ln for ln in lines if ln["significant"]]
+        return found
+
+    def _localise(self, train, bprob, bres):
+        locs = []
+        for i, sl, t, angle, rate, f0, scale in self._records(train, bprob):
             locs.append(
                 localise(
-                    t, bres.residuals[sl], self.family.output_names, z.std(axis=0) + 1e-300,
+                    t, bres.residuals[sl], self.family.output_names, scale,
                     angle=angle, rate=rate, fundamental_hz=f0, alpha=self.alpha,
                     extra_bands=self.family.extra_bands(train[i]),
                 )
@@ -825,9 +944,25 @@ class GapDiagnosis:
         loc["significant"] = any(lc["significant"] for lc in locs)
         return loc
 
-    def _verdict(self, ranking, gap_hold0, loc, train, bres):
+    def _verdict(self, ranking, gap_hold0, loc, train, bprob, bres):
         notes = []
         supported = [c for c in ranking if c.supported]
+        partial = False
+        if supported and supported[0].train_residuals is not None:
+            # A narrow line that dominates a channel of the best candidate's residual is a
+            # forcing it does not model: the candidate explains part of the gap, not its
+            # cause. (The right candidate leaves noise plus its own form error, spread over
+            # the swing harmonics: lines, when left, hold a minority of the residual.)
+            left = self._remaining_lines(train, bprob, supported[0].train_residuals)
+            left = [ln for ln in left if ln["share"] > self.dominant_line_share]
+            if left:
+                ln = max(left, key=lambda x: x["share"])
+                notes.append(
+                    f"{supported[0].effect} closes {supported[0].shrink_holdout_pct:.1f} % of "
+                    f"the holdout gap but leaves a line at {ln['f_hz']:.3f} Hz in "
+                    f"{ln['channel']} ({100 * ln['share']:.0f} % of its residual power)"
+                )
+                supported, partial = [], True
         if supported:
             best = supported[0]
             ties = [
@@ -867,9 +1002,17 @@ class GapDiagnosis:
                     + ", ".join(f"{m} {alone[m].gap_holdout:.4g}" for m in members)
                 )
             return verdict, notes
-        if loc.get("significant"):
+        if partial or loc.get("significant"):
             effect = "unexplained"
             notes.append("significant residual structure that no candidate closes")
+            recs = loc.get("records", [loc])
+            lines = [ln for lc in recs for ln in lc.get("lines", []) if ln["significant"]]
+            if lines:
+                ln = max(lines, key=lambda x: x["share"])
+                notes.append(
+                    f"narrow line at {ln['f_hz']:.3f} Hz in {ln['channel']} "
+                    f"({100 * ln['share']:.0f} % of its residual power)"
+                )
             try:
                 notes.extend(self.family.suggest_terms(train, bres))
             except (ValueError, np.linalg.LinAlgError) as exc:

@@ -8,7 +8,7 @@ augmented kernel of :mod:`pendctl.diagnosis._augmented`:
 ========================  =====================================================  ===========
 effect                    candidate form                                         parameters
 ========================  =====================================================  ===========
-``vertical_wind``         piecewise-linear W_z(t), knots every 15 s               per record
+``vertical_wind``         piecewise-linear W_z(t), knots every 7.5 s              per record
 ``density_altitude``      rho = rho_ref exp(-h KH) along the recorded altitude    shared
 ``riser_elasticity``      linear riser-stretch mode driven by the axial force    shared
 ``capsule_drag``          linear damping of the capsule's air-relative velocity  shared
@@ -17,7 +17,7 @@ effect                    candidate form                                        
 ``cn_shape``              quintic and septic terms added to the cubic of Eq. 6   shared
 ``damping_alpha``         C_Nadot (1 + c2 alpha^2)                               shared
 ``initial_conditions``    drag area S (1 - r exp(-t / tau)) at the record start   shared
-``aero_lag``              first-order lag of C_N,total                           shared
+``aero_lag``              first-order lag of a fraction of the static C_N        shared
 ``apparent_mass``         added canopy mass, translation and rotation (fraction)  shared
 ========================  =====================================================  ===========
 
@@ -43,13 +43,14 @@ from .engine import Candidate, FitProblem, ModelFamily
 
 __all__ = ["ParachuteFamily", "PARACHUTE_CANDIDATES"]
 
-# Vertical-wind knots: 15 s resolves gusts of periods down to about 30 s.
-_KNOT_SPACING_S = 15.0
+# Vertical-wind knots: 7.5 s resolves gusts of periods down to about 15 s (the swing period;
+# the swing-synchronous V_n3,air structure is at twice the swing frequency, finer still).
+_KNOT_SPACING_S = 7.5
 
 PARACHUTE_CANDIDATES = {
     c.name: c
     for c in (
-        Candidate("vertical_wind", "piecewise-linear vertical wind, knots every 15 s",
+        Candidate("vertical_wind", "piecewise-linear vertical wind, knots every 7.5 s",
                   per_record=("wz_knots",)),
         Candidate("density_altitude", "exponential density along the recorded altitude",
                   shared=("rho_lapse_per_kft",), requires=("altitude_ft",)),
@@ -66,8 +67,11 @@ PARACHUTE_CANDIDATES = {
                   shared=("CNadot_alpha2_per_rad2",)),
         Candidate("initial_conditions", "drag area still growing at the record start",
                   shared=("inflation_ratio", "inflation_tau_s")),
-        Candidate("aero_lag", "first-order lag of the normal force",
-                  shared=("normal_force_lag_s",)),
+        Candidate("aero_lag", "first-order lag of a fraction of the static normal force",
+                  shared=("normal_force_lag_s", "normal_force_lag_fraction"),
+                  # The lag's gradient vanishes at zero lag time: try lags of the order
+                  # of the canopy's convective time and of the swing.
+                  start_grid=tuple({"normal_force_lag_s": tau} for tau in (0.5, 1.5, 4.0))),
         Candidate("apparent_mass", "added canopy mass (translation and rotation)",
                   shared=("added_inertia_ratio",)),
     )
@@ -87,6 +91,7 @@ _EXTRA = {
     "inflation_ratio": (0.05, 0.0, 0.95, A.Q_RINF, 1.0),
     "inflation_tau_s": (5.0, 0.3, 60.0, A.Q_TINF, 1.0),
     "normal_force_lag_s": (0.05, 0.01, 10.0, A.Q_TAU, 1.0),
+    "normal_force_lag_fraction": (0.5, 0.0, 1.0, A.Q_LAGF, 1.0),
     "added_inertia_ratio": (0.0, -0.5, 3.0, A.Q_MU, 1.0),
 }
 
