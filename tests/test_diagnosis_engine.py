@@ -5,7 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from pendctl.diagnosis.engine import channel_gaps, effective_sample_size, gap, localise
+from pendctl.diagnosis.engine import (
+    _spectral_lines,
+    channel_gaps,
+    delta_bic,
+    effective_sample_size,
+    gap,
+    localise,
+)
 from pendctl.diagnosis.sparse import stlsq
 
 
@@ -86,3 +93,50 @@ def test_stlsq_recovers_a_sparse_law():
     y = 2.0 * x[:, 1] - 0.7 * x[:, 3] ** 1 + 0.01 * rng.standard_normal(2000)
     coef = stlsq(x, y, threshold=0.1)
     assert np.nonzero(coef)[0].tolist() == [1, 3]
+
+
+def test_delta_bic_counts_the_models_own_residual():
+    """The effective size comes from the model's residual: slow structure it explains
+    must not shrink the sample that judges it."""
+    rng = np.random.default_rng(5)
+    n = 4000
+    t = np.arange(n) * 0.1
+    white = 0.3 * rng.standard_normal((n, 1))
+    slow = white + 1.0 * np.sin(2 * np.pi * t / 60.0)[:, None]
+    k = 20
+    expected = effective_sample_size(white[:, 0]) * math.log(
+        np.mean(white**2) / np.mean(slow**2)
+    ) + k * math.log(effective_sample_size(white[:, 0]))
+    assert delta_bic(white, slow, k) == pytest.approx(expected, rel=1e-12)
+    # White residual: n_eff ~ N, so the evidence is ~ N ln(0.3^2 / (0.3^2 + 0.5)).
+    assert delta_bic(white, slow, k) == pytest.approx(n * math.log(0.09 / 0.59), rel=0.1)
+    # The baseline's n_eff (dominated by the 60-s wave) would have discounted it >10x.
+    assert effective_sample_size(slow[:, 0]) < 0.1 * n
+    # A model that does nothing but spend parameters is penalised by k ln(n_eff).
+    assert delta_bic(white, white, k) == pytest.approx(
+        k * math.log(effective_sample_size(white[:, 0])), rel=1e-12
+    )
+
+
+def test_spectral_lines_find_a_line_but_not_colored_noise():
+    rng = np.random.default_rng(6)
+    dt, n, f0 = 0.1, 3000, 1 / 14
+    false_lines = 0
+    for _ in range(20):
+        e = rng.standard_normal((n, 2))
+        ar = np.empty_like(e)
+        ar[0] = e[0]
+        for i in range(1, n):  # AR(1), correlation time ~1 s, plus white noise
+            ar[i] = 0.9 * ar[i - 1] + 0.44 * e[i]
+        v = ar + rng.standard_normal((n, 2))
+        false_lines += any(ln["significant"] for ln in _spectral_lines(v, dt, f0, "ab", 0.01))
+    assert false_lines <= 1
+    t = np.arange(n) * dt
+    v = rng.standard_normal((n, 2))
+    v[:, 1] += np.sqrt(2) * np.sin(2 * np.pi * 3.5 * f0 * t + 0.3)  # rms 1, the noise's
+    lines = _spectral_lines(v, dt, f0, "ab", 0.01)
+    assert not lines[0]["significant"]
+    assert lines[1]["significant"]
+    assert lines[1]["f_hz"] == pytest.approx(3.5 * f0, abs=1.0 / (n * dt))
+    # Half the channel's power is the line; the Hann window keeps ~all of it in +/- 2 bins.
+    assert lines[1]["share"] == pytest.approx(0.5, abs=0.05)

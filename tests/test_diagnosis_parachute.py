@@ -96,3 +96,46 @@ def test_holdout_overlay_shows_before_and_after(capsule_result):
     before = np.sqrt(np.mean((ov["measured"] - ov["baseline"]) ** 2))
     after = np.sqrt(np.mean((ov["measured"] - ov["after"]) ** 2))
     assert after < before
+
+
+def test_normal_force_lag_candidate_reduces_to_the_baseline():
+    """Lag fraction 0 is the baseline exactly; the lag state starts quasi-steady."""
+    case = make_case("none", 0.0, seed=4, duration_s=60.0, holdout_duration_s=45.0)
+    family = ParachuteFamily()
+    base = family.problem([case.train])
+    lag = family.problem([case.train], effect="aero_lag")
+    p_base = dict(zip(base.names, base.p0, strict=True))
+    row = np.array([p_base.get(n, 0.0) for n in lag.names])
+    i_tau = lag.names.index("normal_force_lag_s")
+    i_frac = lag.names.index("normal_force_lag_fraction")
+    row[i_tau], row[i_frac] = 2.0, 0.0
+    y0 = base.model_batch(base.p0[None, :])[0]
+    np.testing.assert_allclose(lag.model_batch(row[None, :])[0], y0, rtol=0, atol=1e-12)
+    # A short lag of the whole static C_N departs from quasi-steady in proportion to tau
+    # (first order), and without a jump at the start (the lag state starts at C_N,qs).
+    row[i_frac] = 1.0
+    diffs, starts = [], []
+    for tau in (0.2, 0.1):
+        row[i_tau] = tau
+        d = np.abs(lag.model_batch(row[None, :])[0][:, 0] - y0[:, 0])
+        diffs.append(np.max(d[:100]))  # first 10 s, before the phase drift builds up
+        starts.append(np.max(d[:5]))
+    assert diffs[1] / diffs[0] == pytest.approx(0.5, abs=0.1)
+    assert max(starts) < 0.02 * diffs[0]
+
+
+def test_a_two_pole_normal_force_lag_is_named_aero_lag():
+    """The truth's Wagner-like lag (half at once, half through two poles) against the
+    candidates it was confused with: a flexible vertical wind and damping(alpha)."""
+    case = make_case("aero_lag", 0.6, seed=23, duration_s=150.0, holdout_duration_s=150.0)
+    res = diagnose(case.train, case.holdout, effects=["aero_lag", "vertical_wind", "damping_alpha"])
+    assert res.verdict["effect"] == "aero_lag"
+    assert res.verdict["shrink_holdout_pct"] > 30.0
+
+
+def test_a_periodic_forcing_outside_the_library_is_unexplained():
+    """Canopy breathing: a narrow V_n3,air line no candidate makes."""
+    case = make_case("canopy_breathing", 0.7, seed=31, duration_s=150.0, holdout_duration_s=150.0)
+    res = diagnose(case.train, case.holdout, effects=["riser_elasticity", "sensor_bias"])
+    assert res.verdict["effect"] == "unexplained"
+    assert any("narrow line" in note and "v_down_air_fps" in note for note in res.notes)

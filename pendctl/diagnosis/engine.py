@@ -273,6 +273,12 @@ def effective_sample_size(v, max_lag=None) -> float:
     return float(n / max(tau, 1.0))
 
 
+def _log_mse(residuals) -> float:
+    """Concentrated output-error likelihood sum_k ln(mse_k): comparable across fits on the
+    same data whatever noise covariance each estimated."""
+    return float(np.sum(np.log(np.mean(residuals**2, axis=0))))
+
+
 def channel_effective_sizes(residuals) -> np.ndarray:
     """:func:`effective_sample_size` of every column of ``residuals``."""
     return np.array([effective_sample_size(residuals[:, k]) for k in range(residuals.shape[1])])
@@ -699,7 +705,7 @@ class GapDiagnosis:
         Significance level of the localisation.
     warmup_periods : float
         The baseline is first fitted on this many periods at the start of each record,
-        then on the whole record from there.
+        then on horizons doubling from there, then on the whole record.
     dominant_line_share : float
         A significant spectral line holding more than this share of a channel's residual
         power after the best supported candidate turns the verdict into ``unexplained``
@@ -719,7 +725,7 @@ class GapDiagnosis:
         min_shrink_pct: float = 5.0,
         tie_tolerance: float = 0.02,
         alpha: float = 0.01,
-        warmup_periods: float = 4.0,
+        warmup_periods: float = 1.5,
         dominant_line_share: float = 0.5,
         progress=None,
         estimator_settings=None,
@@ -750,25 +756,37 @@ class GapDiagnosis:
         prob, res = self._fit(holdout, effect=shared["__effect__"], fixed=shared, start=start)
         return prob, res, gap(prob.z, res.y_fit, prob.slices)
 
-    def _warm_start(self, records, fixed=None):
-        """Fit the first few periods first: a self-excited oscillation fitted over a long
-        record from a guessed phase can lock onto the wrong cycle (phase slip)."""
+    def _warm_start(self, records, fixed=None, effect=None, start=None, with_score=False):
+        """Fit a growing horizon first: a self-excited oscillation fitted over a long record
+        from a guessed phase and frequency can lock onto the wrong cycle (phase slip).
+
+        The first horizon is ``warmup_periods`` periods at the start of each record (short
+        enough that a 15 % frequency error costs less than half a cycle of phase); each
+        next horizon doubles it, warm-started from the last, until it covers two thirds
+        of the longest record. Returns the last start values (``start`` for short records),
+        with ``with_score`` also the last fit's concentrated likelihood sum_k ln(mse_k).
+        """
         t, angle, _ = self.family.oscillation(records[0])
         f0 = dominant_frequency_fft(t, angle, zero_pad=8)
+        score = math.inf
         if not (np.isfinite(f0) and f0 > 0):
-            return None
+            return (start, score) if with_score else start
+        if fixed:
+            effect = fixed["__effect__"]
+        longest = max(r.duration_s for r in records)
         horizon = self.warmup_periods / f0
-        short = [
-            r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
-            if r.duration_s > 1.5 * horizon
-            else r
-            for r in records
-        ]
-        if all(s is r for s, r in zip(short, records, strict=True)):
-            return None
-        effect = fixed["__effect__"] if fixed else None
-        prob, res = self._fit(short, effect=effect, fixed=fixed)
-        return dict(zip(prob.names, res.parameters, strict=True))
+        while 1.5 * horizon < longest:
+            short = [
+                r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
+                if r.duration_s > 1.5 * horizon
+                else r
+                for r in records
+            ]
+            prob, res = self._fit(short, effect=effect, fixed=fixed, start=start)
+            start = dict(zip(prob.names, res.parameters, strict=True))
+            score = _log_mse(res.residuals)
+            horizon *= 2.0
+        return (start, score) if with_score else start
 
     def fit(self, train: Sequence, holdout: Sequence) -> DiagnosisResult:
         """Diagnose ``train`` records, scoring on ``holdout`` records."""
@@ -804,18 +822,18 @@ class GapDiagnosis:
                 start.update(fam.candidate_start(member, train, bprob, bres))
             grids = [fam.candidates[m].start_grid for m in members if fam.candidates[m].start_grid]
             if grids:
-                # A few iterations from each alternative start; the best is carried on.
+                # Extras that move the swing frequency (a lag) cannot be reached from the
+                # baseline by a fit over the whole record: each alternative start is
+                # carried along the growing horizon, and the best one goes on.
                 trials = [start] + [{**start, **g} for grid in grids for g in grid]
-                short = {**self.estimator_settings, "max_iterations": 4}
-                best, best_score = None, math.inf
+                best, best_score = start, math.inf
                 for trial in trials:
-                    prob, res = self._fit(train, effect=effect, start=trial, settings=short)
-                    # Costs of fits with their own noise estimates do not compare; the
-                    # concentrated likelihood sum_k ln(mse_k) does.
-                    score = float(np.sum(np.log(np.mean(res.residuals**2, axis=0))))
-                    if np.isfinite(score) and score < best_score:
-                        best, best_score = (prob, res), score
-                start = dict(zip(best[0].names, best[1].parameters, strict=True))
+                    grown, score = self._warm_start(
+                        train, effect=effect, start=trial, with_score=True
+                    )
+                    if grown is not None and np.isfinite(score) and score < best_score:
+                        best, best_score = grown, score
+                start = best
             return self._fit(train, effect=effect, start=start)
 
         def evaluate(effect):

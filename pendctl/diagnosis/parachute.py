@@ -90,7 +90,8 @@ _EXTRA = {
     "CNadot_alpha2_per_rad2": (0.0, -20.0, 20.0, A.Q_CNAD2, 1.0),
     "inflation_ratio": (0.05, 0.0, 0.95, A.Q_RINF, 1.0),
     "inflation_tau_s": (5.0, 0.3, 60.0, A.Q_TINF, 1.0),
-    "normal_force_lag_s": (0.05, 0.01, 10.0, A.Q_TAU, 1.0),
+    # Lower bound: the explicit integrator (step <= 0.05 s) stays stable for lags >= 0.1 s.
+    "normal_force_lag_s": (0.2, 0.1, 10.0, A.Q_TAU, 1.0),
     "normal_force_lag_fraction": (0.5, 0.0, 1.0, A.Q_LAGF, 1.0),
     "added_inertia_ratio": (0.0, -0.5, 3.0, A.Q_MU, 1.0),
 }
