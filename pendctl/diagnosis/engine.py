@@ -39,9 +39,11 @@ Verdict rules
 A candidate is *supported* when its training Delta BIC is below ``-bic_threshold``, its
 holdout shrinkage exceeds ``min_shrink_pct`` and its holdout Delta BIC is negative (a
 vertical wind re-fitted on the holdout flight shrinks any gap a little; it has to earn its
-knots there as well). Supported candidates are ranked by holdout Delta BIC; the best is the
-verdict, and supported candidates whose holdout gap after is within ``tie_tolerance``
-(relative) of the best's form the indistinguishable set reported beside it. With no
+knots there as well). Supported candidates are ranked by their holdout gap, inflated by
+sqrt(n / (n - k)) for the k extras re-fitted on the holdout (n the effective number of
+independent residuals per channel); the best is the verdict, and supported candidates
+whose inflated holdout gap is within ``tie_tolerance`` (relative) of the best's form the
+indistinguishable set reported beside it. With no
 supported candidate the verdict is ``none`` when the baseline residual shows no
 significant structure in the localisation, otherwise ``unexplained`` (with a description
 of the residual and a sparse-regression term suggestion from the family, when it has one).
@@ -271,6 +273,15 @@ def effective_sample_size(v, max_lag=None) -> float:
     k = np.arange(1, max_lag + 1)
     tau = 1.0 + 2.0 * np.sum((1.0 - k / (max_lag + 1)) * rho[1 : max_lag + 1])
     return float(n / max(tau, 1.0))
+
+
+def _dof_factor(residuals, extra_params) -> float:
+    """sqrt(n / (n - k)): the unbiased-variance inflation of a gap for k parameters fitted
+    on the same residuals (n the effective number of independent residuals per channel)."""
+    if extra_params <= 0:
+        return 1.0
+    n = float(np.mean(channel_effective_sizes(residuals)))
+    return math.sqrt(n / max(n - extra_params, 1.0))
 
 
 def _log_mse(residuals) -> float:
@@ -511,6 +522,17 @@ def localise(
     return out
 
 
+def _swing_share(angle, dt, f_hz, harmonics=4) -> float:
+    """How much the swing itself holds at ``f_hz`` or the subharmonics ``f_hz / h``: the
+    largest Hann periodogram ordinate of the angle there (nearest bin), over its peak."""
+    x = np.asarray(angle, dtype=float)
+    n = x.size
+    p = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(n))) ** 2
+    df = 1.0 / (n * dt)
+    bins = [int(round(f_hz / (h * df))) for h in range(1, harmonics + 1)]
+    return float(max(p[b] for b in bins if 0 < b < p.size) / np.max(p[1:]))
+
+
 def _spectral_lines(v, dt, fundamental_hz, channel_names, alpha, min_share=0.1):
     """The strongest narrow line of each channel's residual spectrum.
 
@@ -568,6 +590,8 @@ class CandidateResult:
     holdout_fit: np.ndarray | None = field(default=None, repr=False)
     delta_bic_holdout: float = math.nan
     train_residuals: np.ndarray | None = field(default=None, repr=False)
+    #: Holdout gap with the extras re-fitted on the holdout charged (ranking key).
+    holdout_score: float = math.nan
 
     def to_dict(self):
         return {
@@ -860,6 +884,7 @@ class GapDiagnosis:
                     message=str(exc),
                 )  # fmt: skip
             gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
+            k_hold = len(hprob.names) - len(hprob0.names)
             names = {k for m in members for k in fam.candidates[m].shared}
             extra = {k: v for k, v in shared.items() if k in names}
             return CandidateResult(
@@ -876,10 +901,9 @@ class GapDiagnosis:
                 converged=bool(cres.converged),
                 message=cres.message,
                 holdout_fit=hres.y_fit[hprob.slices[0], 0],
-                delta_bic_holdout=delta_bic(
-                    hres.residuals, hres0.residuals, len(hprob.names) - len(hprob0.names)
-                ),
+                delta_bic_holdout=delta_bic(hres.residuals, hres0.residuals, k_hold),
                 train_residuals=cres.residuals,
+                holdout_score=gap_hold * _dof_factor(hres.residuals, k_hold),
             )
 
         def mark(results):
@@ -905,7 +929,7 @@ class GapDiagnosis:
                 self.progress(f"pair {i + 1}/{len(pairs)}: {a}+{b}")
                 ranking.append(evaluate(f"{a}+{b}"))
             mark(ranking)
-        ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.delta_bic_holdout, nan=1e300)))
+        ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
 
         verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bprob, bres)
         overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict)
@@ -937,15 +961,19 @@ class GapDiagnosis:
             yield i, sl, t, angle, rate, f0, bprob.z[sl].std(axis=0) + 1e-300
 
     def _remaining_lines(self, train, bprob, residuals):
-        """Significant spectral lines left in a fit's training residual (all records)."""
+        """Significant spectral lines left in a fit's training residual (all records),
+        away from the swing's own frequencies (a fit's error at the swing frequency and
+        its harmonics is a form error of the candidate, not a forcing it lacks)."""
         found = []
-        for _, sl, t, _, _, f0, scale in self._records(train, bprob):
+        for _, sl, t, angle, _, f0, scale in self._records(train, bprob):
             if not (np.isfinite(f0) and f0 > 0):
                 continue
             dt = float(np.median(np.diff(t)))
             v = residuals[sl] / scale[None, :]
-            lines = _spectral_lines(v, dt, f0, self.family.output_names, self.alpha)
-            found += [ln for ln in lines if ln["significant"]]
+            for ln in _spectral_lines(v, dt, f0, self.family.output_names, self.alpha):
+                # The swing holds >= 10 % of its peak power there: the swing's own line.
+                if ln["significant"] and _swing_share(angle, dt, ln["f_hz"]) < 0.1:
+                    found.append(ln)
         return found
 
     def _localise(self, train, bprob, bres):
@@ -986,10 +1014,10 @@ class GapDiagnosis:
             ties = [
                 c.effect
                 for c in supported[1:]
-                if c.gap_holdout <= best.gap_holdout * (1.0 + self.tie_tolerance)
+                if c.holdout_score <= best.holdout_score * (1.0 + self.tie_tolerance)
             ]
             margin = (
-                (supported[1].gap_holdout - best.gap_holdout) / best.gap_holdout
+                (supported[1].holdout_score - best.holdout_score) / best.holdout_score
                 if len(supported) > 1
                 else math.inf
             )

@@ -207,7 +207,7 @@ EFFECTS: dict[str, EffectSpec] = {
             "rms_fps",
             "ft/s",
             "rms = 5 m ft/s (typical 1-5 ft/s)",
-            "piecewise-linear W_z(t), knots every ~30 s",
+            "piecewise-linear W_z(t), knots every 7.5 s",
             lambda m, rng: {
                 "rms_fps": 5.0 * m,
                 "n_modes": 4,
@@ -309,7 +309,7 @@ EFFECTS: dict[str, EffectSpec] = {
             "time_constant_s",
             "s",
             "tau = 3 m s (typical 0.5-3 s), lagged fraction 0.5",
-            "a first-order lag",
+            "a first-order lag of a fraction of the static C_N",
             lambda m, rng: {"time_constant_s": 3.0 * m, "lagged_fraction": 0.5},
         ),
         _spec(
