@@ -776,6 +776,15 @@ class GapDiagnosis:
         res = prob.fit(start=start, **settings)
         return prob, res
 
+    def _fit_from(self, records, start):
+        """Fit from ``start``; from the family's own start values if that one fails."""
+        try:
+            return self._fit(records, start=start)
+        except (ValueError, FloatingPointError):
+            if start is None:
+                raise
+            return self._fit(records)
+
     def _score_holdout(self, holdout, shared, start=None):
         prob, res = self._fit(holdout, effect=shared["__effect__"], fixed=shared, start=start)
         return prob, res, gap(prob.z, res.y_fit, prob.slices)
@@ -806,7 +815,11 @@ class GapDiagnosis:
                 else r
                 for r in records
             ]
-            prob, res = self._fit(short, effect=effect, fixed=fixed, start=start)
+            try:
+                prob, res = self._fit(short, effect=effect, fixed=fixed, start=start)
+            except (ValueError, FloatingPointError):
+                # A start that a longer horizon cannot integrate: keep the last good one.
+                break
             start = dict(zip(prob.names, res.parameters, strict=True))
             score = _log_mse(res.residuals)
             horizon *= 2.0
@@ -820,12 +833,15 @@ class GapDiagnosis:
         self.family.check_records(train, holdout)
         fam = self.family
         self.progress("fitting the baseline")
-        bprob, bres = self._fit(train, start=self._warm_start(train))
+        bprob, bres = self._fit_from(train, self._warm_start(train))
         base_shared = bprob.decode(bres.parameters)
         base_shared["__effect__"] = None
         gap_train0 = gap(bprob.z, bres.y_fit, bprob.slices)
         hold_start = self._warm_start(holdout, fixed=base_shared)
-        hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared, start=hold_start)
+        try:
+            hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared, start=hold_start)
+        except (ValueError, FloatingPointError):
+            hprob0, hres0, gap_hold0 = self._score_holdout(holdout, base_shared)
         # Candidates start from the baseline optimum (their extras at the "off" value), so
         # each fit is a short refinement and cannot fall into a far local minimum.
         warm_train = dict(zip(bprob.names, bres.parameters, strict=True))
