@@ -7,6 +7,7 @@ import pytest
 
 from pendctl.diagnosis.engine import (
     _spectral_lines,
+    _swing_share,
     channel_gaps,
     delta_bic,
     effective_sample_size,
@@ -140,3 +141,13 @@ def test_spectral_lines_find_a_line_but_not_colored_noise():
     assert lines[1]["f_hz"] == pytest.approx(3.5 * f0, abs=1.0 / (n * dt))
     # Half the channel's power is the line; the Hann window keeps ~all of it in +/- 2 bins.
     assert lines[1]["share"] == pytest.approx(0.5, abs=0.05)
+
+
+def test_swing_share_marks_the_swing_and_its_harmonics_only():
+    dt, n, f0 = 0.1, 2000, 0.075  # f0 on a bin: 15 bins of 0.005 Hz
+    angle = 0.4 * np.sin(2 * np.pi * f0 * np.arange(n) * dt)
+    assert _swing_share(angle, dt, f0) == pytest.approx(1.0, abs=1e-9)
+    assert _swing_share(angle, dt, 3 * f0) == pytest.approx(1.0, abs=1e-9)  # f / 3 = f0
+    # Two bins off the peak is the Hann window's first zero; 0.06 Hz (three bins off) is
+    # a different motion (an out-of-plane swing), not the swing's own line.
+    assert _swing_share(angle, dt, 0.06) < 1e-3

@@ -139,3 +139,15 @@ def test_a_periodic_forcing_outside_the_library_is_unexplained():
     res = diagnose(case.train, case.holdout, effects=["riser_elasticity", "sensor_bias"])
     assert res.verdict["effect"] == "unexplained"
     assert any("narrow line" in note and "v_down_air_fps" in note for note in res.notes)
+
+
+def test_a_candidate_that_leaves_a_foreign_line_does_not_get_the_verdict():
+    """Out-of-plane swing: added mass closes part of the V_lat,air gap (supported), but
+    the transverse swing's line stays in theta, so the cause is not named."""
+    case = make_case("out_of_plane", 0.8, seed=45, duration_s=150.0, holdout_duration_s=150.0)
+    res = diagnose(case.train, case.holdout, effects=["apparent_mass", "sensor_bias"])
+    added = next(c for c in res.ranking if c.effect == "apparent_mass")
+    assert added.supported
+    assert res.verdict["effect"] == "unexplained"
+    assert any(note.startswith("apparent_mass closes") and "leaves a line" in note
+               for note in res.notes)  # fmt: skip

@@ -818,7 +818,9 @@ class GapDiagnosis:
             try:
                 prob, res = self._fit(short, effect=effect, fixed=fixed, start=start)
             except (ValueError, FloatingPointError):
-                # A start that a longer horizon cannot integrate: keep the last good one.
+                # A start that a longer horizon cannot integrate: keep the last good one
+                # (its score, from a shorter horizon, does not compare with the others').
+                score = math.inf
                 break
             start = dict(zip(prob.names, res.parameters, strict=True))
             score = _log_mse(res.residuals)
@@ -885,6 +887,10 @@ class GapDiagnosis:
                 hstart = dict(warm_hold)
                 for member in members:
                     hstart.update(fam.candidate_start(member, holdout, hprob0, hres0))
+                if any(fam.candidates[m].start_grid for m in members):
+                    # A candidate that moves the swing frequency slips a cycle on the
+                    # holdout from the baseline's initial state: grow the horizon there too.
+                    hstart = self._warm_start(holdout, fixed=shared, start=hstart)
                 hprob, hres, gap_hold = self._score_holdout(holdout, shared, start=hstart)
             except (ValueError, FloatingPointError) as exc:
                 return CandidateResult(

@@ -8,7 +8,7 @@ augmented kernel of :mod:`pendctl.diagnosis._augmented`:
 ========================  =====================================================  ===========
 effect                    candidate form                                         parameters
 ========================  =====================================================  ===========
-``vertical_wind``         piecewise-linear W_z(t), knots every 7.5 s              per record
+``vertical_wind``         cubic-spline W_z(t), knots every 7.5 s                  per record
 ``density_altitude``      rho = rho_ref exp(-h KH) along the recorded altitude    shared
 ``riser_elasticity``      linear riser-stretch mode driven by the axial force    shared
 ``capsule_drag``          linear damping of the capsule's air-relative velocity  shared
@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .. import _kernels as K
 from ..flightdata import FlightData, oscillation_periods
@@ -50,7 +51,7 @@ _KNOT_SPACING_S = 7.5
 PARACHUTE_CANDIDATES = {
     c.name: c
     for c in (
-        Candidate("vertical_wind", "piecewise-linear vertical wind, knots every 7.5 s",
+        Candidate("vertical_wind", "cubic-spline vertical wind, knots every 7.5 s",
                   per_record=("wz_knots",)),
         Candidate("density_altitude", "exponential density along the recorded altitude",
                   shared=("rho_lapse_per_kft",), requires=("altitude_ft",)),
@@ -302,7 +303,10 @@ class ParachuteFamily(ModelFamily):
                 Wz = np.tile(su.wz, (B, 1))
                 if "wz_knots" in extras:
                     knots = P[:, extras["wz_knots"]]
-                    Wz = Wz + np.array([np.interp(su.wind_time, su.knot_t, kn) for kn in knots])
+                    # A cubic spline through the knots: a piecewise-linear wind with knots
+                    # every 7.5 s misses a 20-s gust by a third of its amplitude.
+                    at = np.clip(su.wind_time, su.knot_t[0], su.knot_t[-1])
+                    Wz = Wz + CubicSpline(su.knot_t, knots.T, axis=0)(at).T
                     S0[:, 3] += knots[:, 0]
                 if np.any(ok):
                     states = A.integrate_aug_batch(

@@ -207,7 +207,7 @@ EFFECTS: dict[str, EffectSpec] = {
             "rms_fps",
             "ft/s",
             "rms = 5 m ft/s (typical 1-5 ft/s)",
-            "piecewise-linear W_z(t), knots every 7.5 s",
+            "cubic-spline W_z(t), knots every 7.5 s",
             lambda m, rng: {
                 "rms_fps": 5.0 * m,
                 "n_modes": 4,
