@@ -789,15 +789,18 @@ class GapDiagnosis:
         prob, res = self._fit(holdout, effect=shared["__effect__"], fixed=shared, start=start)
         return prob, res, gap(prob.z, res.y_fit, prob.slices)
 
-    def _warm_start(self, records, fixed=None, effect=None, start=None, with_score=False):
+    def _warm_start(
+        self, records, fixed=None, effect=None, start=None, with_score=False, max_periods=None
+    ):
         """Fit a growing horizon first: a self-excited oscillation fitted over a long record
         from a guessed phase and frequency can lock onto the wrong cycle (phase slip).
 
         The first horizon is ``warmup_periods`` periods at the start of each record (short
         enough that a 15 % frequency error costs less than half a cycle of phase); each
         next horizon doubles it, warm-started from the last, until it covers two thirds
-        of the longest record. Returns the last start values (``start`` for short records),
-        with ``with_score`` also the last fit's concentrated likelihood sum_k ln(mse_k).
+        of the longest record (or exceeds ``max_periods`` periods). Returns the last start
+        values (``start`` for short records), with ``with_score`` also the last fit's
+        concentrated likelihood sum_k ln(mse_k).
         """
         t, angle, _ = self.family.oscillation(records[0])
         f0 = dominant_frequency_fft(t, angle, zero_pad=8)
@@ -808,6 +811,8 @@ class GapDiagnosis:
             effect = fixed["__effect__"]
         longest = max(r.duration_s for r in records)
         horizon = self.warmup_periods / f0
+        if max_periods is not None:
+            longest = min(longest, 1.5 * max_periods / f0)
         while 1.5 * horizon < longest:
             short = [
                 r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
@@ -866,16 +871,17 @@ class GapDiagnosis:
             if grids:
                 # Extras that move the swing frequency (a lag) cannot be reached from the
                 # baseline by a fit over the whole record: each alternative start is
-                # carried along the growing horizon, and the best one goes on.
+                # carried along the first horizons (6 periods), and the best one grows on.
                 trials = [start] + [{**start, **g} for grid in grids for g in grid]
                 best, best_score = start, math.inf
                 for trial in trials:
                     grown, score = self._warm_start(
-                        train, effect=effect, start=trial, with_score=True
-                    )
+                        train, effect=effect, start=trial, with_score=True,
+                        max_periods=4 * self.warmup_periods,
+                    )  # fmt: skip
                     if grown is not None and np.isfinite(score) and score < best_score:
                         best, best_score = grown, score
-                start = best
+                start = self._warm_start(train, effect=effect, start=best)
             return self._fit(train, effect=effect, start=start)
 
         def evaluate(effect):
