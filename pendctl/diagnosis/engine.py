@@ -734,6 +734,9 @@ class GapDiagnosis:
         A significant spectral line holding more than this share of a channel's residual
         power after the best supported candidate turns the verdict into ``unexplained``
         (the candidate closes part of the gap, not its cause).
+    candidate_max_iterations : int
+        Iteration limit of every candidate fit (the baseline keeps the family's limit);
+        a candidate that has not converged by then is scored where it stands.
     progress : callable, optional
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
@@ -751,6 +754,7 @@ class GapDiagnosis:
         alpha: float = 0.01,
         warmup_periods: float = 1.5,
         dominant_line_share: float = 0.5,
+        candidate_max_iterations: int = 20,
         progress=None,
         estimator_settings=None,
     ):
@@ -765,14 +769,20 @@ class GapDiagnosis:
         self.alpha = float(alpha)
         self.warmup_periods = float(warmup_periods)
         self.dominant_line_share = float(dominant_line_share)
+        self.candidate_max_iterations = int(candidate_max_iterations)
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- pieces
-    def _fit(self, records, effect=None, fixed=None, start=None, settings=None):
+    def _fit(self, records, effect=None, fixed=None, start=None):
         prob = self.family.problem(records, effect=effect, fixed=fixed)
-        settings = {**self.family.estimator_settings, **(settings or self.estimator_settings)}
+        settings = {**self.family.estimator_settings, **self.estimator_settings}
+        if effect is not None:
+            # Screening a candidate: a fit still creeping after this many iterations has
+            # shown what it can do (a vertical wind chasing another effect's drift).
+            limit = settings.get("max_iterations", self.candidate_max_iterations)
+            settings["max_iterations"] = min(limit, self.candidate_max_iterations)
         res = prob.fit(start=start, **settings)
         return prob, res
 
