@@ -157,8 +157,10 @@ class Candidate:
         Data columns the effect needs; a record without them gets a clear error.
     start_grid : tuple of dict
         Alternative starts of the extras (``name -> value``) for extras whose effect is
-        invisible at the "off" value (a lag's fraction at zero lag time): each is refined
-        by a few iterations and the best one is carried on.
+        invisible at the "off" value (a lag's fraction at zero lag time) and that move the
+        swing frequency: each is carried along the first horizons of the growing-horizon
+        fit and the best one grows to the whole record; the holdout of such a candidate is
+        fitted along a growing horizon too.
     """
 
     name: str
