@@ -173,6 +173,22 @@ def _cmd_analyze(args) -> int:
 
 
 # --------------------------------------------------------------------------- diagnose
+def _prior_from_args(args):
+    """The aerodynamic prior of ``--prior PRESET|FILE.toml`` and ``--prior-sd-pct``."""
+    if args.prior is None:
+        if args.prior_sd_pct is not None:
+            raise UsageError("pendctl diagnose: --prior-sd-pct needs --prior")
+        return None
+    if args.model != "parachute":
+        raise UsageError("pendctl diagnose: --prior is for the parachute model only")
+    from .diagnosis import aerodynamic_prior
+
+    source = Path(args.prior)
+    database = load_toml(source) if source.suffix == ".toml" else preset(args.prior)
+    sd_pct = 10.0 if args.prior_sd_pct is None else args.prior_sd_pct
+    return aerodynamic_prior(database, sd_pct=sd_pct)
+
+
 def _cmd_diagnose(args) -> int:
     from .diagnosis import diagnose
     from .flightdata import read_flight
@@ -181,12 +197,14 @@ def _cmd_diagnose(args) -> int:
     train = [read_flight(p, kind=kind) for p in args.train]
     holdout = [read_flight(p, kind=kind) for p in args.holdout]
     effects = args.effects.split(",") if args.effects else None
+    prior = _prior_from_args(args)
     _info(f"diagnosing {', '.join(f.name or '?' for f in train)} ({args.model} model)...")
     result = diagnose(
         train,
         holdout,
         model=args.model,
         effects=effects,
+        prior=prior,
         progress=lambda m: _info(f"  {m}"),
     )
     v = result.verdict
@@ -251,7 +269,11 @@ def _cmd_gapbench(args) -> int:
 
     _info(f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights")
     result = run_gapbench(
-        n_cases=args.cases, seed=args.seed, duration_s=args.duration, progress=_info
+        n_cases=args.cases,
+        seed=args.seed,
+        duration_s=args.duration,
+        progress=_info,
+        prior=None if args.no_prior else "population",
     )
     text = result.markdown()
     print(text)
@@ -405,6 +427,15 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
     p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
     p.add_argument("--effects", help="comma-separated candidate effects (default: the library)")
+    p.add_argument(
+        "--prior",
+        metavar="PRESET|FILE.toml",
+        help="aerodynamic database as prior knowledge of the five aerodynamic parameters "
+        "(a preset name or a parameter TOML; default: none, the flights alone)",
+    )
+    p.add_argument(
+        "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
+    )
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     p.set_defaults(func=_cmd_diagnose)
 
@@ -412,6 +443,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cases", type=int, default=60, help="number of sealed cases (default 60)")
     p.add_argument("--seed", type=int, default=2026, help="seed of the case list")
     p.add_argument("--duration", type=_positive_float, default=300.0, help="flight length, s")
+    p.add_argument(
+        "--no-prior",
+        action="store_true",
+        help="diagnose from the flights alone (default: with the vehicles' aerodynamic database)",
+    )
     p.add_argument("--out", type=Path, help="write the Markdown table here")
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     p.set_defaults(func=_cmd_gapbench)

@@ -119,17 +119,22 @@ def test_delta_bic_counts_the_models_own_residual():
     )
 
 
+def _ar1(rng, n, phi, gain):
+    """Two channels of stationary AR(1) noise x_i = phi x_(i-1) + gain e_i."""
+    e = rng.standard_normal((n, 2))
+    x = np.empty_like(e)
+    x[0] = gain * e[0] / np.sqrt(1.0 - phi**2)
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + gain * e[i]
+    return x
+
+
 def test_spectral_lines_find_a_line_but_not_colored_noise():
     rng = np.random.default_rng(6)
     dt, n, f0 = 0.1, 3000, 1 / 14
     false_lines = 0
-    for _ in range(20):
-        e = rng.standard_normal((n, 2))
-        ar = np.empty_like(e)
-        ar[0] = e[0]
-        for i in range(1, n):  # AR(1), correlation time ~1 s, plus white noise
-            ar[i] = 0.9 * ar[i - 1] + 0.44 * e[i]
-        v = ar + rng.standard_normal((n, 2))
+    for _ in range(20):  # AR(1), correlation time ~1 s, plus white noise
+        v = _ar1(rng, n, 0.9, 0.44) + rng.standard_normal((n, 2))
         false_lines += any(ln["significant"] for ln in _spectral_lines(v, dt, f0, "ab", 0.01))
     assert false_lines <= 1
     t = np.arange(n) * dt
@@ -141,6 +146,19 @@ def test_spectral_lines_find_a_line_but_not_colored_noise():
     assert lines[1]["f_hz"] == pytest.approx(3.5 * f0, abs=1.0 / (n * dt))
     # Half the channel's power is the line; the Hann window keeps ~all of it in +/- 2 bins.
     assert lines[1]["share"] == pytest.approx(0.5, abs=0.05)
+
+
+def test_spectral_lines_ignore_the_red_edge_of_a_short_record():
+    # A 120-s record of slow AR(1) noise (correlation time 10 s) plus white noise: the
+    # spectrum falls steeply at the low end, where a one-sided neighbourhood would see
+    # lines. Family-wise level 0.01 per record: at most one false line in 20 records.
+    rng = np.random.default_rng(8)
+    dt, n, f0 = 0.1, 1200, 1 / 12
+    false_lines = 0
+    for _ in range(20):
+        v = _ar1(rng, n, 0.99, 1.0) + 2.0 * rng.standard_normal((n, 2))
+        false_lines += any(ln["significant"] for ln in _spectral_lines(v, dt, f0, "ab", 0.01))
+    assert false_lines <= 1
 
 
 def test_swing_share_marks_the_swing_and_its_harmonics_only():

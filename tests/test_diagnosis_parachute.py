@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from pendctl.diagnosis import ParachuteFamily, diagnose
-from pendctl.diagnosis.truth import make_case
+from pendctl.diagnosis.gapbench import population_prior
+from pendctl.diagnosis.truth import make_case, simulate_truth
+from pendctl.params import preset
 
 CONTRACT = {"baseline", "localisation", "ranking", "verdict"}
 
@@ -124,6 +126,31 @@ def test_normal_force_lag_candidate_reduces_to_the_baseline():
     assert max(starts) < 0.02 * diffs[0]
 
 
+def test_added_mass_candidate_matches_the_truth_simulator():
+    """The candidate's normal added mass against the truth simulator's (an independent
+    formulation: complex-number kinematics, integrated by DOP853) with its axial added
+    mass switched off: the same record to round-off, and far from the rigid model."""
+    p = preset("cdt311")
+    start = np.array([0.0, 0.0, 0.0, p.V_ss_fps, np.radians(20.0), 0.0])
+    family = ParachuteFamily()
+
+    def candidate(flight, mu):
+        prob = family.problem([flight], effect="apparent_mass")
+        row = dict(zip(prob.names, prob.p0, strict=True))
+        row.update({"theta0_rad@0": start[4], "theta_dot0_rad_s@0": 0.0, "u_air0_fps@0": 0.0,
+                    "w_air0_fps@0": p.V_ss_fps, "normal_added_mass_ratio": mu})  # fmt: skip
+        return prob.model_batch(np.array([[row[n] for n in prob.names]]))[0]
+
+    settings = {"apparent_mass": {"normal_mass_ratio": 0.4, "axial_to_normal": 0.0}}
+    run = simulate_truth(p, settings, initial_state=start, duration_s=60.0)
+    flight = run.to_flight("added_mass")
+    y = candidate(flight, 0.4)
+    assert np.max(np.abs(y[:, 0] - run.theta_rad)) < 1e-7
+    assert np.max(np.abs(y[:, 1] - run.v_down_air_fps)) < 1e-5
+    assert np.max(np.abs(y[:, 2] - run.v_lat_air_fps)) < 1e-5
+    assert np.max(np.abs(candidate(flight, 0.0)[:, 0] - run.theta_rad)) > 0.1
+
+
 def test_a_two_pole_normal_force_lag_is_named_aero_lag():
     """The truth's Wagner-like lag (half at once, half through two poles) against the
     candidates it was confused with: a flexible vertical wind and damping(alpha)."""
@@ -142,12 +169,44 @@ def test_a_periodic_forcing_outside_the_library_is_unexplained():
 
 
 def test_a_candidate_that_leaves_a_foreign_line_does_not_get_the_verdict():
-    """Out-of-plane swing: added mass closes part of the V_lat,air gap (supported), but
-    the transverse swing's line stays in theta, so the cause is not named."""
-    case = make_case("out_of_plane", 0.8, seed=45, duration_s=150.0, holdout_duration_s=150.0)
-    res = diagnose(case.train, case.holdout, effects=["apparent_mass", "sensor_bias"])
-    added = next(c for c in res.ranking if c.effect == "apparent_mass")
-    assert added.supported
+    """Capsule drag and canopy breathing at once: the drag candidate closes most of the
+    gap (supported), but the breathing line stays in V_n3,air, so the verdict does not
+    name the drag as the cause."""
+    p = preset("cdt311")
+    flights = []
+    for seed, theta0 in ((1, 0.25), (2, -0.2)):
+        run = simulate_truth(
+            p, {"capsule_drag": 0.9, "canopy_breathing": 0.7},
+            initial_state=[0.0, 0.0, 0.0, p.V_ss_fps, theta0, 0.0], duration_s=150.0, seed=seed,
+        )  # fmt: skip
+        flights.append(run.to_flight(f"drag_and_breathing_{seed}"))
+    res = diagnose(flights[0], flights[1], effects=["capsule_drag", "sensor_bias"])
+    drag = next(c for c in res.ranking if c.effect == "capsule_drag")
+    assert drag.supported and drag.shrink_holdout_pct > 30.0
     assert res.verdict["effect"] == "unexplained"
-    assert any(note.startswith("apparent_mass closes") and "leaves a line" in note
+    assert any(note.startswith("capsule_drag closes") and "v_down_air_fps" in note
                for note in res.notes)  # fmt: skip
+
+
+def test_a_prior_names_an_absorbed_added_mass():
+    """On a limit-cycle record the baseline absorbs a canopy added mass (m_n = 0.48 m_C)
+    into C_N_alpha and C_N_alphadot (-30 %): from the flights alone the verdict is none.
+    With the vehicles' aerodynamic database as prior, the added-mass candidate moves them
+    back (the data are indifferent along that direction) and is named; a no-effect
+    flight stays none with the same prior."""
+    case = make_case("apparent_mass", 0.8, seed=5, duration_s=150.0, holdout_duration_s=150.0)
+    effects = ["apparent_mass", "cn_shape", "capsule_drag"]
+    alone = diagnose(case.train, case.holdout, effects=effects)
+    assert alone.verdict["effect"] == "none"
+    res = diagnose(case.train, case.holdout, effects=effects, prior=population_prior())
+    assert res.verdict["effect"] == "apparent_mass"
+    assert res.baseline["prior_z"]["CN_alpha"] < -4.0  # the absorbed shift, in prior sd
+    best = res.ranking[0]
+    assert best.delta_chi2_prior < -30.0
+    assert 0.25 < best.parameters["normal_added_mass_ratio"] < 0.7  # truth 0.48
+    for name in ("CN_alpha", "CN_alphadot"):  # most of the way back to the database
+        assert abs(best.prior_z[name]) < 0.5 * abs(res.baseline["prior_z"][name])
+    assert any(n.startswith("apparent_mass reconciles") for n in res.notes)
+    quiet = make_case("none", 0.0, seed=12, duration_s=120.0, holdout_duration_s=120.0)
+    assert diagnose(quiet.train, quiet.holdout, effects=effects, prior=population_prior())\
+        .verdict["effect"] == "none"  # fmt: skip

@@ -278,6 +278,46 @@ def test_linear_model_matches_least_squares():
     np.testing.assert_allclose(fit.covariance, sigma2 * np.linalg.inv(X.T @ X), rtol=1e-6)
 
 
+def test_gaussian_prior_gives_the_linear_map_estimate():
+    # Linear model, fixed noise variance: the MAP estimate and posterior covariance have
+    # the closed form (X'X / s2 + W)^-1 (X'z / s2 + W mu) and (X'X / s2 + W)^-1.
+    t = TIME_S
+    X = np.stack([np.ones_like(t), t, np.sin(3 * t)], axis=1)
+    s2 = 0.05**2
+    z = X @ [0.5, -1.0, 0.2] + np.random.default_rng(3).normal(0.0, 0.05, t.size)
+    prior = {"c": (0.8, 0.004), "amp": (0.0, 0.01)}
+    fit = OutputErrorEstimator(
+        lambda p: (X @ p)[:, None], [0.0, 0.0, 0.0], names=["c", "slope", "amp"],
+        noise_covariance=[s2], prior=prior,
+    ).fit(z[:, None])  # fmt: skip
+    assert fit.converged, fit.message
+    W = np.diag([0.004**-2, 0.0, 0.01**-2])
+    mu = np.array([0.8, 0.0, 0.0])
+    A = X.T @ X / s2 + W
+    p_map = np.linalg.solve(A, X.T @ z / s2 + W @ mu)
+    np.testing.assert_allclose(fit.parameters, p_map, rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(fit.covariance, np.linalg.inv(A), rtol=1e-6)
+    chi2 = ((p_map[0] - 0.8) / 0.004) ** 2 + (p_map[2] / 0.01) ** 2
+    assert fit.prior_chi2 == pytest.approx(chi2, rel=1e-6)
+    # The prior pulls c from its data-only value (0.5 +/- ~0.003) part of the way to 0.8.
+    beta, *_ = np.linalg.lstsq(X, z, rcond=None)
+    assert beta[0] < fit.parameters[0] < 0.8
+    assert "prior chi-square" in fit.report()
+
+
+def test_prior_bad_input_names_the_parameter():
+    with pytest.raises(ValueError, match="prior: unknown parameter name 'k'"):
+        OutputErrorEstimator(_decay, [1.0, 1.0], names=["a", "b"], prior={"k": (1.0, 0.1)})
+    with pytest.raises(ValueError, match=r"prior\['a'\]: needs a finite mean and a positive sd"):
+        OutputErrorEstimator(_decay, [1.0, 1.0], names=["a", "b"], prior={"a": (1.0, 0.0)})
+    with pytest.raises(ValueError, match=r"prior\['a'\]: expected \(mean, sd\)"):
+        OutputErrorEstimator(_decay, [1.0, 1.0], names=["a", "b"], prior={"a": 1.0})
+    with pytest.raises(ValueError, match="only the 'default' schedule"):
+        OutputErrorEstimator(
+            _decay, [1.0, 1.0], names=["a", "b"], prior={"a": (1.0, 0.1)}, schedule="sidpac"
+        )
+
+
 def test_bounds_are_respected_and_reported():
     calls = []
 

@@ -4,7 +4,7 @@ parachute library of effects.md (:mod:`.parachute`) and the truth simulator that
 sealed test flights (:mod:`.truth`)."""
 
 from .engine import DiagnosisResult, GapDiagnosis, ModelFamily, gap, localise
-from .parachute import PARACHUTE_CANDIDATES, ParachuteFamily
+from .parachute import PARACHUTE_CANDIDATES, ParachuteFamily, aerodynamic_prior
 
 __all__ = [
     "diagnose",
@@ -13,14 +13,16 @@ __all__ = [
     "ModelFamily",
     "ParachuteFamily",
     "PARACHUTE_CANDIDATES",
+    "aerodynamic_prior",
     "gap",
     "localise",
 ]
 
 
 def diagnose(
-    train, holdout, *, model="parachute", effects=None, params=None, progress=None, **options
-):
+    train, holdout, *, model="parachute", effects=None, params=None, prior=None, progress=None,
+    **options,
+):  # fmt: skip
     """Diagnose the gap between a model family and measured records.
 
     Parameters
@@ -35,6 +37,11 @@ def diagnose(
         missing is then skipped with a note, or an error when asked for by name).
     params : Parameters, optional
         Parachute Table 1 values and start values.
+    prior : mapping, optional
+        ``{name: (mean, sd)}`` prior knowledge of shared baseline parameters, e.g.
+        :func:`~pendctl.diagnosis.parachute.aerodynamic_prior` of a wind-tunnel database.
+        Effects that the re-identified baseline absorbs on a limit-cycle record (added
+        mass, a C_N shape) can then be named by the parameters they reconcile with it.
     **options
         Passed to :class:`GapDiagnosis` (bic_threshold, min_shrink_pct, ...).
 
@@ -54,12 +61,18 @@ def diagnose(
         raise ValueError(f"model: unknown model family {model!r}; choose parachute or pendulum")
     requested = effects is not None
     effects = list(family.candidates) if effects is None else list(effects)
+    unknown = [e for e in effects if e not in family.candidates]
+    if unknown:
+        raise ValueError(
+            f"effects: unknown effect {unknown[0]!r} for the {family.name} family "
+            f"(one of {', '.join(family.candidates)})"
+        )
     notes = []
     if hasattr(family, "require_columns"):
         for effect, col in family.require_columns(effects, train + holdout, explicit=requested):
             effects.remove(effect)
             notes.append(f"effect {effect} skipped: the records have no {col} column")
-    engine = GapDiagnosis(family, effects, progress=progress, **options)
+    engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)
     result = engine.fit(train, holdout)
     result.notes = notes + result.notes
     return result

@@ -14,8 +14,9 @@ Extra states: ``cn_lag`` (lagged normal-force coefficient), ``e_ft`` and ``e_dot
 - ``Q_TAU``, ``Q_LAGF``: a fraction LAGF of the static C_N responds through a first-order
   lag of time constant TAU, s, the rest at once (the one-term indicial approximation;
   TAU = 0 is quasi-steady); the C_Nadot rate term stays instantaneous;
-- ``Q_MU``: added mass of the canopy as a fraction of m_C: it adds Q_MU m_C to the mass
-  that Eq. 1 accelerates and scales the rotational inertia by (1 + Q_MU);
+- ``Q_MU``: normal added mass of the canopy, m_n = Q_MU m_C: the reaction
+  -m_n (a_C . b3) b3 on the canopy, with a_C . b3 = a_CM . b3 + R_C theta_ddot, couples the
+  CM's b3-acceleration and theta_ddot (the axial added mass is left out);
 - ``Q_WB``, ``Q_ZB``: bounce frequency (rad/s) and damping ratio of a linear riser
   stretch mode driven by the axial force (0 = rigid);
 - ``Q_KH``: inverse scale height of an exponential atmosphere rho0 exp(-h KH), 1/ft;
@@ -93,14 +94,27 @@ def aug_deriv(t, s, P, w_t0, w_dt, w_x, w_z, out):
         torque = rl * (cth * flx - sth * flz)
     out[0] = s[2]
     out[1] = s[3]
-    m_eff = m + P[Q_MU] * P[K.P_MC]
-    out[2] = fx / m_eff
-    out[3] = fz / m_eff
     out[4] = thd
     inertia = P[K.P_MC] * P[K.P_ML] * P[K.P_L] ** 2 / m
     thdd = -((P[K.P_MC] * P[K.P_G] - P[K.P_WC]) * sth - az) / (P[K.P_MC] * P[K.P_L])
     thdd += torque / inertia
-    out[5] = thdd / (1.0 + P[Q_MU])
+    if P[Q_MU] != 0.0:
+        # Added-mass reaction on the canopy: (m + m_n) a3 + m_n R_C thdd = f3 and
+        # m_n a3 + (m_C L + m_n R_C) thdd = m_C L thdd_rigid; a1 = f1 / m.
+        m_n = P[Q_MU] * P[K.P_MC]
+        mcl = P[K.P_MC] * P[K.P_L]
+        f1 = fx * sth + fz * cth
+        f3 = -fx * cth + fz * sth
+        det = (m + m_n) * (mcl + m_n * rc) - m_n * m_n * rc
+        a3 = (f3 * (mcl + m_n * rc) - m_n * rc * mcl * thdd) / det
+        thdd = ((m + m_n) * mcl * thdd - m_n * f3) / det
+        a1 = f1 / m
+        out[2] = a1 * sth - a3 * cth
+        out[3] = a1 * cth + a3 * sth
+    else:
+        out[2] = fx / m
+        out[3] = fz / m
+    out[5] = thdd
     if P[Q_WB] > 0.0:
         # Stretch driven by the axial force about its steady value (the weight).
         wb = P[Q_WB]

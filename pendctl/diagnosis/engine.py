@@ -51,6 +51,21 @@ The verdict is also ``unexplained`` when the best supported candidate leaves a s
 narrow spectral line that dominates a channel of its own training residual
 (``dominant_line_share``): it then closes part of the gap but not its cause.
 
+Prior knowledge
+---------------
+A prior ``{name: (mean, sd)}`` on shared baseline parameters (an aerodynamic database)
+enters every training fit (maximum a posteriori) and the evidence: a candidate's training
+Delta BIC adds the change of the prior's chi-square, and its ranking score is the
+holdout score times ``exp(delta_chi2 / (2 N))`` (N the holdout residual's effective size;
+the joint evidence of the holdout and the prior, on the gap's scale). Some effects leave
+no gap on a limit-cycle record because the re-identified baseline parameters absorb them
+(a canopy added mass as a common reduction of C_N_alpha and C_N_alphadot); what they
+leave is a baseline at odds with the database. A candidate is then also supported when
+the prior alone backs it (its chi-square change below ``-bic_threshold``) and the holdout
+does not object: its gap there no more than ``min_shrink_pct`` worse and its holdout Delta
+BIC plus the chi-square change negative. The notes say when a verdict rests on the prior.
+Without a prior every rule above is unchanged.
+
 Pairs (families with ``combinations = True`` only): when no single candidate is
 supported, the pairs ``a+b`` of tried candidates in which at least one member alone is
 backed by the training data (Delta BIC below ``-bic_threshold``) are fitted and scored the
@@ -284,6 +299,16 @@ def _dof_factor(residuals, extra_params) -> float:
         return 1.0
     n = float(np.mean(channel_effective_sizes(residuals)))
     return math.sqrt(n / max(n - extra_params, 1.0))
+
+
+def _prior_factor(residuals, delta_chi2) -> float:
+    """exp(delta_chi2 / (2 N)), N the effective number of independent residuals: a change
+    of the prior's chi-square expressed as a factor on a gap (gap^2 ~ mse, and N ln of an
+    mse ratio is the data's share of a Delta BIC), so ranking by gap times this factor is
+    ranking by the joint evidence of the holdout and the prior."""
+    if delta_chi2 == 0.0:
+        return 1.0
+    return math.exp(delta_chi2 / (2.0 * float(np.sum(channel_effective_sizes(residuals)))))
 
 
 def _log_mse(residuals) -> float:
@@ -545,14 +570,17 @@ def _spectral_lines(v, dt, fundamental_hz, channel_names, alpha, min_share=0.1):
     were independent. They are not quite (the window couples neighbours, and colored
     noise is not flat over a neighbourhood), so a line must also hold ``min_share`` of the
     channel's residual power (its bins +/- 2): a line that matters, not a ripple.
+    Only ordinates with the full neighbourhood on both sides are tested: over a one-sided
+    one, a sloped (red) residual spectrum biases the ratio up (on a 120-s record without
+    any effect, the lowest bins had passed as "lines" in 2 flights out of 10).
     """
     n = v.shape[0]
     freqs = np.fft.rfftfreq(n, dt)
     df = freqs[1] - freqs[0]
     spec = np.abs(np.fft.rfft((v - v.mean(axis=0)) * np.hanning(n)[:, None], axis=0)) ** 2
     half = max(int(round(0.5 * fundamental_hz / df)), 8)
-    lo = max(int(round(0.5 * fundamental_hz / df)), 3)
-    idx = np.arange(lo, freqs.size - 3)
+    lo = max(int(round(0.5 * fundamental_hz / df)), half + 3)
+    idx = np.arange(lo, freqs.size - half - 3)
     threshold = math.log(idx.size * v.shape[1] / alpha)
     out = []
     for k, name in enumerate(channel_names):
@@ -592,14 +620,20 @@ class CandidateResult:
     holdout_fit: np.ndarray | None = field(default=None, repr=False)
     delta_bic_holdout: float = math.nan
     train_residuals: np.ndarray | None = field(default=None, repr=False)
-    #: Holdout gap with the extras re-fitted on the holdout charged (ranking key).
+    #: Holdout gap with the extras re-fitted on the holdout charged, and with a prior
+    #: its chi-square change folded in (ranking key; module notes).
     holdout_score: float = math.nan
+    #: Change of the prior's chi-square against the baseline (0 without a prior).
+    delta_chi2_prior: float = 0.0
+    #: Shared parameters against the prior, in prior standard deviations.
+    prior_z: dict = field(default_factory=dict)
 
     def to_dict(self):
         return {
             "effect": self.effect,
             "delta_bic": _num(self.delta_bic),
             "delta_bic_holdout": _num(self.delta_bic_holdout),
+            "delta_chi2_prior": _num(self.delta_chi2_prior),
             "shrink_train_pct": _num(self.shrink_train_pct),
             "shrink_holdout_pct": _num(self.shrink_holdout_pct),
             "parameters": {k: _num(v) for k, v in self.parameters.items()},
@@ -739,6 +773,10 @@ class GapDiagnosis:
     candidate_max_iterations : int
         Iteration limit of every candidate fit (the baseline keeps the family's limit);
         a candidate that has not converged by then is scored where it stands.
+    prior : mapping, optional
+        ``{name: (mean, sd)}``: Gaussian prior knowledge of shared baseline parameters
+        (an aerodynamic database), used in every training fit (maximum a posteriori)
+        and in the evidence (module notes, "Prior knowledge").
     progress : callable, optional
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
@@ -757,6 +795,7 @@ class GapDiagnosis:
         warmup_periods: float = 1.5,
         dominant_line_share: float = 0.5,
         candidate_max_iterations: int = 20,
+        prior=None,
         progress=None,
         estimator_settings=None,
     ):
@@ -772,6 +811,7 @@ class GapDiagnosis:
         self.warmup_periods = float(warmup_periods)
         self.dominant_line_share = float(dominant_line_share)
         self.candidate_max_iterations = int(candidate_max_iterations)
+        self.prior = dict(prior or {})
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
         self.result_: DiagnosisResult | None = None
@@ -780,6 +820,8 @@ class GapDiagnosis:
     def _fit(self, records, effect=None, fixed=None, start=None):
         prob = self.family.problem(records, effect=effect, fixed=fixed)
         settings = {**self.family.estimator_settings, **self.estimator_settings}
+        if self.prior and fixed is None:
+            settings["prior"] = {k: v for k, v in self.prior.items() if k in prob.names}
         if effect is not None:
             # Screening a candidate: a fit still creeping after this many iterations has
             # shown what it can do (a vertical wind chasing another effect's drift).
@@ -851,10 +893,19 @@ class GapDiagnosis:
             raise ValueError("diagnose: needs at least one training and one holdout record")
         self.family.check_records(train, holdout)
         fam = self.family
+        if self.prior:
+            shared_names = [n for n in fam.problem(train).names if "@" not in n]
+            for name in self.prior:
+                if name not in shared_names:
+                    raise ValueError(
+                        f"prior: {name!r} is not a shared parameter of the {fam.name} "
+                        f"baseline ({', '.join(shared_names)})"
+                    )
         self.progress("fitting the baseline")
         bprob, bres = self._fit_from(train, self._warm_start(train))
         base_shared = bprob.decode(bres.parameters)
         base_shared["__effect__"] = None
+        base_prior_z = self._prior_z(base_shared)
         gap_train0 = gap(bprob.z, bres.y_fit, bprob.slices)
         hold_start = self._warm_start(holdout, fixed=base_shared)
         try:
@@ -927,12 +978,12 @@ class GapDiagnosis:
             k_hold = len(hprob.names) - len(hprob0.names)
             names = {k for m in members for k in fam.candidates[m].shared}
             extra = {k: v for k, v in shared.items() if k in names}
+            d_chi2 = cres.prior_chi2 - bres.prior_chi2
             return CandidateResult(
                 effect=effect,
                 parameters=extra,
-                delta_bic=delta_bic(
-                    cres.residuals, bres.residuals, len(cprob.names) - len(bprob.names)
-                ),
+                delta_bic=d_chi2
+                + delta_bic(cres.residuals, bres.residuals, len(cprob.names) - len(bprob.names)),
                 gap_train=gap_tr,
                 gap_holdout=gap_hold,
                 shrink_train_pct=100.0 * (1.0 - gap_tr / gap_train0),
@@ -943,19 +994,27 @@ class GapDiagnosis:
                 holdout_fit=hres.y_fit[hprob.slices[0], 0],
                 delta_bic_holdout=delta_bic(hres.residuals, hres0.residuals, k_hold),
                 train_residuals=cres.residuals,
-                holdout_score=gap_hold * _dof_factor(hres.residuals, k_hold),
+                holdout_score=gap_hold
+                * _dof_factor(hres.residuals, k_hold)
+                * _prior_factor(hres.residuals, d_chi2),
+                delta_chi2_prior=d_chi2,
+                prior_z=self._prior_z(shared),
             )
 
         def mark(results):
             # Training evidence, holdout shrinkage, and the holdout's own information
             # criterion: per-record extras are re-fitted on the holdout, so its free-run
-            # error alone would favour the most flexible candidate.
+            # error alone would favour the most flexible candidate. With a prior, a
+            # candidate may instead be carried by the prior alone (it reconciles the
+            # parameters with it) if the holdout does not object.
             for c in results:
-                c.supported = bool(
-                    c.delta_bic < -self.bic_threshold
-                    and c.shrink_holdout_pct > self.min_shrink_pct
-                    and c.delta_bic_holdout < 0.0
+                by_data = c.shrink_holdout_pct > self.min_shrink_pct and c.delta_bic_holdout < 0
+                by_prior = (
+                    c.delta_chi2_prior < -self.bic_threshold
+                    and c.shrink_holdout_pct > -self.min_shrink_pct
+                    and c.delta_bic_holdout + c.delta_chi2_prior < 0.0
                 )
+                c.supported = bool(c.delta_bic < -self.bic_threshold and (by_data or by_prior))
 
         ranking = []
         for i, effect in enumerate(self.effects):
@@ -971,7 +1030,7 @@ class GapDiagnosis:
             mark(ranking)
         ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
 
-        verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bprob, bres)
+        verdict, notes = self._verdict(ranking, gap_hold0, loc, train, bprob, bres, base_prior_z)
         overlay = self._overlay(holdout, hprob0, hres0, ranking, verdict)
         result = DiagnosisResult(
             family=fam.name,
@@ -982,6 +1041,8 @@ class GapDiagnosis:
                 "channel_gaps_holdout": list(channel_gaps(hprob0.z, hres0.y_fit, hprob0.slices)),
                 "parameters": {k: v for k, v in base_shared.items() if k != "__effect__"},
                 "converged": bool(bres.converged),
+                "prior_chi2": float(bres.prior_chi2),
+                "prior_z": base_prior_z,
                 "n_effective": [float(x) for x in n_eff],
             },
             localisation=loc,
@@ -992,6 +1053,10 @@ class GapDiagnosis:
         )
         self.result_ = result
         return result
+
+    def _prior_z(self, shared) -> dict:
+        """Shared parameters against the prior, in prior standard deviations."""
+        return {k: (shared[k] - m) / sd for k, (m, sd) in self.prior.items() if k in shared}
 
     def _records(self, train, bprob):
         """Per training record: rows, time, oscillation, its frequency and channel scales."""
@@ -1030,7 +1095,7 @@ class GapDiagnosis:
         loc["significant"] = any(lc["significant"] for lc in locs)
         return loc
 
-    def _verdict(self, ranking, gap_hold0, loc, train, bprob, bres):
+    def _verdict(self, ranking, gap_hold0, loc, train, bprob, bres, base_prior_z=None):
         notes = []
         supported = [c for c in ranking if c.supported]
         partial = False
@@ -1062,6 +1127,22 @@ class GapDiagnosis:
                 else math.inf
             )
             confidence = "high" if not ties and margin > 0.1 else ("medium" if not ties else "low")
+            if best.delta_chi2_prior < -self.bic_threshold:
+                moved = ", ".join(
+                    f"{k} {base_z:+.1f} -> {best.prior_z[k]:+.1f} sd"
+                    for k, base_z in (base_prior_z or {}).items()
+                    if k in best.prior_z and abs(base_z - best.prior_z[k]) >= 1.0
+                )
+                notes.append(
+                    f"{best.effect} reconciles the identified parameters with the prior "
+                    f"(chi-square {best.delta_chi2_prior:+.1f}: {moved or 'small moves'})"
+                    + (
+                        f"; the holdout gap barely changes ({best.shrink_holdout_pct:.1f} %): "
+                        "on these records the baseline's own parameters absorb the effect"
+                        if best.shrink_holdout_pct <= self.min_shrink_pct
+                        else ""
+                    )
+                )
             verdict = {
                 "effect": best.effect,
                 "confidence": confidence,

@@ -11,6 +11,12 @@ to :func:`pendctl.diagnosis.diagnose` and keeps the answers to score it afterwar
 - the share of out-of-library cases called ``unexplained``;
 - predicted (training) vs realised (holdout) shrinkage of the verdict's effect.
 
+Prior knowledge: by default the diagnosis is given the aerodynamic database the sealed
+vehicles come from (:func:`population_prior`: ``cdt311``, each parameter with the standard
+deviation of the uniform +/- ``VEHICLE_SPREAD`` draw of :func:`~.truth.make_case`), as a
+flight-test engineer has a wind-tunnel database; ``prior=None`` runs on the flights alone.
+It says nothing about the effect, its magnitude or the particular vehicle.
+
 Magnitudes are drawn uniformly from ``magnitude_range`` (default 0.3-1.0 of each effect's
 documented range: below that most effects are within the noise, which the no-effect
 cases already test).
@@ -24,10 +30,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..params import preset
 from . import diagnose
-from .truth import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, make_case
+from .parachute import aerodynamic_prior
+from .truth import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, VEHICLE_SPREAD, make_case
 
-__all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "run_gapbench"]
+__all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
+
+
+def population_prior() -> dict:
+    """The sealed vehicles' aerodynamic database: ``cdt311`` with the standard deviation
+    of the uniform +/- VEHICLE_SPREAD draw (spread / sqrt(3), 5.8 %) on each parameter."""
+    return aerodynamic_prior(preset("cdt311"), sd_pct=100.0 * VEHICLE_SPREAD / math.sqrt(3.0))
 
 
 @dataclass(frozen=True)
@@ -64,6 +78,8 @@ class GapBenchResult:
     cases: list
     verdicts: list
     rows: list = field(default_factory=list)
+    #: What the diagnosis was told beyond the flights.
+    prior_label: str = "none (the flights alone)"
 
     def scores(self) -> dict:
         in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
@@ -93,6 +109,7 @@ class GapBenchResult:
         s = self.scores()
         lines = [
             f"cases: {s['n_cases']}",
+            f"prior: {self.prior_label}",
             f"top-1 accuracy (in library): {100 * s['top1_in_library']:.1f} % (target >= 90 %)",
             f"top-2 accuracy (in library): {100 * s['top2_in_library']:.1f} %",
             f"false alarms (no-effect cases): {100 * s['false_alarm_rate']:.1f} % (target <= 10 %)",
@@ -120,11 +137,27 @@ class GapBenchResult:
         return "\n".join(lines)
 
 
-def run_gapbench(n_cases=60, seed=2026, duration_s=300.0, progress=None, cases=None, **options):
-    """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes)."""
+def run_gapbench(
+    n_cases=60, seed=2026, duration_s=300.0, progress=None, cases=None, prior="population",
+    **options,
+):  # fmt: skip
+    """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes).
+
+    ``prior`` is ``"population"`` (:func:`population_prior`), None (flights alone) or a
+    prior mapping for :func:`~pendctl.diagnosis.diagnose`.
+    """
     progress = progress or (lambda message: None)
+    if isinstance(prior, str):
+        if prior != "population":
+            raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
+        prior = population_prior()
+    options["prior"] = prior
     cases = sealed_cases(n_cases, seed) if cases is None else cases
     result = GapBenchResult(cases=cases, verdicts=[])
+    if prior:
+        result.prior_label = "aerodynamic database " + ", ".join(
+            f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in prior.items()
+        )
     for i, case in enumerate(cases):
         t0 = time.perf_counter()
         sealed = make_case(case.effect, case.magnitude, case.seed, duration_s, duration_s)

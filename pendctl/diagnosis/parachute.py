@@ -18,7 +18,7 @@ effect                    candidate form                                        
 ``damping_alpha``         C_Nadot (1 + c2 alpha^2)                               shared
 ``initial_conditions``    drag area S (1 - r exp(-t / tau)) at the record start   shared
 ``aero_lag``              first-order lag of a fraction of the static C_N        shared
-``apparent_mass``         added canopy mass, translation and rotation (fraction)  shared
+``apparent_mass``         normal added mass of the canopy (fraction of m_C)      shared
 ========================  =====================================================  ===========
 
 An unmeasured vertical wind drives the dynamics but not the record: V_n3,air in a flight
@@ -42,7 +42,7 @@ from ..params import AERO_NAMES, Parameters
 from . import _augmented as A
 from .engine import Candidate, FitProblem, ModelFamily
 
-__all__ = ["ParachuteFamily", "PARACHUTE_CANDIDATES"]
+__all__ = ["ParachuteFamily", "PARACHUTE_CANDIDATES", "aerodynamic_prior"]
 
 # Vertical-wind knots: 7.5 s resolves gusts of periods down to about 15 s (the swing period;
 # the swing-synchronous V_n3,air structure is at twice the swing frequency, finer still).
@@ -73,10 +73,42 @@ PARACHUTE_CANDIDATES = {
                   # The lag's gradient vanishes at zero lag time: try lags of the order
                   # of the canopy's convective time and of the swing.
                   start_grid=tuple({"normal_force_lag_s": tau} for tau in (0.5, 1.5, 4.0))),
-        Candidate("apparent_mass", "added canopy mass (translation and rotation)",
-                  shared=("added_inertia_ratio",)),
+        Candidate("apparent_mass", "normal added mass of the canopy",
+                  shared=("normal_added_mass_ratio",)),
     )
 }  # fmt: skip
+
+
+def aerodynamic_prior(params: Parameters, sd_pct=10.0) -> dict:
+    """Gaussian prior ``{name: (mean, sd)}`` on the five aerodynamic parameters.
+
+    Parameters
+    ----------
+    params : Parameters
+        The database values (e.g. ``preset("cdt311")``).
+    sd_pct : float or mapping
+        Standard deviation in percent of each value (one number for all, or
+        ``{name: pct}``; names left out get no prior).
+
+    Examples
+    --------
+    >>> from pendctl.params import preset
+    >>> prior = aerodynamic_prior(preset("cdt311"), sd_pct={"CN_alpha": 10.0})
+    >>> mean, sd = prior["CN_alpha"]
+    >>> round(sd / mean, 3)
+    0.1
+    """
+    pct = sd_pct if isinstance(sd_pct, dict) else dict.fromkeys(AERO_NAMES, sd_pct)
+    prior = {}
+    for name, p in pct.items():
+        if name not in AERO_NAMES:
+            raise ValueError(f"sd_pct: unknown aerodynamic parameter {name!r}")
+        value = float(getattr(params, name))
+        if not (math.isfinite(float(p)) and float(p) > 0.0) or value == 0.0:
+            raise ValueError(f"sd_pct[{name!r}]: needs a positive percentage of a non-zero value")
+        prior[name] = (value, abs(value) * float(p) / 100.0)
+    return prior
+
 
 # start value, lower, upper, kernel slot (None: handled outside the kernel)
 _EXTRA = {
@@ -94,7 +126,7 @@ _EXTRA = {
     # Lower bound: the explicit integrator (step <= 0.05 s) stays stable for lags >= 0.1 s.
     "normal_force_lag_s": (0.2, 0.1, 10.0, A.Q_TAU, 1.0),
     "normal_force_lag_fraction": (0.5, 0.0, 1.0, A.Q_LAGF, 1.0),
-    "added_inertia_ratio": (0.0, -0.5, 3.0, A.Q_MU, 1.0),
+    "normal_added_mass_ratio": (0.0, 0.0, 3.0, A.Q_MU, 1.0),
 }
 
 

@@ -77,6 +77,7 @@ __all__ = [
     "ALL_EFFECTS",
     "FLIGHT_COLUMNS",
     "STATE_NAMES",
+    "VEHICLE_SPREAD",
     "EffectSpec",
     "EFFECTS",
     "resolve_effects",
@@ -115,6 +116,10 @@ FLIGHT_COLUMNS = (
 )
 #: Rigid-equivalent states of :attr:`TruthRun.states` (CM and the canopy-capsule line).
 STATE_NAMES = ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s")
+
+#: A sealed case's vehicle: each aerodynamic parameter of ``cdt311`` times a factor drawn
+#: uniformly in 1 +/- VEHICLE_SPREAD.
+VEHICLE_SPREAD = 0.1
 
 _M_PER_FT = 0.3048
 _SECH2_ONE = 1.0 / math.cosh(1.0) ** 2
@@ -319,7 +324,7 @@ EFFECTS: dict[str, EffectSpec] = {
             "normal_mass_ratio",
             "-",
             "m_n = 0.6 m m_C, m_a = 0.3 m_n (typical m_n 0.1-0.6 m_C)",
-            "a single added inertia scaling the rotational equation",
+            "a normal added mass at the canopy (no axial part)",
             lambda m, rng: {"normal_mass_ratio": 0.6 * m, "axial_to_normal": 0.3},
         ),
         _spec(
@@ -1358,10 +1363,10 @@ def make_case(
         In [0, 1] (ignored for no effect).
     seed : int
         Everything follows from it: the vehicle's aerodynamic parameters (``cdt311``
-        varied uniformly by up to +/-10 %), the effect's random signs, and per flight the
-        winds (the synthetic recipe with seed-varied mean speed, direction, shear and
-        gusts), the initial state, the altitude (12,000-25,000 ft), the effect's
-        realisation and the noise.
+        varied uniformly by up to +/- :data:`VEHICLE_SPREAD`), the effect's random
+        signs, and per flight the winds (the synthetic recipe with seed-varied mean
+        speed, direction, shear and gusts), the initial state, the altitude
+        (12,000-25,000 ft), the effect's realisation and the noise.
     duration_s, holdout_duration_s : float
         Lengths of the two records, s.
     dt_s : float
@@ -1389,7 +1394,7 @@ def make_case(
     params_seq, settings_seq, train_seq, holdout_seq = np.random.SeedSequence(int(seed)).spawn(4)
 
     base = preset("cdt311")
-    factors = 1.0 + np.random.default_rng(params_seq).uniform(-0.1, 0.1, 5)
+    factors = 1.0 + np.random.default_rng(params_seq).uniform(-VEHICLE_SPREAD, VEHICLE_SPREAD, 5)
     params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
 
     settings = {}

@@ -39,6 +39,13 @@ Two schedules are available:
     SIDPAC's published estimates; the result is not a stationary point of the
     likelihood, because the ``R`` relaxation stops at 5 %.
 
+A Gaussian prior on some parameters (``prior={name: (mean, sd)}``, default schedule only)
+turns the fit into a maximum a posteriori estimate: ``(1/2) sum ((p - mean) / sd)^2`` is
+added to the objective, ``1 / sd^2`` to the diagonal of ``M`` (so the reported covariance
+is the posterior's), and the result carries the prior's chi-square at the estimate. Where
+the data leave a direction undetermined (two effects that trade against each other on
+the cycle), the prior decides it; elsewhere the data dominate.
+
 Initial states are estimated like any other parameter: let the model take them as
 entries of ``p`` and name those entries in ``initial_state``; the fit report lists
 them separately.
@@ -161,6 +168,8 @@ class OutputErrorResult:
         Which entries are initial states; which estimates sit on a bound.
     colored_max_lag : int or None
         Bartlett lag-window length behind ``stderr_colored`` (None: every lag).
+    prior_chi2 : float
+        ``sum ((p - mean) / sd)^2`` of the Gaussian prior at the estimate (0 without one).
     """
 
     parameters: np.ndarray
@@ -191,6 +200,7 @@ class OutputErrorResult:
     rank: int = 0
     colored_max_lag: int | None = None
     history: list[dict] = field(default_factory=list)
+    prior_chi2: float = 0.0
 
     # ---- derived views -------------------------------------------------------------
 
@@ -277,6 +287,7 @@ class OutputErrorResult:
             f"    parameters         = {len(self.names)} "
             f"({int(self.initial_state_mask.sum())} initial-state)",
             f"    cost J             = {self.cost:.10g}",
+            *([f"    prior chi-square   = {self.prior_chi2:.6g}"] if self.prior_chi2 else []),
             f"    information rank   = {self.rank} of {len(self.names)}",
             "    colored s.e.       = "
             + (
@@ -349,6 +360,7 @@ class OutputErrorResult:
             "n_R_updates": int(self.n_R_updates),
             "n_model_evaluations": int(self.n_model_evaluations),
             "cost": _json_float(self.cost),
+            "prior_chi2": _json_float(self.prior_chi2),
             "schedule": self.schedule,
             "noise_covariance_diag": [_json_float(r) for r in np.diag(self.R)],
             "rms": [_json_float(r) for r in self.rms],
@@ -563,6 +575,10 @@ class OutputErrorEstimator:
         ``None`` keeps every lag (the literal ``m_colores`` double sum); it is biased
         low when the sensitivities are narrow-band, e.g. by a factor 0.54 for a fitted
         sinusoid in white noise, which the automatic Bartlett window avoids.
+    prior : mapping, optional
+        ``{name: (mean, sd)}``: independent Gaussian priors on named parameters (prior
+        knowledge such as a wind-tunnel database); the fit is then the maximum a
+        posteriori estimate. Default schedule only.
 
     Attributes
     ----------
@@ -607,6 +623,7 @@ class OutputErrorEstimator:
         colored_autocorrelation: str = "biased",
         colored_max_lag: int | str | None = "auto",
         colored_lag_window: str = "bartlett",
+        prior: Mapping | None = None,
     ):
         if model is None and model_batch is None:
             raise ValueError("model: give a model callable or model_batch")
@@ -679,6 +696,7 @@ class OutputErrorEstimator:
         self.colored_autocorrelation = colored_autocorrelation
         self.colored_max_lag = colored_max_lag
         self.colored_lag_window = colored_lag_window
+        self._parse_prior(prior)
         self.result_: OutputErrorResult | None = None
         self._n_evals = 0
 
@@ -705,6 +723,36 @@ class OutputErrorEstimator:
         if np.any(lower >= upper) or np.any(np.isnan(lower)) or np.any(np.isnan(upper)):
             raise ValueError("bounds: every lower bound must be below its upper bound")
         return lower, upper
+
+    def _parse_prior(self, prior) -> None:
+        n = self.p0.size
+        self.prior_mean, self.prior_weight = np.zeros(n), np.zeros(n)
+        if not prior:
+            return
+        if self.schedule != "default":
+            raise ValueError("prior: only the 'default' schedule takes a prior")
+        for name, pair in prior.items():
+            if name not in self.names:
+                raise ValueError(f"prior: unknown parameter name {name!r}")
+            try:
+                mean, sd = (float(x) for x in pair)
+            except (TypeError, ValueError):
+                raise ValueError(f"prior[{name!r}]: expected (mean, sd), got {pair!r}") from None
+            if not (math.isfinite(mean) and math.isfinite(sd) and sd > 0.0):
+                raise ValueError(f"prior[{name!r}]: needs a finite mean and a positive sd")
+            j = self.names.index(name)
+            self.prior_mean[j], self.prior_weight[j] = mean, sd**-2
+
+    def prior_chi2(self, p) -> float:
+        """``sum ((p - mean) / sd)^2`` of the prior at ``p`` (0 without a prior)."""
+        d = np.asarray(p, dtype=float) - self.prior_mean
+        return float(np.sum(self.prior_weight * d * d))
+
+    def _add_prior(self, M, g, p):
+        """Posterior information and gradient: ``M + diag(w)``, ``g - w (p - mean)``."""
+        if not self.prior_weight.any():
+            return M, g
+        return M + np.diag(self.prior_weight), g - self.prior_weight * (p - self.prior_mean)
 
     # ---- model evaluation ----------------------------------------------------------
 
@@ -971,17 +1019,19 @@ class OutputErrorEstimator:
             fixed |= outward
         return np.clip(p + dp, self.lower, self.upper)
 
-    def _objective(self, z: np.ndarray, y: np.ndarray, R: np.ndarray, estimate_R: bool) -> float:
-        """Cost at fixed R, or the concentrated negative log-likelihood if R is estimated.
+    def _objective(self, z, y, R, estimate_R: bool, p) -> float:
+        """Cost at fixed R, or the concentrated negative log-likelihood if R is estimated,
+        plus half the prior's chi-square.
 
         With ``R = diag(mean v^2)`` the likelihood maximised over R is, up to a constant,
         ``(N/2) sum_k log(mean v_k^2)``; a decrease of it is the acceptance test.
         """
         if not np.all(np.isfinite(y)):
             return math.inf
+        prior = 0.5 * self.prior_chi2(p)
         if not estimate_R:
-            return self._cost(z, y, R)
-        return float(0.5 * z.shape[0] * np.sum(np.log(self._estimate_R(z, y))))
+            return self._cost(z, y, R) + prior
+        return float(0.5 * z.shape[0] * np.sum(np.log(self._estimate_R(z, y)))) + prior
 
     def _run_default(self, z, p, y) -> dict:
         """Damped Newton on the concentrated likelihood (or J for a fixed R)."""
@@ -993,7 +1043,7 @@ class OutputErrorEstimator:
         lam, n_steps, n_R = 0.0, 0, 0
         converged, message, history = False, "", []
         R_change = math.inf if estimate_R else 0.0
-        objective = self._objective(z, y, R, estimate_R)
+        objective = self._objective(z, y, R, estimate_R, p)
         for _ in range(self.max_iterations):
             S = self._sensitivities(p, y)
             if not np.all(np.isfinite(S)):
@@ -1005,7 +1055,8 @@ class OutputErrorEstimator:
                 break
             v = z - y
             M, g = self._info_and_gradient(S, v, R)
-            J = self._cost(z, y, R)
+            M, g = self._add_prior(M, g, p)
+            J = self._cost(z, y, R) + 0.5 * self.prior_chi2(p)
             cost_scale = J if J > 0.0 else 1.0
             M_inv, _ = pseudo_inverse(M, self._rcond)
             se = np.sqrt(np.maximum(np.diag(M_inv), 0.0))
@@ -1030,7 +1081,7 @@ class OutputErrorEstimator:
                 target = p + dp_full if lam == 0.0 else self._damped_step(curvature, g, lam, p)
                 p_try = p + fraction * (target - p)
                 y_try = self._simulate(p_try)
-                objective_try = self._objective(z, y_try, R, estimate_R)
+                objective_try = self._objective(z, y_try, R, estimate_R, p_try)
                 if objective_try <= objective + _ACCEPT_RTOL * cost_scale:
                     accepted = True
                     break
@@ -1121,7 +1172,7 @@ class OutputErrorEstimator:
         if isinstance(max_lag, str) and max_lag == "auto":
             max_lag = automatic_max_lag(v)
         if np.all(np.isfinite(S)):
-            M, g = self._info_and_gradient(S, v, R)
+            M, g = self._add_prior(*self._info_and_gradient(S, v, R), p)
             cov, rank = pseudo_inverse(M, self._rcond)
             cov_col = colored_residual_covariance(
                 S,
@@ -1169,6 +1220,7 @@ class OutputErrorEstimator:
             rank=rank,
             colored_max_lag=max_lag,
             history=history,
+            prior_chi2=self.prior_chi2(p),
         )
 
 
