@@ -44,11 +44,26 @@ def test_diagnose_json_contract_with_a_prior(files):
         assert {"effect", "delta_bic", "delta_chi2_prior", "shrink_holdout_pct"} <= set(r)
 
 
+def test_diagnose_prior_from_a_database_file(files):
+    # A database TOML (cdt311 with C_N_alpha 20 % higher): the prior is centred on it.
+    db = files["dir"] / "database.toml"
+    db.write_text(
+        'preset = "cdt311"\n[params]\nCN_alpha = %r\n' % (1.2 * preset("cdt311").CN_alpha)
+    )
+    out = files["dir"] / "gap_db.json"
+    assert _run(files, "--effects", "capsule_drag", "--prior", str(db), "--json", str(out)) == 0
+    d = json.loads(out.read_text())
+    cn = d["baseline"]["parameters"]["CN_alpha"]
+    mean = 1.2 * preset("cdt311").CN_alpha
+    assert d["baseline"]["prior_z"]["CN_alpha"] == pytest.approx((cn - mean) / (0.1 * mean))
+
+
 @pytest.mark.parametrize(
     "extra, message",
     [
         (["--prior-sd-pct", "10"], "--prior-sd-pct needs --prior"),
         (["--prior", "no_such_preset"], "no_such_preset"),
+        (["--prior", "missing.toml"], "missing.toml"),
         (["--prior", "cdt311", "--prior-sd-pct", "-3"], "--prior-sd-pct"),
         (["--prior", "cdt311", "--model", "pendulum"], "parachute model only"),
         (["--effects", "no_such_effect"], "no_such_effect"),

@@ -1143,6 +1143,8 @@ class GapDiagnosis:
                         else ""
                     )
                 )
+                if best.shrink_holdout_pct <= self.min_shrink_pct and confidence == "high":
+                    confidence = "medium"  # the holdout does not confirm it, only allows it
             verdict = {
                 "effect": best.effect,
                 "confidence": confidence,
@@ -1151,6 +1153,7 @@ class GapDiagnosis:
                 "gap_after": best.gap_holdout,
                 "shrink_holdout_pct": best.shrink_holdout_pct,
                 "delta_bic": best.delta_bic,
+                "delta_chi2_prior": best.delta_chi2_prior,
             }
             if "+" in best.effect:
                 # Lead with the member that does better alone on the holdout.
@@ -1196,6 +1199,7 @@ class GapDiagnosis:
                 "gap_after": gap_hold0,
                 "shrink_holdout_pct": 0.0,
                 "delta_bic": 0.0,
+                "delta_chi2_prior": 0.0,
             },
             notes,
         )
