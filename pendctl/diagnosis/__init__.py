@@ -59,20 +59,16 @@ def diagnose(
         family = PendulumFamily()
     else:
         raise ValueError(f"model: unknown model family {model!r}; choose parachute or pendulum")
-    requested = effects is not None
-    effects = list(family.candidates) if effects is None else list(effects)
-    unknown = [e for e in effects if e not in family.candidates]
-    if unknown:
-        raise ValueError(
-            f"effects: unknown effect {unknown[0]!r} for the {family.name} family "
-            f"(one of {', '.join(family.candidates)})"
-        )
+    # The engine checks the effect names; the records' columns may then drop some.
+    engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)
     notes = []
     if hasattr(family, "require_columns"):
-        for effect, col in family.require_columns(effects, train + holdout, explicit=requested):
-            effects.remove(effect)
+        needs = family.require_columns(
+            engine.effects, train + holdout, explicit=effects is not None
+        )
+        for effect, col in needs:
+            engine.effects.remove(effect)
             notes.append(f"effect {effect} skipped: the records have no {col} column")
-    engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)
     result = engine.fit(train, holdout)
     result.notes = notes + result.notes
     return result

@@ -292,23 +292,22 @@ def effective_sample_size(v, max_lag=None) -> float:
     return float(n / max(tau, 1.0))
 
 
-def _dof_factor(residuals, extra_params) -> float:
-    """sqrt(n / (n - k)): the unbiased-variance inflation of a gap for k parameters fitted
-    on the same residuals (n the effective number of independent residuals per channel)."""
-    if extra_params <= 0:
-        return 1.0
-    n = float(np.mean(channel_effective_sizes(residuals)))
-    return math.sqrt(n / max(n - extra_params, 1.0))
+def _holdout_score(gap_holdout, n_eff, extra_params, delta_chi2) -> float:
+    """The ranking key: the holdout gap times sqrt(n / (n - k)) and exp(delta_chi2 / (2 N)).
 
-
-def _prior_factor(residuals, delta_chi2) -> float:
-    """exp(delta_chi2 / (2 N)), N the effective number of independent residuals: a change
-    of the prior's chi-square expressed as a factor on a gap (gap^2 ~ mse, and N ln of an
-    mse ratio is the data's share of a Delta BIC), so ranking by gap times this factor is
-    ranking by the joint evidence of the holdout and the prior."""
-    if delta_chi2 == 0.0:
-        return 1.0
-    return math.exp(delta_chi2 / (2.0 * float(np.sum(channel_effective_sizes(residuals)))))
+    sqrt(n / (n - k)) is the unbiased-variance inflation of a gap for k parameters fitted
+    on the same residuals (n the mean of the channels' effective sizes ``n_eff``);
+    exp(delta_chi2 / (2 N)), N = sum(n_eff), expresses a change of the prior's chi-square
+    as a factor on a gap (gap^2 ~ mse, and N ln of an mse ratio is the data's share of a
+    Delta BIC), so the key ranks by the joint evidence of the holdout and the prior.
+    """
+    score = gap_holdout
+    if extra_params > 0:
+        n = float(np.mean(n_eff))
+        score *= math.sqrt(n / max(n - extra_params, 1.0))
+    if delta_chi2 != 0.0:
+        score *= math.exp(delta_chi2 / (2.0 * float(np.sum(n_eff))))
+    return score
 
 
 def _log_mse(residuals) -> float:
@@ -322,7 +321,7 @@ def channel_effective_sizes(residuals) -> np.ndarray:
     return np.array([effective_sample_size(residuals[:, k]) for k in range(residuals.shape[1])])
 
 
-def delta_bic(residuals, residuals0, extra_params) -> float:
+def delta_bic(residuals, residuals0, extra_params, n_eff=None) -> float:
     """BIC of a model against the baseline, with effective sample sizes.
 
     ``sum_k n_k ln(mse_k / mse0_k) + extra_params ln(sum_k n_k)``, where ``n_k`` is the
@@ -330,8 +329,10 @@ def delta_bic(residuals, residuals0, extra_params) -> float:
     residual). The baseline's residual cannot set it: where a missing effect leaves slow
     structure (a vertical wind, a drift), that structure makes the baseline residual look
     strongly correlated and would discount the very evidence that explains it.
+    ``n_eff`` may pass those sizes when the caller has them already.
     """
-    n_eff = channel_effective_sizes(residuals)
+    if n_eff is None:
+        n_eff = channel_effective_sizes(residuals)
     mse = np.mean(residuals**2, axis=0)
     mse0 = np.mean(residuals0**2, axis=0)
     return float(np.sum(n_eff * np.log(mse / mse0)) + extra_params * math.log(np.sum(n_eff)))
@@ -976,6 +977,7 @@ class GapDiagnosis:
                 )  # fmt: skip
             gap_tr = gap(cprob.z, cres.y_fit, cprob.slices)
             k_hold = len(hprob.names) - len(hprob0.names)
+            n_hold = channel_effective_sizes(hres.residuals)
             names = {k for m in members for k in fam.candidates[m].shared}
             extra = {k: v for k, v in shared.items() if k in names}
             d_chi2 = cres.prior_chi2 - bres.prior_chi2
@@ -992,11 +994,9 @@ class GapDiagnosis:
                 converged=bool(cres.converged),
                 message=cres.message,
                 holdout_fit=hres.y_fit[hprob.slices[0], 0],
-                delta_bic_holdout=delta_bic(hres.residuals, hres0.residuals, k_hold),
+                delta_bic_holdout=delta_bic(hres.residuals, hres0.residuals, k_hold, n_hold),
                 train_residuals=cres.residuals,
-                holdout_score=gap_hold
-                * _dof_factor(hres.residuals, k_hold)
-                * _prior_factor(hres.residuals, d_chi2),
+                holdout_score=_holdout_score(gap_hold, n_hold, k_hold, d_chi2),
                 delta_chi2_prior=d_chi2,
                 prior_z=self._prior_z(shared),
             )

@@ -103,10 +103,10 @@ def aerodynamic_prior(params: Parameters, sd_pct=10.0) -> dict:
     for name, p in pct.items():
         if name not in AERO_NAMES:
             raise ValueError(f"sd_pct: unknown aerodynamic parameter {name!r}")
-        value = float(getattr(params, name))
-        if not (math.isfinite(float(p)) and float(p) > 0.0) or value == 0.0:
+        value, p = float(getattr(params, name)), float(p)
+        if not (math.isfinite(p) and p > 0.0) or value == 0.0:
             raise ValueError(f"sd_pct[{name!r}]: needs a positive percentage of a non-zero value")
-        prior[name] = (value, abs(value) * float(p) / 100.0)
+        prior[name] = (value, abs(value) * p / 100.0)
     return prior
 
 
