@@ -27,7 +27,7 @@ import time
 import numpy as np
 from run import median_time  # benchmarks/run.py, the section runner
 
-from pendctl.identify.parachute import FlightModel, identify
+from pendctl.identification.parachute import FlightModel, identify
 from pendctl.models import full_rhs
 from pendctl.params import preset
 from pendctl.synthetic import synthetic_flight

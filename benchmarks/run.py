@@ -23,7 +23,7 @@ import numpy as np
 
 import pendctl
 from pendctl.models import full_iosys, full_rhs, steady_descent_state
-from pendctl.simulate import Simulator
+from pendctl.simulation import Simulator
 
 ACCURACY_RAD = 1e-6
 

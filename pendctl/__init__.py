@@ -14,9 +14,9 @@ The console entry points (shared/spec/cli.md):
 from .analysis import analyze
 from .diagnosis import diagnose
 from .flightdata import FlightData, FlightDataError, read_flight, write_flight
-from .identify.parachute import identify, predict
+from .identification.parachute import identify, predict
 from .params import ParameterError, Parameters, load_toml, preset, save_toml
-from .simulate import Wind, simulate, simulate_batch
+from .simulation import Wind, simulate, simulate_batch
 from .synthetic import synthetic_flight
 
 __version__ = "0.1.0"

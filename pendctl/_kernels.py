@@ -1,4 +1,4 @@
-"""Compiled right-hand sides and the fixed-step integrator behind :mod:`pendctl.simulate`.
+"""Compiled right-hand sides and the fixed-step integrator behind :mod:`pendctl.simulation`.
 
 The integrator is the 5th-order Dormand-Prince formula used with a fixed step, compiled
 with numba. Why fixed: the output-error estimator differentiates simulated outputs with

@@ -106,7 +106,7 @@ def _info(message: str):
 # --------------------------------------------------------------------------- simulate
 def _cmd_simulate(args) -> int:
     from .flightdata import FlightData, write_flight
-    from .simulate import Wind, simulate
+    from .simulation import Wind, simulate
 
     params = _params_from_args(args)
     wind = Wind.from_csv(args.wind_csv) if args.wind_csv else None
@@ -301,7 +301,7 @@ def _cmd_identify(args) -> int:
     ``"converged": false`` and a warning goes to stderr (non-convergence is a result
     about the data and the model, not bad input).
     """
-    from .identify.parachute import identify
+    from .identification.parachute import identify
 
     flight = _flight_from_args(args)
     # Start values and Table 1: preset (or --params-file), then the flight's sidecar,
@@ -352,7 +352,7 @@ def _read_estimates(path: Path) -> dict:
 
 
 def _cmd_predict(args) -> int:
-    from .identify.parachute import predict, prediction_parameters
+    from .identification.parachute import predict, prediction_parameters
 
     estimates = _read_estimates(args.estimates)
     flight = _flight_from_args(args)

@@ -45,7 +45,7 @@ import numpy as np
 
 from .flightdata import FlightData, resolve_wind_to_plane
 from .params import Parameters, preset
-from .simulate import Wind, simulate
+from .simulation import Wind, simulate
 
 __all__ = ["FlightRecipe", "RECIPES", "synthetic_flight", "wind_north_east"]
 

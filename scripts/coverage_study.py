@@ -26,7 +26,7 @@ import time
 import numpy as np
 from scipy.stats import binom
 
-from pendctl.identify.parachute import identify
+from pendctl.identification.parachute import identify
 from pendctl.params import AERO_NAMES, preset
 from pendctl.synthetic import synthetic_flight
 

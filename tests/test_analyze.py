@@ -19,7 +19,7 @@ from pendctl.analysis import (
     parachute_describing_function,
     theta_spectrum,
 )
-from pendctl.simulate import simulate
+from pendctl.simulation import simulate
 
 from . import reference_model as ref
 

@@ -12,7 +12,7 @@ from pendctl.analysis.continuation import (
     first_lyapunov_coefficient,
     hopf_point,
 )
-from pendctl.analysis.linearize import linearize
+from pendctl.analysis.linearization import linearize
 from pendctl.params import G_FTPS2
 
 P = pendctl.preset("cdt311")

@@ -17,7 +17,7 @@ from pendctl.analysis.limit_cycle import (
     vector_field,
 )
 from pendctl.models import full_rhs, rotational_rhs
-from pendctl.simulate import simulate
+from pendctl.simulation import simulate
 
 from . import reference_model as ref
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pendctl
-from pendctl.analysis.linearize import (
+from pendctl.analysis.linearization import (
     central_jacobian,
     classify_eigenvalues,
     equilibria,

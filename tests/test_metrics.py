@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from pendctl.identify import (
+from pendctl.identification import (
     dominant_frequency_fft,
     fit_metrics,
     fundamental_frequency,

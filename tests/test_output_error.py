@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from pendctl.identify import (
+from pendctl.identification import (
     OutputErrorEstimator,
     central_difference_sensitivities,
     fit_output_error,

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pendctl.identify.parachute import (
+from pendctl.identification.parachute import (
     AERO_NAMES,
     FlightModel,
     horizon_ends_s,
@@ -22,7 +22,7 @@ from pendctl.identify.parachute import (
     prediction_parameters,
 )
 from pendctl.params import preset
-from pendctl.simulate import Wind, simulate
+from pendctl.simulation import Wind, simulate
 from pendctl.synthetic import RECIPES, synthetic_flight
 
 sys.path.insert(0, str(Path(__file__).parent))

@@ -13,7 +13,7 @@ from pendctl.analysis.phase_plane import (
     phase_portrait,
 )
 from pendctl.models import air_relative
-from pendctl.simulate import simulate
+from pendctl.simulation import simulate
 
 P = pendctl.preset("cdt311")
 

@@ -5,7 +5,7 @@ import pytest
 
 import pendctl
 from pendctl.aero import TabulatedAero
-from pendctl.simulate import Simulator, Wind, simulate, simulate_batch, standard_density_table
+from pendctl.simulation import Simulator, Wind, simulate, simulate_batch, standard_density_table
 
 from . import reference_model as ref
 

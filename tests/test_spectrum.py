@@ -9,7 +9,7 @@ import pytest
 import pendctl
 from pendctl.analysis.limit_cycle import find_limit_cycle
 from pendctl.analysis.spectrum import theta_spectrum
-from pendctl.simulate import simulate
+from pendctl.simulation import simulate
 
 P = pendctl.preset("cdt311")
 

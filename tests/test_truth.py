@@ -19,9 +19,9 @@ from pendctl.diagnosis.truth import (
     simulate_truth,
 )
 from pendctl.flightdata import read_flight, resolve_wind_to_plane, write_flight
-from pendctl.identify.metrics import oscillation_amplitude, oscillation_period
+from pendctl.identification.metrics import oscillation_amplitude, oscillation_period
 from pendctl.params import G_FTPS2, RHO0_SLUG_FT3
-from pendctl.simulate import Wind, simulate
+from pendctl.simulation import Wind, simulate
 from pendctl.synthetic import RECIPES, wind_north_east
 
 P = pendctl.preset("cdt311")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from pendctl.identify import (
+from pendctl.identification import (
     OutputErrorEstimator,
     colored_residual_covariance,
     correlation_matrix,

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import importlib
 
-from .analyze import SECTIONS, AnalysisResult, analyze
 from .continuation import ContinuationResult, HopfPoint, continue_limit_cycle, hopf_point
 from .describing import (
     DescribingFunctionResponse,
@@ -39,7 +38,8 @@ from .limit_cycle import (
     shoot_periodic_orbit,
     vector_field,
 )
-from .linearize import Equilibrium, equilibria, equilibrium_state, linearize
+from .linearization import Equilibrium, equilibria, equilibrium_state, linearize
+from .overview import SECTIONS, AnalysisResult, analyze
 from .phase_plane import (
     ConfigurationComparison,
     PhasePortrait,

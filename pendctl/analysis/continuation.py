@@ -47,7 +47,7 @@ from scipy.optimize import brentq
 from ..models import rotational_coefficients
 from ..params import Parameters
 from .limit_cycle import complex_step_jacobian, find_limit_cycle, vector_field
-from .linearize import equilibrium_state, linearize
+from .linearization import equilibrium_state, linearize
 
 __all__ = [
     "CONTINUATION_PARAMETERS",
@@ -149,7 +149,7 @@ class HopfPoint:
         pair of the complex-step Jacobian of the vector field (full model).
     value_numeric : float
         The same crossing found independently: brentq on the complex pair of
-        :func:`pendctl.analysis.linearize.linearize` (central differences of the compiled
+        :func:`pendctl.analysis.linearization.linearize` (central differences of the compiled
         right-hand side of :mod:`pendctl.models`).
     model : str
     omega_rad_s : float

@@ -527,7 +527,7 @@ class LimitCycle:
 
 def _seed_from_simulation(params, model, eq11_sign, theta0=0.3, duration=None):
     """Section point and period estimate from the end of a forward simulation."""
-    from ..simulate import simulate
+    from ..simulation import simulate
 
     duration = duration if duration is not None else (300.0 if model == "rotational" else 900.0)
     run = simulate(params, model=model, duration=duration, theta0=theta0, dt=0.05,

@@ -1,7 +1,7 @@
 """Phase portraits of theta and alpha (Figs. 10-12) and the configuration comparison.
 
 Trajectories from initial conditions inside, near and outside the limit cycle are integrated
-in one batch by :func:`pendctl.simulate.simulate_batch`; the exact cycle from
+in one batch by :func:`pendctl.simulation.simulate_batch`; the exact cycle from
 :func:`~pendctl.analysis.limit_cycle.find_limit_cycle` is overlaid, and the equilibria are
 returned as data with their linear classification. The angle of attack is
 alpha = theta + tau theta_dot in the rotational model (Eq. 13) and the canopy's air-relative
@@ -36,7 +36,7 @@ from scipy.optimize import brentq
 
 from ..models import rotational_coefficients, steady_descent_state
 from ..params import Parameters, preset
-from ..simulate import simulate_batch
+from ..simulation import simulate_batch
 from .limit_cycle import (
     NoLimitCycleError,
     _atan2_analytic,
@@ -44,7 +44,7 @@ from .limit_cycle import (
     find_limit_cycle,
     vector_field,
 )
-from .linearize import classify_eigenvalues, linearize
+from .linearization import classify_eigenvalues, linearize
 
 __all__ = [
     "PhasePortrait",

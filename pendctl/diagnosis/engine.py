@@ -6,7 +6,7 @@ the baseline with a few parameters. The engine does the rest, the same way for e
 family (the parachute of effects.md, the laboratory pendulum, ...):
 
 1. **Baseline**: the baseline is re-identified on the training records by output error
-   (:class:`~pendctl.identify.OutputErrorEstimator`) and scored on the holdout records
+   (:class:`~pendctl.identification.OutputErrorEstimator`) and scored on the holdout records
    with the training parameters and each holdout's own initial state estimated.
 2. **Where** (:func:`localise`): the training residual broken down by channel, time
    window, frequency (the fundamental of the oscillation and its harmonics) and
@@ -85,8 +85,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..identify.metrics import dominant_frequency_fft
-from ..identify.output_error import OutputErrorEstimator, OutputErrorResult
+from ..identification.metrics import dominant_frequency_fft
+from ..identification.output_error import OutputErrorEstimator, OutputErrorResult
 
 __all__ = [
     "FitProblem",

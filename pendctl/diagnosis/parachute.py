@@ -36,7 +36,7 @@ from scipy.interpolate import CubicSpline
 
 from .. import _kernels as K
 from ..flightdata import FlightData, oscillation_periods
-from ..identify.parachute import DEFAULT_BOUNDS, INITIAL_STATE_NAMES, OUTPUTS, FlightModel
+from ..identification.parachute import DEFAULT_BOUNDS, INITIAL_STATE_NAMES, OUTPUTS, FlightModel
 from ..models import pack_params
 from ..params import AERO_NAMES, Parameters
 from . import _augmented as A
@@ -162,7 +162,7 @@ class ParachuteFamily(ModelFamily):
     name = "parachute"
     output_names = OUTPUTS
     candidates = PARACHUTE_CANDIDATES
-    #: As :meth:`pendctl.identify.parachute.FlightModel.estimator` (small difference step:
+    #: As :meth:`pendctl.identification.parachute.FlightModel.estimator` (small difference step:
     #: V_lat,air has kinks).
     #: Candidate screening needs the optimum to a tenth of a standard error, not better.
     estimator_settings = {

@@ -1064,7 +1064,7 @@ class PendulumFamily(ModelFamily):
         else:
             omega0, c = math.nan, 0.0
         if not (math.isfinite(omega0) and omega0 > 0):
-            from ..identify.metrics import dominant_frequency_fft
+            from ..identification.metrics import dominant_frequency_fft
 
             omega0 = (
                 2.0

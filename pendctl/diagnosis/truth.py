@@ -6,7 +6,7 @@ the diagnosis cannot recognise the equations of its own model: its own right-han
 taken from ``conventions.md`` in vector form, integrated by scipy's DOP853 (rtol 1e-9)
 piece by piece between the wind samples, where the linearly interpolated wind has kinks
 that an error-controlled integrator should not have to step over. With no effect switched
-on it reproduces :func:`pendctl.simulate.simulate` (``model="full"``) to a few 1e-9 rad.
+on it reproduces :func:`pendctl.simulation.simulate` (``model="full"``) to a few 1e-9 rad.
 
 Vector form
 -----------
@@ -68,7 +68,7 @@ from scipy.signal import lfilter, lfilter_zi
 
 from ..flightdata import FlightData, resolve_wind_to_plane
 from ..params import G_FTPS2, Parameters, preset
-from ..simulate import Wind
+from ..simulation import Wind
 from ..synthetic import FlightRecipe, _gauss_markov, wind_north_east
 
 __all__ = [
@@ -1052,7 +1052,7 @@ def simulate_truth(
     effects : mapping, optional
         Effect name to magnitude in [0, 1] or to explicit settings
         (:func:`resolve_effects`). Several may be on at once. Default: none.
-    wind : pendctl.simulate.Wind, optional
+    wind : pendctl.simulation.Wind, optional
         Known winds: in-plane horizontal and vertical (the vertical part is known and
         subtracted from V_n3,air, unlike ``vertical_wind``). Default still air.
     initial_state : array_like of 6, optional
@@ -1111,7 +1111,7 @@ def simulate_truth(
         raise ValueError(f"rtol: must be in (0, 1e-3), got {rtol!r}")
     wind = Wind.constant() if wind is None else wind
     if not isinstance(wind, Wind):
-        raise ValueError(f"wind: expected a pendctl.simulate.Wind, got {type(wind).__name__}")
+        raise ValueError(f"wind: expected a pendctl.simulation.Wind, got {type(wind).__name__}")
     perp = None
     if wind_perp_fps is not None:
         perp = np.asarray(wind_perp_fps, dtype=float)

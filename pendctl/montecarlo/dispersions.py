@@ -276,7 +276,7 @@ _DENSITY_MODELS = ("standard", "constant")
 
 # --------------------------------------------------------------------------- aero
 def _default_bounds() -> dict:
-    from ..identify.parachute import DEFAULT_BOUNDS
+    from ..identification.parachute import DEFAULT_BOUNDS
 
     return {k: tuple(map(float, DEFAULT_BOUNDS[k])) for k in AERO_NAMES}
 
@@ -373,7 +373,7 @@ class AeroDispersion:
 
         Parameters
         ----------
-        estimate : pendctl.identify.parachute.IdentificationResult
+        estimate : pendctl.identification.parachute.IdentificationResult
             ``estimate.parameters`` gives the mean, ``estimate.result.covariance_colored``
             the covariance (its aerodynamic block; parameters that were not estimated
             are held at their value).
@@ -651,7 +651,7 @@ def save_dispersions(dispersions: Dispersions, path) -> None:
 # --------------------------------------------------------------------------- sampling
 @functools.lru_cache(maxsize=1)
 def _density_table():
-    from ..simulate import standard_density_table
+    from ..simulation import standard_density_table
 
     h, rho = standard_density_table(h_min_ft=0.0)
     return h, rho
@@ -697,8 +697,8 @@ class RunInputs:
         return len(self.inputs)
 
     def wind(self, i):
-        """The :class:`~pendctl.simulate.Wind` of run ``i`` (position in this set)."""
-        from ..simulate import Wind
+        """The :class:`~pendctl.simulation.Wind` of run ``i`` (position in this set)."""
+        from ..simulation import Wind
 
         wx = self.wind_plane_fps[i]
         return Wind(np.arange(wx.size) * WIND_DT_S, wx, self.wind_down_fps[i])

@@ -27,7 +27,7 @@ crossing (end derivatives from the model's right-hand side). A run that has not 
 by its bound is run again with twice the bound (its inputs unchanged).
 
 Accuracy (defaults ``dt_s = 0.5``, ``max_step_s = 0.1``): the integration step 0.1 s
-keeps the theta error near 2e-7 rad over 900 s (:mod:`pendctl.simulate`); the Hermite
+keeps the theta error near 2e-7 rad over 900 s (:mod:`pendctl.simulation`); the Hermite
 interpolant adds about (omega dt)^4 / 384 of the swing amplitude, below 1e-5 rad.
 """
 
@@ -135,7 +135,7 @@ def simulate_runs(
     """Integrate runs to the ground and return their touchdown state.
 
     Runs are sorted by their duration bound and integrated in groups of ``group_size``
-    through :meth:`pendctl.simulate.Simulator.run`, each group to its longest bound, so
+    through :meth:`pendctl.simulation.Simulator.run`, each group to its longest bound, so
     short descents do not pay for long ones. Memory is bounded by
     ``group_size x duration / dt_s x 6`` floats.
 
@@ -161,7 +161,7 @@ def simulate_runs(
     """
     import pandas as pd
 
-    from ..simulate import Simulator, Wind, standard_density_table
+    from ..simulation import Simulator, Wind, standard_density_table
 
     n = len(runs)
     table = runs.inputs

@@ -139,25 +139,25 @@ class BuildContext:
     @_lazy
     def identification(self):
         """Output-error identification on the CDT 3-11 stand-in (Table 2, Fig. 4)."""
-        from ..identify.parachute import identify
+        from ..identification.parachute import identify
 
         flight = self.flights["cdt311"]
         return self._cached(
             "identification",
-            ("pendctl.identify.parachute", "pendctl.synthetic"),
+            ("pendctl.identification.parachute", "pendctl.synthetic"),
             lambda: identify(flight, self.params),
         )
 
     @_lazy
     def prediction(self):
         """The CDT 3-11 estimates predicting the CDT 3-12 stand-in (Fig. 9)."""
-        from ..identify.parachute import predict
+        from ..identification.parachute import predict
 
         est = self.identification
         flight = self.flights["cdt312"]
         return self._cached(
             "prediction",
-            ("pendctl.identify.parachute", "pendctl.synthetic"),
+            ("pendctl.identification.parachute", "pendctl.synthetic"),
             lambda: predict(flight, est),
         )
 
@@ -165,7 +165,7 @@ class BuildContext:
     @_lazy
     def analysis(self):
         """:func:`pendctl.analysis.analyze` of the parameter set, all sections."""
-        from ..analysis.analyze import analyze
+        from ..analysis.overview import analyze
 
         start = time.perf_counter()
         out = analyze(self.params, progress=lambda m: self.log(f"analyze: {m}"))

@@ -848,7 +848,7 @@ def lyapunov_section(rep: Report, ctx: BuildContext) -> dict:
 # --------------------------------------------------------------------------- linearisation
 def linearisation_section(rep: Report, ctx: BuildContext) -> dict:
     """Equilibria and their linearisations, with the pinned and the printed C_Nadot sign."""
-    from ..analysis.linearize import equilibria
+    from ..analysis.linearization import equilibria
 
     an = ctx.analysis
     by_sign = {"pinned": list(an.equilibria), "printed Eq. 11": equilibria(ctx.params, True)}
@@ -1143,7 +1143,7 @@ SECTIONS = (
         "output-error identification, Table 2, Figs. 3-9",
         identification_section,
         (
-            "pendctl.identify.parachute",
+            "pendctl.identification.parachute",
             "pendctl.synthetic",
             "pendctl.aero",
             "pendctl.montecarlo.dispersions",

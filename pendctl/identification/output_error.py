@@ -571,7 +571,7 @@ class OutputErrorEstimator:
     colored_autocorrelation : {"biased", "unbiased"}, default "biased"
     colored_max_lag : int, "auto" or None, default "auto"
     colored_lag_window : {"bartlett", "rectangular"}, default "bartlett"
-        Passed to :func:`~pendctl.identify.uncertainty.colored_residual_covariance`.
+        Passed to :func:`~pendctl.identification.uncertainty.colored_residual_covariance`.
         ``None`` keeps every lag (the literal ``m_colores`` double sum); it is biased
         low when the sensitivities are narrow-band, e.g. by a factor 0.54 for a fitted
         sinusoid in white noise, which the automatic Bartlett window avoids.

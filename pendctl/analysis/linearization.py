@@ -23,7 +23,7 @@ neutral integrators that only add two zero eigenvalues; the state-space model is
 Examples
 --------
 >>> import pendctl
->>> from pendctl.analysis.linearize import linearize
+>>> from pendctl.analysis.linearization import linearize
 >>> eq = linearize(pendctl.preset("cdt311"), "origin", model="rotational")
 >>> eq.stable, eq.kind
 (False, 'unstable focus')

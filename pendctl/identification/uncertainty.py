@@ -22,7 +22,7 @@ the residual periodogram weighted by the sensitivity spectra: right for broadban
 sensitivities, biased low for narrow-band ones (a lightly damped oscillation), where
 the fit itself removes the residual power in the band. A Bartlett lag window of
 automatic length (:func:`automatic_max_lag`, Andrews 1991) fixes that and is what
-:class:`~pendctl.identify.output_error.OutputErrorEstimator` uses by default.
+:class:`~pendctl.identification.output_error.OutputErrorEstimator` uses by default.
 
 References
 ----------

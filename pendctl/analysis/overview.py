@@ -69,10 +69,10 @@ import numpy as np
 
 from ..models import RotationalCoefficients, rotational_coefficients
 from ..params import Parameters
-from ..simulate import SimulationResult, simulate
+from ..simulation import SimulationResult, simulate
 from .describing import DescribingFunctionResponse, parachute_describing_function
 from .limit_cycle import MODELS, LimitCycle, NoLimitCycleError, find_limit_cycle
-from .linearize import EQUILIBRIUM_NAMES, Equilibrium, linearize
+from .linearization import EQUILIBRIUM_NAMES, Equilibrium, linearize
 from .spectrum import ThetaSpectrum, theta_spectrum
 
 __all__ = ["SECTIONS", "AnalysisResult", "analyze"]

@@ -349,14 +349,14 @@ class SimulationResult:
     @property
     def amplitude_rad(self) -> float:
         """Limit-cycle amplitude: half peak-to-peak of theta over whole periods, second half."""
-        from .identify.metrics import oscillation_amplitude
+        from .identification.metrics import oscillation_amplitude
 
         return oscillation_amplitude(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
 
     @property
     def period_s(self) -> float:
         """Period from interpolated upward zero crossings over the second half of the run."""
-        from .identify.metrics import oscillation_period
+        from .identification.metrics import oscillation_period
 
         return oscillation_period(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
 

@@ -1,7 +1,7 @@
 """Output-error identification of the parachute model from flight data (paper Sec. III).
 
 :class:`FlightModel` turns one flight into the "parameters -> simulated outputs" map the
-generic :class:`~pendctl.identify.OutputErrorEstimator` needs: the full planar model
+generic :class:`~pendctl.identification.OutputErrorEstimator` needs: the full planar model
 driven by the flight's in-plane wind (and vertical wind when the file has it), sampled
 on the flight's own time grid, with outputs theta, V_n3,air and V_lat,air. The
 parameter vector holds the free aerodynamic parameters of Eq. 7 and, by default, the
@@ -41,7 +41,7 @@ import numpy as np
 
 from ..flightdata import FlightData, oscillation_periods
 from ..params import AERO_NAMES, Parameters, preset
-from ..simulate import Simulator, Wind
+from ..simulation import Simulator, Wind
 from .metrics import fit_metrics
 from .output_error import (
     OutputErrorEstimator,
@@ -117,7 +117,7 @@ class FlightModel:
         Fixed values of (theta0, theta_dot0, u_air0, w_air0) for entries not in ``free``;
         default the values read off the first samples (:meth:`initial_state_guess`).
     max_step_s : float
-        Longest integration step (see :mod:`pendctl.simulate`).
+        Longest integration step (see :mod:`pendctl.simulation`).
     """
 
     def __init__(
@@ -648,7 +648,7 @@ def identify(
     progress : callable, optional
         Called with a one-line message after each stage.
     **settings
-        Passed to :class:`~pendctl.identify.OutputErrorEstimator` (for the last
+        Passed to :class:`~pendctl.identification.OutputErrorEstimator` (for the last
         stage; earlier stages are capped at :data:`STAGE_MAX_ITERATIONS` iterations).
 
     Returns
