@@ -26,6 +26,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .model.formulas import (
+    axial_coefficient_cubic,
+    normal_coefficient_cubic,
+    unsteady_normal_coefficient,
+)
+
 __all__ = [
     "CA_cubic",
     "CN_cubic",
@@ -38,8 +44,7 @@ __all__ = [
 
 def CA_cubic(alpha_rad, CA0, CA_alpha, alpha_o):
     """Axial-force coefficient of Eq. 5: CA0 + CA_alpha * alpha_o / 2 * (alpha^2/alpha_o^2 - 1)."""
-    alpha_rad = np.asarray(alpha_rad, dtype=float)
-    return CA0 + 0.5 * CA_alpha * alpha_o * (alpha_rad**2 / alpha_o**2 - 1.0)
+    return axial_coefficient_cubic(np.asarray(alpha_rad, dtype=float), CA0, CA_alpha, alpha_o)
 
 
 def CN_cubic(alpha_rad, CN_alpha, alpha_o):
@@ -48,8 +53,7 @@ def CN_cubic(alpha_rad, CN_alpha, alpha_o):
     Its slope is -CN_alpha/2 at alpha = 0 (unstable trim) and +CN_alpha at alpha = +/- alpha_o
     (the two stable trims of Fig. 1).
     """
-    alpha_rad = np.asarray(alpha_rad, dtype=float)
-    return CN_alpha / (2.0 * alpha_o**2) * (alpha_rad**3 - alpha_o**2 * alpha_rad)
+    return normal_coefficient_cubic(np.asarray(alpha_rad, dtype=float), CN_alpha, alpha_o)
 
 
 def unsteady_sign(eq11_sign: bool = False) -> float:
@@ -82,8 +86,12 @@ class CubicAero:
 
     def CN_total(self, alpha_rad, theta_dot_rad_s, eq11_sign=False):
         """C_N(alpha) - s C_Nadot(alpha) theta_dot."""
-        s = unsteady_sign(eq11_sign)
-        return self.CN(alpha_rad) - s * self.CNadot(alpha_rad) * np.asarray(theta_dot_rad_s)
+        return unsteady_normal_coefficient(
+            self.CN(alpha_rad),
+            self.CNadot(alpha_rad),
+            np.asarray(theta_dot_rad_s),
+            unsteady_sign(eq11_sign),
+        )
 
 
 @dataclass(frozen=True)
@@ -139,8 +147,12 @@ class TabulatedAero:
         return np.interp(alpha_rad, self.alpha_rad, self.CNadot_table)
 
     def CN_total(self, alpha_rad, theta_dot_rad_s, eq11_sign=False):
-        s = unsteady_sign(eq11_sign)
-        return self.CN(alpha_rad) - s * self.CNadot(alpha_rad) * np.asarray(theta_dot_rad_s)
+        return unsteady_normal_coefficient(
+            self.CN(alpha_rad),
+            self.CNadot(alpha_rad),
+            np.asarray(theta_dot_rad_s),
+            unsteady_sign(eq11_sign),
+        )
 
 
 def example_database(alpha_max_rad: float = 1.2, n: int = 241) -> TabulatedAero:

@@ -16,9 +16,9 @@ b = -c (s C_Nadot + C_N_alpha tau / 2), k1 = k - c C_N_alpha / 2, K3 = c C_N_alp
 and s the unsteady-term sign (+1 pinned). :mod:`pendctl.derivation` derives the same
 from Kane's equations; the tests hold the two against each other.
 
-The hand-written right-hand sides here (numpy, and compiled in :mod:`pendctl._kernels`)
-are the fast path; python-control adapters expose the same equations as
-:class:`control.NonlinearIOSystem` objects.
+The compiled right-hand sides of :mod:`pendctl.model.planar` are the fast path; the
+functions here evaluate them at one state, and the python-control adapters expose the
+same equations as :class:`control.NonlinearIOSystem` objects.
 """
 
 from __future__ import annotations
@@ -28,8 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kernels as K
 from .aero import unsteady_sign
+from .model import planar as K
+from .model.outputs import canopy_angle_of_attack, measured_outputs
 from .params import G_FTPS2, Parameters
 
 __all__ = [
@@ -46,12 +47,12 @@ __all__ = [
     "steady_descent_state",
 ]
 
-FULL_STATES = ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s")
-ROT_STATES = ("theta_rad", "theta_dot_rad_s")
+FULL_STATES = K.FULL_STATES
+ROT_STATES = K.ROT_STATES
 
 
 def pack_params(params: Parameters, eq11_sign: bool = False, altitude0_ft: float = 0.0):
-    """The compiled kernels' parameter vector (layout ``pendctl._kernels.P_*``)."""
+    """The compiled models' parameter row (layout ``pendctl.model.planar.P_*``)."""
     P = np.empty(K.N_P)
     P[K.P_S] = params.S_ref_ft2
     P[K.P_L] = params.L_ft
@@ -155,28 +156,24 @@ def rotational_coefficients(params: Parameters, eq11_sign: bool = False) -> Rota
     )
 
 
-def _empty():
-    return np.empty(0)
-
-
 def full_rhs(t, state, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0, eq11_sign=False):
-    """ds/dt of the full model at one state (numpy; the reference form of the compiled kernel)."""
-    P = pack_params(params, eq11_sign)
+    """ds/dt of the full model at one state (the compiled right-hand side, called once)."""
     out = np.empty(6)
-    e = _empty()
+    wind = np.array([[float(wind_x_fps)], [float(wind_z_fps)]])
     K.full_deriv(
-        float(t), np.asarray(state, dtype=float), P, 0.0, 1.0,
-        np.array([float(wind_x_fps)]), np.array([float(wind_z_fps)]), e, e, e, e, e, e, out,
+        float(t), np.asarray(state, dtype=float), pack_params(params, eq11_sign), wind,
+        K.planar_aux(), out,
     )  # fmt: skip
     return out
 
 
 def rotational_rhs(t, state, params: Parameters, eq11_sign=False):
     """d(theta, theta_dot)/dt of the rotational model at one state."""
-    P = pack_params(params, eq11_sign)
     out = np.empty(2)
-    e = _empty()
-    K.rot_deriv(float(t), np.asarray(state, dtype=float), P, e, e, e, e, out)
+    K.rot_deriv(
+        float(t), np.asarray(state, dtype=float), pack_params(params, eq11_sign),
+        np.empty((0, 0)), K.planar_aux(), out,
+    )  # fmt: skip
     return out
 
 
@@ -188,13 +185,13 @@ def air_relative(states, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0):
     """
     s = np.asarray(states, dtype=float)
     u, w, th, thd = s[..., 2], s[..., 3], s[..., 4], s[..., 5]
-    vx = u - wind_x_fps - params.R_C_ft * thd * np.cos(th)
-    vz = w - wind_z_fps + params.R_C_ft * thd * np.sin(th)
+    _, v_down, v_lat = measured_outputs(u, w, th, wind_x_fps, wind_z_fps)
+    alpha, airspeed = canopy_angle_of_attack(u, w, th, thd, params.R_C_ft, wind_x_fps, wind_z_fps)
     return {
-        "v_down_air_fps": w - wind_z_fps,
-        "v_lat_air_fps": np.abs(u - wind_x_fps),
-        "alpha_rad": th - np.arctan2(vx, vz),
-        "V_inf_fps": np.hypot(vx, vz),
+        "v_down_air_fps": v_down,
+        "v_lat_air_fps": v_lat,
+        "alpha_rad": alpha,
+        "V_inf_fps": airspeed,
     }
 
 
@@ -222,18 +219,16 @@ def full_iosys(params: Parameters, eq11_sign: bool = False, name: str = "pendulu
     import control as ct
 
     P = pack_params(params, eq11_sign)
-    e = _empty()
+    aux = K.planar_aux()
 
     def updfcn(t, x, u, _params):
         out = np.empty(6)
-        K.full_deriv(
-            float(t), np.asarray(x, dtype=float), P, 0.0, 1.0,
-            np.array([float(u[0])]), np.array([float(u[1])]), e, e, e, e, e, e, out,
-        )  # fmt: skip
+        wind = np.array([[float(u[0])], [float(u[1])]])
+        K.full_deriv(float(t), np.asarray(x, dtype=float), P, wind, aux, out)
         return out
 
     def outfcn(t, x, u, _params):
-        return np.array([x[4], x[3] - u[1], abs(x[2] - u[0])])
+        return np.array(measured_outputs(x[2], x[3], x[4], u[0], u[1]))
 
     return ct.nlsys(
         updfcn,
@@ -254,11 +249,12 @@ def rotational_iosys(params: Parameters, eq11_sign: bool = False, name="pendulum
     import control as ct
 
     P = pack_params(params, eq11_sign)
-    e = _empty()
+    aux = K.planar_aux()
+    no_input = np.empty((0, 0))
 
     def updfcn(t, x, u, _params):
         out = np.empty(2)
-        K.rot_deriv(float(t), np.asarray(x, dtype=float), P, e, e, e, e, out)
+        K.rot_deriv(float(t), np.asarray(x, dtype=float), P, no_input, aux, out)
         out[1] += float(u[0])
         return out
 

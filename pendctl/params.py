@@ -25,6 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
+from .model.formulas import (
+    airspeed_from_pressure,
+    axial_coefficient_at_zero,
+    steady_descent_pressure,
+)
+
 __all__ = [
     "G_FTPS2",
     "RHO0_SLUG_FT3",
@@ -160,17 +166,19 @@ class Parameters:
     @property
     def CA_at_zero(self) -> float:
         """C_A(alpha = 0) = CA0 - CA_alpha * alpha_o / 2 (Eq. 5)."""
-        return self.CA0 - 0.5 * self.CA_alpha * self.alpha_o
+        return axial_coefficient_at_zero(self.CA0, self.CA_alpha, self.alpha_o)
 
     @property
     def q_ss_psf(self) -> float:
         """Steady-descent dynamic pressure from W_C + W_L = n q S C_A(0), lbf/ft^2."""
-        return self.weight_lbf / (self.n_chutes * self.S_ref_ft2 * self.CA_at_zero)
+        return steady_descent_pressure(
+            self.weight_lbf, self.n_chutes, self.S_ref_ft2, self.CA_at_zero
+        )
 
     @property
     def V_ss_fps(self) -> float:
         """Steady-descent airspeed at ``rho_slug_ft3``, ft/s."""
-        return math.sqrt(2.0 * self.q_ss_psf / self.rho_slug_ft3)
+        return float(airspeed_from_pressure(self.q_ss_psf, self.rho_slug_ft3))
 
     @property
     def R_L_from_masses_ft(self) -> float:

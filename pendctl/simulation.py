@@ -1,10 +1,12 @@
 """Simulation of the full and rotational models: single runs and the batch mode.
 
 One simulator serves everything in pendctl (identification, diagnosis, Monte Carlo and
-the report). The integrator is a compiled fixed-step 5th-order Dormand-Prince formula
-(:mod:`pendctl._kernels`): the output interval ``dt`` is split into equal internal steps
-no longer than ``max_step_s``. The default, 0.05 s, keeps the global theta error of the
-full model over a 900-s flight near 2e-9 rad; 0.1 s gives about 2e-7 rad.
+the report). The models are the compiled right-hand sides of :mod:`pendctl.model`, named
+or given as a :class:`~pendctl.model.planar.PlanarModel`, and the integrator is the fixed-step
+5th-order Dormand-Prince formula of :mod:`pendctl.model.integrator`: the output interval
+``dt`` is split into equal internal steps no longer than ``max_step_s``. The default,
+0.05 s, keeps the global theta error of the full model over a 900-s flight near 2e-9 rad;
+0.1 s gives about 2e-7 rad.
 
 Examples
 --------
@@ -16,14 +18,23 @@ Examples
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _kernels as K
 from .aero import TabulatedAero
-from .models import FULL_STATES, ROT_STATES, pack_params, rotational_coefficients
+from .model.augmented import AUGMENTED
+from .model.formulas import (
+    airspeed_from_pressure,
+    axial_coefficient_at_zero,
+    steady_descent_pressure,
+)
+from .model.integrator import integrate_batch
+from .model.outputs import canopy_angle_of_attack, measured_outputs
+from .model.planar import FULL, P_CA0, P_CNAD, P_VSS, ROTATIONAL, PlanarModel, planar_aux
+from .models import pack_params, rotational_coefficients
 from .params import Parameters
 
 __all__ = [
@@ -39,6 +50,7 @@ __all__ = [
 ]
 
 MODELS = ("full", "rotational")
+_PLANAR_MODELS = {m.name: m for m in (FULL, ROTATIONAL, AUGMENTED)}
 
 #: Default measurement-noise standard deviations added when a noise seed is given.
 NOISE_STD = {"theta_rad": 0.005, "v_down_air_fps": 0.3, "v_lat_air_fps": 0.3}
@@ -153,15 +165,19 @@ def _steps(dt, max_step_s):
 class Simulator:
     """A prepared simulation setup that runs batches of parameter sets and initial states.
 
-    Everything that does not change between runs (time grid, winds, density and
+    Everything that does not change between runs (model, time grid, winds, density and
     aerodynamic tables) is fixed at construction, so repeated calls (sensitivities
-    in output-error identification, Monte Carlo) pay only for the integration.
+    in output-error identification, the diagnosis, Monte Carlo) pay only for the
+    integration.
 
     Parameters
     ----------
     params : Parameters
         Template parameter set; batch rows may override the aerodynamic parameters.
-    model : {"full", "rotational"}
+    model : {"full", "rotational", "augmented"} or PlanarModel
+        The model of :mod:`pendctl.model` to integrate. ``"augmented"`` is the full model
+        with the diagnosis' candidate terms (parameter rows of
+        :data:`pendctl.model.augmented.N_Q` columns, built by the caller).
     duration, dt : float
         Length of the run and output sample interval, s.
     wind : Wind, optional
@@ -181,7 +197,7 @@ class Simulator:
     def __init__(
         self,
         params: Parameters,
-        model: str = "full",
+        model: str | PlanarModel = "full",
         duration: float = 900.0,
         dt: float = 0.1,
         wind: Wind | None = None,
@@ -191,16 +207,18 @@ class Simulator:
         eq11_sign: bool = False,
         max_step_s: float = 0.05,
     ):
-        if model not in MODELS:
-            raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
+        spec = _PLANAR_MODELS.get(model) if isinstance(model, str) else model
+        if not isinstance(spec, PlanarModel):
+            raise ValueError(f"model: must be one of {tuple(_PLANAR_MODELS)}, got {model!r}")
         if not (duration > 0 and math.isfinite(duration)):
             raise ValueError(f"duration: must be a positive number of seconds, got {duration!r}")
         if density not in ("constant", "standard"):
             raise ValueError(f"density: must be 'constant' or 'standard', got {density!r}")
-        if model == "rotational" and (wind is not None or density != "constant"):
-            raise ValueError("model: the rotational model takes neither wind nor density profile")
+        if not spec.takes_inputs and (wind is not None or density != "constant"):
+            raise ValueError(f"model: the {spec.name} model takes neither wind nor density profile")
         self.params = params
-        self.model = model
+        self.spec = spec
+        self.model = spec.name
         self.eq11_sign = bool(eq11_sign)
         self.h, self.every = _steps(float(dt), float(max_step_s))
         self.dt = float(dt)
@@ -210,17 +228,28 @@ class Simulator:
         self.wind = wind if wind is not None else Wind.constant()
         self.density = density
         self.altitude0_ft = float(altitude0_ft)
-        if density == "standard":
-            self._dens = standard_density_table()
-        else:
-            self._dens = (np.empty(0), np.empty(0))
         self.aero = aero
-        self._tabs = _aero_tables(aero)
+        wind_t0, wind_dt, _, _ = self.wind._kernel_tables()
+        self.aux = planar_aux(
+            wind_t0,
+            wind_dt,
+            standard_density_table() if density == "standard" else None,
+            _aero_tables(aero),
+        )
         self.P0 = pack_params(params, self.eq11_sign, self.altitude0_ft)
 
     @property
     def state_names(self):
-        return FULL_STATES if self.model == "full" else ROT_STATES
+        return self.spec.state_names
+
+    def with_model(self, model: str | PlanarModel) -> Simulator:
+        """The same setup (grid, winds, tables) for another planar model."""
+        spec = _PLANAR_MODELS.get(model) if isinstance(model, str) else model
+        if not isinstance(spec, PlanarModel) or spec.takes_inputs != self.spec.takes_inputs:
+            raise ValueError(f"model: {model!r} does not fit a {self.model} model's setup")
+        other = copy.copy(self)
+        other.spec, other.model = spec, spec.name
+        return other
 
     def pack(self, aero_matrix=None, batch: int = 1) -> np.ndarray:
         """Parameter rows for a batch, overriding (CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot).
@@ -231,13 +260,13 @@ class Simulator:
             return np.tile(self.P0, (batch, 1))
         A = np.atleast_2d(np.asarray(aero_matrix, dtype=float))
         P = np.tile(self.P0, (A.shape[0], 1))
-        P[:, K.P_CA0 : K.P_CNAD + 1] = A
-        ca_zero = A[:, 0] - 0.5 * A[:, 1] * A[:, 2]
+        P[:, P_CA0 : P_CNAD + 1] = A
+        p = self.params
         with np.errstate(invalid="ignore", divide="ignore"):
-            q_ss = (self.params.weight_lbf) / (
-                self.params.n_chutes * self.params.S_ref_ft2 * ca_zero
+            q_ss = steady_descent_pressure(
+                p.weight_lbf, p.n_chutes, p.S_ref_ft2, axial_coefficient_at_zero(*A[:, :3].T)
             )
-            P[:, K.P_VSS] = np.sqrt(2.0 * q_ss / self.params.rho_slug_ft3)
+            P[:, P_VSS] = airspeed_from_pressure(q_ss, p.rho_slug_ft3)
         return P
 
     def default_initial_state(self, theta0=0.05, theta_dot0=0.0):
@@ -245,15 +274,30 @@ class Simulator:
         if self.model == "rotational":
             return np.array([theta0, theta_dot0])
         wx0, _ = self.wind.at(0.0)
-        return np.array([0.0, 0.0, float(wx0), self.params.V_ss_fps, theta0, theta_dot0])
+        state = np.zeros(len(self.state_names))
+        state[2:6] = float(wx0), self.params.V_ss_fps, theta0, theta_dot0
+        return state
+
+    def wind_tables(self, batch: int, wind_x=None, wind_z=None) -> np.ndarray:
+        """The input tables ``U`` (batch, 2, n_wind) of the integrator; (batch, 0, 0) if none.
+
+        ``wind_x, wind_z`` (batch, n_wind) replace the setup's wind per trajectory.
+        """
+        if not self.spec.takes_inputs:
+            return np.empty((batch, 0, 0))
+        _, _, wx, wz = self.wind._kernel_tables()
+        U = np.empty((batch, 2, wx.size))
+        U[:, 0] = wx if wind_x is None else wind_x
+        U[:, 1] = wz if wind_z is None else wind_z
+        return U
 
     def run(self, P=None, S0=None, wind_x=None, wind_z=None) -> np.ndarray:
         """Integrate a batch; returns states of shape (B, n_out, n_states).
 
         Parameters
         ----------
-        P : ndarray (B, N_P), optional
-            Packed parameter rows (see :meth:`pack`); default the template.
+        P : ndarray (B, n_params), optional
+            Parameter rows (see :meth:`pack`); default the template.
         S0 : ndarray (B, n_states), optional
             Initial states; default :meth:`default_initial_state`.
         wind_x, wind_z : ndarray (B, Nw), optional
@@ -270,21 +314,16 @@ class Simulator:
                 S0 = np.repeat(S0, P.shape[0], axis=0)
             else:
                 raise ValueError("P and S0 batch sizes differ")
-        P = np.ascontiguousarray(P, dtype=float)
-        ta, tcn, tca, tcnad = self._tabs
-        if self.model == "rotational":
-            return K.integrate_rot_batch(
-                S0, P, self.h, self.nsteps, self.every, ta, tcn, tca, tcnad
+        if P.shape[1] != self.spec.n_params:
+            raise ValueError(
+                f"P: the {self.model} model takes rows of {self.spec.n_params} parameters, "
+                f"got {P.shape[1]}"
             )
-        t0, wdt, wx, wz = self.wind._kernel_tables()
-        B = S0.shape[0]
-        Wx = np.broadcast_to(wx, (B, wx.size)) if wind_x is None else np.atleast_2d(wind_x)
-        Wz = np.broadcast_to(wz, (B, wz.size)) if wind_z is None else np.atleast_2d(wind_z)
-        return K.integrate_full_batch(
-            S0, P, self.h, self.nsteps, self.every, t0, wdt,
-            np.ascontiguousarray(Wx, dtype=float), np.ascontiguousarray(Wz, dtype=float),
-            self._dens[0], self._dens[1], ta, tcn, tca, tcnad,
-        )  # fmt: skip
+        P = np.ascontiguousarray(P, dtype=float)
+        U = self.wind_tables(S0.shape[0], wind_x, wind_z)
+        if self.spec.prepare is not None:
+            S0 = self.spec.prepare(S0, P, U, self.aux)
+        return integrate_batch(self.spec.rhs, S0, P, U, self.aux, self.h, self.nsteps, self.every)
 
     def outputs(self, states: np.ndarray) -> dict:
         """Measured outputs (theta, V_n3,air, V_lat,air) and alpha from batch states."""
@@ -301,14 +340,14 @@ class Simulator:
             }
         wx, wz = self.wind.at(self.time_s)
         u, w, th, thd = states[..., 2], states[..., 3], states[..., 4], states[..., 5]
-        vx = u - wx - p.R_C_ft * thd * np.cos(th)
-        vz = w - wz + p.R_C_ft * thd * np.sin(th)
+        _, v_down, v_lat = measured_outputs(u, w, th, wx, wz)
+        alpha, _ = canopy_angle_of_attack(u, w, th, thd, p.R_C_ft, wx, wz)
         return {
             "theta_rad": th,
             "theta_dot_rad_s": thd,
-            "alpha_rad": th - np.arctan2(vx, vz),
-            "v_down_air_fps": w - wz,
-            "v_lat_air_fps": np.abs(u - wx),
+            "alpha_rad": alpha,
+            "v_down_air_fps": v_down,
+            "v_lat_air_fps": v_lat,
         }
 
 

@@ -249,12 +249,12 @@ def test_cache_key_follows_inputs_and_sources(tmp_path):
     key = cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
     assert key == cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
     assert key != cache.key("demo", {"a": 2}, ("pendctl.params",), files=[src])
-    assert key != cache.key("demo", {"a": 1}, ("pendctl.simulate",), files=[src])
+    assert key != cache.key("demo", {"a": 1}, ("pendctl.simulation",), files=[src])
     src.write_text("x = 2\n")
     assert key != cache.key("demo", {"a": 1}, ("pendctl.params",), files=[src])
     # the closure follows imports: the simulator needs the parameters and the kernels
-    closure = module_closure(["pendctl.simulate"])
-    assert {"pendctl.params", "pendctl._kernels", "pendctl.simulate"} <= set(closure)
+    closure = module_closure(["pendctl.simulation"])
+    assert {"pendctl.params", "pendctl.model.integrator", "pendctl.simulation"} <= set(closure)
     assert "pendctl.diagnosis.engine" not in closure
     # an object that cannot be pickled is simply not cached
     assert cache.store_result("demo", key, lambda: None) is False

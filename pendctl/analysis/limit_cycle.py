@@ -42,6 +42,14 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..aero import unsteady_sign
+from ..model.formulas import (
+    axial_coefficient_cubic,
+    external_force,
+    normal_coefficient_cubic,
+    point_air_velocity,
+    swing_acceleration,
+    unsteady_normal_coefficient,
+)
 from ..params import G_FTPS2, Parameters
 
 __all__ = [
@@ -104,15 +112,14 @@ def vector_field(params: Parameters, model: str = "rotational", eq11_sign: bool 
         raise ValueError(f"model: must be one of {MODELS}, got {model!r}")
     s = unsteady_sign(eq11_sign)
     p = params
-    ao2 = p.alpha_o**2
     inertia = p.m_C_slug * p.L_ft
     gravity_moment = p.m_C_slug * G_FTPS2 - p.W_C_lbf
 
     def CA(alpha):
-        return p.CA0 + 0.5 * p.CA_alpha * p.alpha_o * (alpha * alpha / ao2 - 1.0)
+        return axial_coefficient_cubic(alpha, p.CA0, p.CA_alpha, p.alpha_o)
 
     def CN(alpha):
-        return p.CN_alpha / (2.0 * ao2) * (alpha * alpha * alpha - ao2 * alpha)
+        return normal_coefficient_cubic(alpha, p.CN_alpha, p.alpha_o)
 
     if model == "rotational":
         V = p.V_ss_fps
@@ -121,8 +128,13 @@ def vector_field(params: Parameters, model: str = "rotational", eq11_sign: bool 
 
         def rotational(x):
             theta, theta_dot = x[0], x[1]
-            az = -nqs * (CN(theta + tau * theta_dot) - s * p.CN_alphadot * theta_dot)
-            return np.stack([theta_dot, -(gravity_moment * np.sin(theta) - az) / inertia])
+            cn = unsteady_normal_coefficient(
+                CN(theta + tau * theta_dot), p.CN_alphadot, theta_dot, s
+            )
+            f_normal = -nqs * cn
+            return np.stack(
+                [theta_dot, swing_acceleration(gravity_moment, np.sin(theta), f_normal, inertia)]
+            )
 
         return rotational
 
@@ -133,18 +145,18 @@ def vector_field(params: Parameters, model: str = "rotational", eq11_sign: bool 
     def full(x):
         u, w, theta, theta_dot = x[0], x[1], x[2], x[3]
         cth, sth = np.cos(theta), np.sin(theta)
-        vx = u - rc * theta_dot * cth
-        vz = w + rc * theta_dot * sth
+        vx, vz = point_air_velocity(u, w, rc, theta_dot, cth, sth)
         nqs = half_nrs * (vx * vx + vz * vz)
         alpha = theta - _atan2_analytic(vx, vz)
-        ax = nqs * CA(alpha)
-        az = -nqs * (CN(alpha) - s * p.CN_alphadot * theta_dot)
+        f_axial = nqs * CA(alpha)
+        f_normal = -nqs * unsteady_normal_coefficient(CN(alpha), p.CN_alphadot, theta_dot, s)
+        fx, fz = external_force(f_axial, f_normal, p.weight_lbf, cth, sth)
         return np.stack(
             [
-                -(ax * sth + az * cth) / mass,
-                (p.weight_lbf - ax * cth + az * sth) / mass,
+                fx / mass,
+                fz / mass,
                 theta_dot,
-                -(gravity_moment * sth - az) / inertia,
+                swing_acceleration(gravity_moment, sth, f_normal, inertia),
             ]
         )
 

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..model.formulas import airspeed_from_pressure, steady_descent_pressure
 from ..models import full_rhs, rotational_rhs
 from ..params import Parameters
 
@@ -188,8 +189,9 @@ def glide_velocity(params: Parameters, sign: int = +1) -> tuple[float, float]:
     """Closed-form CM velocity (u, w) of the glide equilibrium alpha = sign * alpha_o, ft/s."""
     if sign not in (+1, -1):
         raise ValueError(f"sign: must be +1 or -1, got {sign!r}")
-    q = params.weight_lbf / (params.n_chutes * params.S_ref_ft2 * params.CA0)
-    V = math.sqrt(2.0 * q / params.rho_slug_ft3)
+    # At alpha = +/- alpha_o, C_A = CA0 (Eq. 5) carries the weight.
+    q = steady_descent_pressure(params.weight_lbf, params.n_chutes, params.S_ref_ft2, params.CA0)
+    V = float(airspeed_from_pressure(q, params.rho_slug_ft3))
     return -sign * V * math.sin(params.alpha_o), V * math.cos(params.alpha_o)
 
 

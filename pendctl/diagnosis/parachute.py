@@ -3,7 +3,7 @@
 The baseline is the full planar model of :mod:`pendctl.models` (Table 1 fixed; the five
 aerodynamic parameters shared by all records; each record's initial state estimated).
 Each candidate of effects.md adds a few parameters to it, all simulated by the one
-augmented kernel of :mod:`pendctl.diagnosis._augmented`:
+augmented model of :mod:`pendctl.model.augmented`:
 
 ========================  =====================================================  ===========
 effect                    candidate form                                         parameters
@@ -34,12 +34,17 @@ import math
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .. import _kernels as K
 from ..flightdata import FlightData, oscillation_periods
 from ..identification.parachute import DEFAULT_BOUNDS, INITIAL_STATE_NAMES, OUTPUTS, FlightModel
+from ..model import augmented as A
+from ..model import planar as K
+from ..model.formulas import (
+    airspeed_from_pressure,
+    axial_coefficient_at_zero,
+    steady_descent_pressure,
+)
 from ..models import pack_params
 from ..params import AERO_NAMES, Parameters
-from . import _augmented as A
 from .engine import Candidate, FitProblem, ModelFamily
 
 __all__ = ["ParachuteFamily", "PARACHUTE_CANDIDATES", "aerodynamic_prior"]
@@ -136,7 +141,7 @@ class _RecordSetup:
     def __init__(self, flight: FlightData, params: Parameters, max_step_s: float):
         fm = FlightModel(flight, params, free=INITIAL_STATE_NAMES, max_step_s=max_step_s)
         self.flight = flight
-        self.sim = fm.sim
+        self.sim = fm.sim.with_model(A.AUGMENTED)
         self.z = fm.z
         self.ic0 = fm.best_start()
         self.time_s = flight.time_s - flight.time_s[0]
@@ -312,13 +317,15 @@ class ParachuteFamily(ModelFamily):
                 ok = np.ones(B, dtype=bool)
                 for b, sv in enumerate(rows):
                     aero = np.array([sv[n] for n in AERO_NAMES])
-                    ca_zero = aero[0] - 0.5 * aero[1] * aero[2]
+                    ca_zero = axial_coefficient_at_zero(*aero[:3])
                     if not (ca_zero > 0 and aero[2] > 0 and np.all(np.isfinite(aero))):
                         ok[b] = False
                         continue
                     Q[b, K.P_CA0 : K.P_CNAD + 1] = aero
-                    q_ss = base.weight_lbf / (base.n_chutes * base.S_ref_ft2 * ca_zero)
-                    Q[b, K.P_VSS] = math.sqrt(2.0 * q_ss / base.rho_slug_ft3)
+                    q_ss = steady_descent_pressure(
+                        base.weight_lbf, base.n_chutes, base.S_ref_ft2, ca_zero
+                    )
+                    Q[b, K.P_VSS] = airspeed_from_pressure(q_ss, base.rho_slug_ft3)
                     for n in shared_extra:
                         slot, scale = _EXTRA[n][3], _EXTRA[n][4]
                         if slot is not None:
@@ -341,11 +348,7 @@ class ParachuteFamily(ModelFamily):
                     Wz = Wz + CubicSpline(su.knot_t, knots.T, axis=0)(at).T
                     S0[:, 3] += knots[:, 0]
                 if np.any(ok):
-                    states = A.integrate_aug_batch(
-                        np.ascontiguousarray(S0[ok]), np.ascontiguousarray(Q[ok]), su.sim.h,
-                        su.sim.nsteps, su.sim.every, su.wind_t0, su.wind_dt,
-                        np.ascontiguousarray(Wx[ok]), np.ascontiguousarray(Wz[ok]),
-                    )  # fmt: skip
+                    states = su.sim.run(Q[ok], S0[ok], wind_x=Wx[ok], wind_z=Wz[ok])
                     t = su.sim.time_s
                     wx_t = (
                         np.interp(t, su.wind_time, su.wx)

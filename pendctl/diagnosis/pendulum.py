@@ -16,7 +16,7 @@ has that column; otherwise ``theta_rad`` alone (``outputs=`` forces either).
 Candidates
 ----------
 Each adds terms to the baseline, simulated by the one compiled kernel of
-:mod:`pendctl.diagnosis._pendulum_kernel`; every extra parameter is shared by all
+:mod:`pendctl.model.pendulum`; every extra parameter is shared by all
 records and carried to the holdout:
 
 ====================  =====================================================  ==============
@@ -85,7 +85,7 @@ import numpy as np
 from scipy.special import ellipk
 
 from ..flightdata import FlightData, oscillation_periods
-from . import _pendulum_kernel as PK
+from ..model import pendulum as PK
 from .engine import Candidate, FitProblem, ModelFamily
 
 __all__ = [

@@ -69,6 +69,11 @@ import numpy as np
 from scipy.signal import lfilter
 from scipy.special import ndtr, ndtri
 
+from ..model.formulas import (
+    airspeed_from_pressure,
+    axial_coefficient_at_zero,
+    steady_descent_pressure,
+)
 from ..params import AERO_NAMES, G_FTPS2, RHO0_SLUG_FT3, Parameters, preset
 
 __all__ = [
@@ -723,9 +728,9 @@ def _gauss_markov(rng, n, std, tau_s):
 
 def _steady_descent_speed(params: Parameters, aero: np.ndarray, rho) -> np.ndarray:
     """V = sqrt(2 q / rho) with q from W = n q S C_A(0), per run (aero rows)."""
-    ca_zero = aero[:, 0] - 0.5 * aero[:, 1] * aero[:, 2]
-    q = params.weight_lbf / (params.n_chutes * params.S_ref_ft2 * ca_zero)
-    return np.sqrt(2.0 * q / rho)
+    ca_zero = axial_coefficient_at_zero(aero[:, 0], aero[:, 1], aero[:, 2])
+    q = steady_descent_pressure(params.weight_lbf, params.n_chutes, params.S_ref_ft2, ca_zero)
+    return airspeed_from_pressure(q, rho)
 
 
 def _swing_frequency(params: Parameters, aero: np.ndarray) -> np.ndarray:

@@ -46,8 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import _kernels as K
 from .._io import atomic_open, atomic_write_text
+from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
 from ..params import AERO_NAMES, Parameters, preset
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
@@ -204,9 +204,9 @@ def simulate_runs(
             max_step_s=max_step_s,
         )  # fmt: skip
         P = sim.pack(aero[group])
-        P[:, K.P_H0] = h0[group]
+        P[:, P_H0] = h0[group]
         if rho is not None:
-            P[:, K.P_RHO] = rho[group]
+            P[:, P_RHO] = rho[group]
         Wx = np.empty((group.size, nw))
         Wz = np.empty((group.size, nw))
         for r, i in enumerate(group):  # hold each run's last value to the common length
@@ -263,14 +263,12 @@ def _touchdown(S_a, S_b, t_a, dt, h0, R_L, P, Wx, Wz, d_h, d_rho):
     model's right-hand side; the crossing is bisected on that interpolant (the capsule
     descends monotonically within one interval).
     """
-    empty = np.empty(0)
+    aux = planar_aux(0.0, 1.0, (d_h, d_rho))  # the runner's wind grid: 1-s samples from 0
     F_a, F_b = np.empty_like(S_a), np.empty_like(S_b)
     for r in range(S_a.shape[0]):
+        wind = np.stack([Wx[r], Wz[r]])
         for t, S, F in ((t_a[r], S_a, F_a), (t_a[r] + dt, S_b, F_b)):
-            K.full_deriv(
-                float(t), S[r], P[r], 0.0, 1.0, Wx[r], Wz[r], d_h, d_rho,
-                empty, empty, empty, empty, F[r],
-            )  # fmt: skip
+            full_deriv(float(t), S[r], P[r], wind, aux, F[r])
     lo, hi = np.zeros(S_a.shape[0]), np.ones(S_a.shape[0])
     for _ in range(52):  # to the resolution of a double on [0, 1]
         mid = 0.5 * (lo + hi)

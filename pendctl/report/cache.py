@@ -104,11 +104,15 @@ def module_closure(modules) -> tuple[str, ...]:
 
     Examples
     --------
-    >>> "pendctl.params" in module_closure(["pendctl.simulate"])
+    >>> "pendctl.params" in module_closure(["pendctl.simulation"])
     True
     """
+    missing = [m for m in modules if _module_file(m) is None]
+    if missing:
+        # A renamed module must not drop out of a cache key silently.
+        raise ValueError(f"modules: no source file for {', '.join(missing)}")
     seen: set[str] = set()
-    stack = [m for m in modules if _module_file(m) is not None]
+    stack = list(modules)
     while stack:
         name = stack.pop()
         if name in seen:

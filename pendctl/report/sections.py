@@ -1159,19 +1159,19 @@ SECTIONS = (
         "describing_function",
         "describing function, Figs. 14-15, cycles, Hopf",
         describing_function_section,
-        ("pendctl.analysis.analyze", "pendctl.analysis.continuation", "pendctl.derivation"),
+        ("pendctl.analysis.overview", "pendctl.analysis.continuation", "pendctl.derivation"),
     ),
     Section(
         "lyapunov",
         "Lyapunov analysis and certificate",
         lyapunov_section,
-        ("pendctl.analysis.analyze", "pendctl.derivation"),
+        ("pendctl.analysis.overview", "pendctl.derivation"),
     ),
     Section(
         "linearisation",
         "linearisation, equilibria",
         linearisation_section,
-        ("pendctl.analysis.analyze", "pendctl.analysis.linearize"),
+        ("pendctl.analysis.overview", "pendctl.analysis.linearization"),
     ),
     Section("errata", "derivation errata", errata_section, ("pendctl.derivation",)),
     Section(
