@@ -1,4 +1,4 @@
-"""The ``pendctl`` command line (contract: shared/spec/cli.md).
+"""The ``pendctl`` command line (contract: docs/cli.md).
 
 Thin over the public API: each subcommand parses, calls pendctl, and writes its outputs
 only once everything has been computed, atomically, so a failure leaves no half-written
