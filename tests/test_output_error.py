@@ -372,6 +372,18 @@ def test_optimum_in_failing_region_is_not_reported_as_converged():
     assert np.all(np.isfinite(fit.parameters)) and fit.parameters[1] >= 0.8
 
 
+def test_success_is_an_alias_of_converged():
+    z = _decay_data()
+    done = OutputErrorEstimator(_decay, [1.0, 1.0]).fit(z)
+    stopped = OutputErrorEstimator(_decay, [1.0, 1.0], max_iterations=1).fit(z)
+    assert done.success is done.converged is True
+    assert np.all(np.abs(done.parameters - [2.0, 0.7]) < 4.0 * done.stderr)
+    assert stopped.success is stopped.converged is False
+    assert "iteration limit" in stopped.message
+    # The JSON summary keeps its key: "converged", no "success".
+    assert done.to_dict()["converged"] is True and "success" not in done.to_dict()
+
+
 def test_non_finite_start_and_bad_input_raise():
     with pytest.raises(ValueError, match="p0"):
         OutputErrorEstimator(lambda p: np.full((TIME_S.size, 1), np.nan), [1.0, 1.0]).fit(

@@ -340,17 +340,32 @@ def colored_residual_covariance(
         errors. For white residuals it approaches ``M^+``.
     """
     S = _check_sensitivities(sensitivities)
-    n_samples, n_outputs, n_params = S.shape
+    v = _check_residuals(residuals, S.shape)
+    if autocorrelation not in ("biased", "unbiased"):
+        raise ValueError(
+            f"autocorrelation: expected 'biased' or 'unbiased', got {autocorrelation!r}"
+        )
+    R_inv = _as_noise_inverse(noise_covariance, S.shape[1])
+    M_inv = _information_inverse(S, noise_covariance, information_inverse, rcond)
+    R_vv_hat = _windowed_residual_spectrum(v, autocorrelation, max_lag, lag_window)
+    bracket = _colored_bracket(S, R_inv, R_vv_hat, _fft_length(S.shape[0]))
+    cov = M_inv @ bracket @ M_inv.T
+    return 0.5 * (cov + cov.T)
+
+
+def _check_residuals(residuals, sensitivity_shape) -> np.ndarray:
+    n_samples, n_outputs, _ = sensitivity_shape
     v = np.asarray(residuals, dtype=float)
     if v.ndim == 1 and n_outputs == 1:
         v = v[:, None]
     if v.shape != (n_samples, n_outputs):
         raise ValueError(f"residuals: expected shape {(n_samples, n_outputs)}, got {v.shape}")
-    if autocorrelation not in ("biased", "unbiased"):
-        raise ValueError(
-            f"autocorrelation: expected 'biased' or 'unbiased', got {autocorrelation!r}"
-        )
-    R_inv = _as_noise_inverse(noise_covariance, n_outputs)
+    return v
+
+
+def _information_inverse(S, noise_covariance, information_inverse, rcond) -> np.ndarray:
+    """The given ``M^+`` (shape-checked), or the pseudo-inverse of ``M`` formed from ``S``."""
+    n_params = S.shape[2]
     if information_inverse is None:
         M = information_matrix(S, noise_covariance)
         information_inverse, _ = pseudo_inverse(M, rcond)
@@ -359,7 +374,15 @@ def colored_residual_covariance(
         raise ValueError(
             f"information_inverse: expected shape ({n_params}, {n_params}), got {M_inv.shape}"
         )
+    return M_inv
 
+
+def _windowed_residual_spectrum(v, autocorrelation: str, max_lag, lag_window: str):
+    """FFT of the residual correlation sequence, normalised, cut and tapered over lags.
+
+    Returns ``R_vv_hat`` of shape ``(F, n_y, n_y)`` on the zero-padded FFT grid.
+    """
+    n_samples = v.shape[0]
     n_fft = _fft_length(n_samples)
     # Lag sequence of R_vv in circular layout, with the chosen normalisation and cut.
     lag_seq = _circular_cross_correlation(v)
@@ -383,8 +406,12 @@ def colored_residual_covariance(
             taper = 1.0 - np.abs(lag) / (max_lag + 1.0)
     norm = (n_samples - np.abs(lag)) if autocorrelation == "unbiased" else np.full(n_fft, n_samples)
     weights = np.where(valid, taper / np.maximum(norm, 1), 0.0)
-    R_vv_hat = scipy.fft.rfft(lag_seq * weights[:, None, None], axis=0)  # (F, n_y, n_y)
+    return scipy.fft.rfft(lag_seq * weights[:, None, None], axis=0)  # (F, n_y, n_y)
 
+
+def _colored_bracket(S, R_inv, R_vv_hat, n_fft: int) -> np.ndarray:
+    """``sum_i sum_j S_i' R^-1 R_vv(i-j) R^-1 S_j`` from the residual spectrum."""
+    n_outputs, n_params = S.shape[1], S.shape[2]
     # A_i = R^-1 S_i. The bracket is sum_i A_i' B_i with B = R_vv * A (a linear
     # convolution over lags), i.e. (1/L) sum_f A_hat(f)^H R_vv_hat(f) A_hat(f).
     A = np.einsum("ij,kjb->kib", R_inv, S)
@@ -401,6 +428,4 @@ def colored_residual_covariance(
         # B_c(f) = sum_d R_vv_hat(f)[c, d] A_d(f); then sum_f A_c(f)^H B_c(f).
         B_c = np.einsum("fd,dfb->fb", coeff[:, c, :], A_hat)
         bracket += (np.conj(A_hat[c]).T @ B_c).real
-    bracket = 0.5 * (bracket + bracket.T)
-    cov = M_inv @ bracket @ M_inv.T
-    return 0.5 * (cov + cov.T)
+    return 0.5 * (bracket + bracket.T)
