@@ -3,7 +3,7 @@
 The dumbbell is the canopy cluster P_C and the load P_L, a rigid massless rod of length L
 between them, moving in the vertical plane: coordinates (x, z, theta) of the mass centre
 B* and the rod, speeds (u, w, theta_dot). The weights act along +n3, the aerodynamic
-resultant (``A_x``, ``A_z``, symbols here; closed in :mod:`.equations`) at the canopy.
+resultant (``A_x``, ``A_z``, symbols here; closed in :mod:`.closure`) at the canopy.
 
 In the inertia the particles sit at ``P_C = B* - Rbar_C b1`` and ``P_L = B* + Rbar_L b1``;
 with the mass-centre condition ``m_C Rbar_C = m_L Rbar_L``, ``Rbar_C + Rbar_L = L`` and
