@@ -120,8 +120,6 @@ def search_counterexample(
     (tuple of sympy.Rational, sympy.Expr) or None
         An exact point at which the claim fails and the exact value there, or None.
     """
-    from scipy.optimize import minimize
-
     n = len(states)
     rng = np.random.default_rng(seed)
     try:
@@ -148,21 +146,7 @@ def search_counterexample(
 
     pts = _sample_points(n, box, rng)
     if box is None and expr.is_polynomial(*states):
-        # directions at infinity: where the leading form violates the claim, so does the
-        # polynomial far enough out along that direction
-        P = sp.Poly(expr, *states)
-        d = P.total_degree()
-        lead = sum(
-            (c * sp.prod([v**e for v, e in zip(states, m, strict=True)]))
-            for m, c in P.terms()
-            if sum(m) == d
-        )
-        dirs = _shell_points(n, rng, np.ones(1))
-        with np.errstate(all="ignore"):
-            lv = sgn * np.broadcast_to(
-                np.asarray(sp.lambdify(states, lead, "numpy")(*dirs.T), float), dirs.shape[:1]
-            )
-        far = dirs[lv > 0]
+        far = _far_directions(expr, states, sgn, rng)
         if far.size:
             pts = np.concatenate(
                 [pts, (np.logspace(3, 12, 10)[:, None, None] * far).reshape(-1, n)]
@@ -183,30 +167,59 @@ def search_counterexample(
     if len(order) < 5:
         # local search from the best feasible (or least infeasible) samples
         key = np.where(feasible, sc, -1e6 + mg)
-        scale = np.maximum(np.std(pts, axis=0), 1e-6)
-        for i in np.argsort(-key)[:6]:
-
-            def obj(z):
-                P = (z * scale)[None, :]
-                return -(score(P)[0]) + 1e3 * max(0.0, -margin(P)[0])
-
-            with np.errstate(all="ignore"), warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                res = minimize(
-                    obj,
-                    pts[i] / scale,
-                    method="Nelder-Mead",
-                    options={"xatol": 1e-12, "fatol": 1e-16, "maxiter": 2000},
-                )
-            z = (res.x * scale)[None, :]
-            if margin(z)[0] >= 0 and (score(z)[0] >= 0 if strict else score(z)[0] > 0):
-                tried.append(z[0])
+        tried += _polished_violations(score, margin, pts, np.argsort(-key)[:6], strict)
     for x in tried:
         for pt in _rational_candidates(np.asarray(x)):
             val = _exact_point_check(expr, states, sense, region, pt, exclude_origin)
             if val is not None and (box is None or _point_in_box(pt, box)):
                 return pt, val
     return None
+
+
+def _far_directions(expr, states, sgn, rng):
+    """Unit directions along which the leading form violates the claim (``sgn * lead > 0``):
+    there the polynomial does too, far enough out."""
+    n = len(states)
+    P = sp.Poly(expr, *states)
+    d = P.total_degree()
+    lead = sum(
+        (c * sp.prod([v**e for v, e in zip(states, m, strict=True)]))
+        for m, c in P.terms()
+        if sum(m) == d
+    )
+    dirs = _shell_points(n, rng, np.ones(1))
+    with np.errstate(all="ignore"):
+        lv = sgn * np.broadcast_to(
+            np.asarray(sp.lambdify(states, lead, "numpy")(*dirs.T), float), dirs.shape[:1]
+        )
+    return dirs[lv > 0]
+
+
+def _polished_violations(score, margin, pts, starts, strict):
+    """Nelder-Mead from the given sample points on the violation score penalised by the
+    region margin; the end points that are feasible violations."""
+    from scipy.optimize import minimize
+
+    found = []
+    scale = np.maximum(np.std(pts, axis=0), 1e-6)
+    for i in starts:
+
+        def obj(z):
+            P = (z * scale)[None, :]
+            return -(score(P)[0]) + 1e3 * max(0.0, -margin(P)[0])
+
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = minimize(
+                obj,
+                pts[i] / scale,
+                method="Nelder-Mead",
+                options={"xatol": 1e-12, "fatol": 1e-16, "maxiter": 2000},
+            )
+        z = (res.x * scale)[None, :]
+        if margin(z)[0] >= 0 and (score(z)[0] >= 0 if strict else score(z)[0] > 0):
+            found.append(z[0])
+    return found
 
 
 def _point_in_box(pt, box):
