@@ -44,7 +44,7 @@ def bench_simulate():
     p = pendctl.preset("cdt311")
     duration, dt = 900.0, 0.1
     t = np.arange(int(duration / dt) + 1) * dt
-    x0 = steady_descent_state(p, theta0=0.05)
+    x0 = steady_descent_state(p, theta0_rad=0.05)
     ref = solve_ivp(
         lambda tt, s: full_rhs(tt, s, p), (0, duration), x0, t_eval=t, method="DOP853",
         rtol=1e-13, atol=1e-13,

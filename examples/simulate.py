@@ -22,7 +22,7 @@ def main(argv=None):
 
     params = pendctl.preset("cdt311")  # Table 1 + Table 2
     duration_s = 300.0 if args.quick else 900.0
-    run = pendctl.simulate(params, model="full", duration=duration_s, theta0=0.05)
+    run = pendctl.simulate(params, model="full", duration_s=duration_s, theta0_rad=0.05)
     # amplitude: half the peak-to-peak of theta after the transient; period: zero crossings
     print(f"model = full, duration_s = {duration_s:g}")
     print(f"amplitude_rad = {run.amplitude_rad:.6f}")
@@ -30,7 +30,7 @@ def main(argv=None):
     print(f"max_theta_deg = {abs(run.theta_rad).max() * 57.29577951308232:.3f}")
 
     # the rotational model (airspeed held at steady descent) for comparison
-    rot = pendctl.simulate(params, model="rotational", duration=duration_s, theta0=0.05)
+    rot = pendctl.simulate(params, model="rotational", duration_s=duration_s, theta0_rad=0.05)
     print(f"rotational_amplitude_rad = {rot.amplitude_rad:.6f}")
     print(f"rotational_period_s = {rot.period_s:.6f}")
 

@@ -6,7 +6,7 @@ The console entry points (shared/spec/cli.md):
 
 >>> import pendctl
 >>> params = pendctl.preset("cdt311")
->>> run = pendctl.simulate(params, model="rotational", duration=300.0, theta0=0.05)
+>>> run = pendctl.simulate(params, model="rotational", duration_s=300.0, theta0_rad=0.05)
 >>> round(run.amplitude_rad, 3)
 0.3
 """

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .aero import unsteady_sign
+from .core.arguments import renamed_arguments
 from .model import planar as K
 from .model.outputs import canopy_angle_of_attack, measured_outputs
 from .params import G_FTPS2, Parameters
@@ -195,9 +196,12 @@ def air_relative(states, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0):
     }
 
 
-def steady_descent_state(params: Parameters, theta0=0.0, theta_dot0=0.0, wind_x_fps=0.0):
+@renamed_arguments(theta0="theta0_rad", theta_dot0="theta_dot0_rad_s")
+def steady_descent_state(
+    params: Parameters, theta0_rad=0.0, theta_dot0_rad_s=0.0, wind_x_fps=0.0
+) -> np.ndarray:
     """Full-model state of the steady vertical descent at V_ss, drifting with the wind."""
-    return np.array([0.0, 0.0, wind_x_fps, params.V_ss_fps, theta0, theta_dot0])
+    return np.array([0.0, 0.0, wind_x_fps, params.V_ss_fps, theta0_rad, theta_dot0_rad_s])
 
 
 def full_iosys(params: Parameters, eq11_sign: bool = False, name: str = "pendulum_full"):

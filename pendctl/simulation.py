@@ -4,14 +4,14 @@ One simulator serves everything in pendctl (identification, diagnosis, Monte Car
 the report). The models are the compiled right-hand sides of :mod:`pendctl.model`, named
 or given as a :class:`~pendctl.model.planar.PlanarModel`, and the integrator is the fixed-step
 5th-order Dormand-Prince formula of :mod:`pendctl.model.integrator`: the output interval
-``dt`` is split into equal internal steps no longer than ``max_step_s``. The default,
+``dt_s`` is split into equal internal steps no longer than ``max_step_s``. The default,
 0.05 s, keeps the global theta error of the full model over a 900-s flight near 2e-9 rad;
 0.1 s gives about 2e-7 rad.
 
 Examples
 --------
 >>> import pendctl
->>> run = pendctl.simulate(pendctl.preset("cdt311"), model="rotational", duration=300.0)
+>>> run = pendctl.simulate(pendctl.preset("cdt311"), model="rotational", duration_s=300.0)
 >>> run.theta_rad.shape
 (3001,)
 """
@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .aero import TabulatedAero
+from .core.arguments import check_keywords, renamed_arguments
 from .model.augmented import AUGMENTED
 from .model.formulas import (
     airspeed_from_pressure,
@@ -51,6 +52,7 @@ __all__ = [
 
 MODELS = ("full", "rotational")
 _PLANAR_MODELS = {m.name: m for m in (FULL, ROTATIONAL, AUGMENTED)}
+_SETUP_KEYWORDS = ("wind", "density", "altitude0_ft", "aero", "eq11_sign", "max_step_s")
 
 #: Default measurement-noise standard deviations added when a noise seed is given.
 NOISE_STD = {"theta_rad": 0.005, "v_down_air_fps": 0.3, "v_lat_air_fps": 0.3}
@@ -155,7 +157,7 @@ def _aero_tables(aero):
 
 def _steps(dt, max_step_s):
     if not (dt > 0 and math.isfinite(dt)):
-        raise ValueError(f"dt: must be a positive number of seconds, got {dt!r}")
+        raise ValueError(f"dt_s: must be a positive number of seconds, got {dt!r}")
     if not (max_step_s > 0 and math.isfinite(max_step_s)):
         raise ValueError(f"max_step_s: must be > 0, got {max_step_s!r}")
     every = max(1, math.ceil(dt / max_step_s - 1e-9))
@@ -178,7 +180,7 @@ class Simulator:
         The model of :mod:`pendctl.model` to integrate. ``"augmented"`` is the full model
         with the diagnosis' candidate terms (parameter rows of
         :data:`pendctl.model.augmented.N_Q` columns, built by the caller).
-    duration, dt : float
+    duration_s, dt_s : float
         Length of the run and output sample interval, s.
     wind : Wind, optional
         Wind inputs (full model only). Default still air.
@@ -194,12 +196,13 @@ class Simulator:
         Longest internal integration step, s.
     """
 
+    @renamed_arguments(duration="duration_s", dt="dt_s")
     def __init__(
         self,
         params: Parameters,
         model: str | PlanarModel = "full",
-        duration: float = 900.0,
-        dt: float = 0.1,
+        duration_s: float = 900.0,
+        dt_s: float = 0.1,
         wind: Wind | None = None,
         density: str = "constant",
         altitude0_ft: float = 0.0,
@@ -210,8 +213,10 @@ class Simulator:
         spec = _PLANAR_MODELS.get(model) if isinstance(model, str) else model
         if not isinstance(spec, PlanarModel):
             raise ValueError(f"model: must be one of {tuple(_PLANAR_MODELS)}, got {model!r}")
-        if not (duration > 0 and math.isfinite(duration)):
-            raise ValueError(f"duration: must be a positive number of seconds, got {duration!r}")
+        if not (duration_s > 0 and math.isfinite(duration_s)):
+            raise ValueError(
+                f"duration_s: must be a positive number of seconds, got {duration_s!r}"
+            )
         if density not in ("constant", "standard"):
             raise ValueError(f"density: must be 'constant' or 'standard', got {density!r}")
         if not spec.takes_inputs and (wind is not None or density != "constant"):
@@ -220,9 +225,9 @@ class Simulator:
         self.spec = spec
         self.model = spec.name
         self.eq11_sign = bool(eq11_sign)
-        self.h, self.every = _steps(float(dt), float(max_step_s))
-        self.dt = float(dt)
-        self.n_out = int(round(duration / dt)) + 1
+        self.h, self.every = _steps(float(dt_s), float(max_step_s))
+        self.dt = float(dt_s)
+        self.n_out = int(round(duration_s / dt_s)) + 1
         self.nsteps = (self.n_out - 1) * self.every
         self.time_s = np.arange(self.n_out) * self.dt
         self.wind = wind if wind is not None else Wind.constant()
@@ -269,13 +274,14 @@ class Simulator:
             P[:, P_VSS] = airspeed_from_pressure(q_ss, p.rho_slug_ft3)
         return P
 
-    def default_initial_state(self, theta0=0.05, theta_dot0=0.0):
-        """Steady descent at V_ss drifting with the wind (full) or (theta0, theta_dot0)."""
+    @renamed_arguments(theta0="theta0_rad", theta_dot0="theta_dot0_rad_s")
+    def default_initial_state(self, theta0_rad=0.05, theta_dot0_rad_s=0.0):
+        """Steady descent at V_ss drifting with the wind (full), or just the swing state."""
         if self.model == "rotational":
-            return np.array([theta0, theta_dot0])
+            return np.array([theta0_rad, theta_dot0_rad_s])
         wx0, _ = self.wind.at(0.0)
         state = np.zeros(len(self.state_names))
-        state[2:6] = float(wx0), self.params.V_ss_fps, theta0, theta_dot0
+        state[2:6] = float(wx0), self.params.V_ss_fps, theta0_rad, theta_dot0_rad_s
         return state
 
     def wind_tables(self, batch: int, wind_x=None, wind_z=None) -> np.ndarray:
@@ -463,13 +469,16 @@ class BatchResult:
         return self.channel("theta_rad")
 
 
+@renamed_arguments(
+    duration="duration_s", theta0="theta0_rad", theta_dot0="theta_dot0_rad_s", dt="dt_s"
+)
 def simulate(
     params: Parameters,
     model: str = "full",
-    duration: float = 900.0,
-    theta0: float = 0.05,
-    theta_dot0: float = 0.0,
-    dt: float = 0.1,
+    duration_s: float = 900.0,
+    theta0_rad: float = 0.05,
+    theta_dot0_rad_s: float = 0.0,
+    dt_s: float = 0.1,
     wind: Wind | None = None,
     eq11_sign: bool = False,
     density: str = "constant",
@@ -487,12 +496,12 @@ def simulate(
     params : Parameters
         Parameter set (e.g. ``pendctl.preset("cdt311")``).
     model : {"full", "rotational"}
-    duration : float
+    duration_s : float
         Length, s.
-    theta0, theta_dot0 : float
+    theta0_rad, theta_dot0_rad_s : float
         Initial swing angle (rad) and rate (rad/s). The full model starts from steady
         descent at V_ss drifting with the wind unless ``initial_state`` is given.
-    dt : float
+    dt_s : float
         Output sample interval, s.
     wind : Wind, optional
         In-plane and vertical wind (full model).
@@ -503,7 +512,7 @@ def simulate(
     aero : TabulatedAero, optional
         Database aerodynamic tables instead of the cubic of Eqs. 5-6.
     initial_state : array_like, optional
-        Full state vector (overrides theta0, theta_dot0).
+        Full state vector (overrides theta0_rad, theta_dot0_rad_s).
     noise_seed : int, optional
         Add Gaussian measurement noise (``noise_std``, default :data:`NOISE_STD`) to the
         measured channels; the true outputs stay in ``result.outputs``.
@@ -513,13 +522,13 @@ def simulate(
     SimulationResult
     """
     sim = Simulator(
-        params, model, duration, dt, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
+        params, model, duration_s, dt_s, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
     )
-    for key, val in (("theta0", theta0), ("theta_dot0", theta_dot0)):
+    for key, val in (("theta0_rad", theta0_rad), ("theta_dot0_rad_s", theta_dot0_rad_s)):
         if not math.isfinite(val):
             raise ValueError(f"{key}: must be finite, got {val!r}")
     if initial_state is None:
-        S0 = sim.default_initial_state(theta0, theta_dot0)
+        S0 = sim.default_initial_state(theta0_rad, theta_dot0_rad_s)
     else:
         S0 = np.asarray(initial_state, dtype=float)
         if S0.shape != (len(sim.state_names),) or not np.all(np.isfinite(S0)):
@@ -556,12 +565,13 @@ def simulate(
     )
 
 
+@renamed_arguments(duration="duration_s", dt="dt_s")
 def simulate_batch(
     params: Parameters,
     initial_states,
     model: str = "full",
-    duration: float = 900.0,
-    dt: float = 0.1,
+    duration_s: float = 900.0,
+    dt_s: float = 0.1,
     aero_matrix=None,
     **setup,
 ) -> BatchResult:
@@ -572,6 +582,9 @@ def simulate_batch(
     params : Parameters
         Template parameter set.
     initial_states : array_like (B, n_states)
+    model : {"full", "rotational"}
+    duration_s, dt_s : float
+        Length of the runs and output sample interval, s.
     aero_matrix : array_like (B, 5), optional
         Per-trajectory (CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot).
     **setup
@@ -582,10 +595,11 @@ def simulate_batch(
     >>> import numpy as np, pendctl
     >>> p = pendctl.preset("cdt311")
     >>> S0 = np.column_stack([np.linspace(0.05, 0.5, 4), np.zeros(4)])
-    >>> simulate_batch(p, S0, model="rotational", duration=60.0).states.shape
+    >>> simulate_batch(p, S0, model="rotational", duration_s=60.0).states.shape
     (4, 601, 2)
     """
-    sim = Simulator(params, model, duration, dt, **setup)
+    check_keywords("simulate_batch", setup, _SETUP_KEYWORDS)
+    sim = Simulator(params, model, duration_s, dt_s, **setup)
     S0 = np.atleast_2d(np.asarray(initial_states, dtype=float))
     P = sim.pack(aero_matrix, batch=S0.shape[0])
     return BatchResult(sim.time_s, sim.run(P, S0), sim.state_names, model)

@@ -150,9 +150,9 @@ def synthetic_flight(
     run = simulate(
         params,
         model="full",
-        duration=recipe.duration_s,
-        dt=recipe.dt_s,
-        theta0=np.radians(recipe.theta0_deg),
+        duration_s=recipe.duration_s,
+        dt_s=recipe.dt_s,
+        theta0_rad=np.radians(recipe.theta0_deg),
         wind=wind,
     )
     n = run.time_s.size

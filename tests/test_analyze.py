@@ -112,7 +112,7 @@ def test_numbers_are_those_of_the_individual_modules(an, d):
     ly = lyapunov_analysis(P)
     assert d["lyapunov"]["counterexample"] == ly.counterexample
     assert d["lyapunov"]["trapping_level"] == ly.trapping_level
-    run = simulate(P, "full", 900.0, theta0=0.05, dt=0.1)
+    run = simulate(P, "full", 900.0, theta0_rad=0.05, dt_s=0.1)
     sp = theta_spectrum(run.time_s, run.theta_rad, t_start_s=450.0)
     assert d["harmonics"]["third_hz"] == pytest.approx(sp.third_hz, rel=1e-12)
 

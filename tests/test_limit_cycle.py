@@ -33,7 +33,7 @@ def cycles():
 def long_runs():
     """900 s from theta0 = 0.05 rad (full model from steady descent), still air."""
     return {
-        m: simulate(P, model=m, duration=900.0, theta0=0.05, dt=0.02)
+        m: simulate(P, model=m, duration_s=900.0, theta0_rad=0.05, dt_s=0.02)
         for m in ("rotational", "full")
     }
 
@@ -165,7 +165,7 @@ def test_cycle_is_periodic_in_the_compiled_simulator(cycles, model):
     x0 = lc.initial_state
     s0 = x0 if model == "rotational" else np.concatenate([[0.0, 0.0], x0])
     n = 4000
-    run = simulate(P, model=model, duration=lc.period_s, dt=lc.period_s / n, initial_state=s0)
+    run = simulate(P, model=model, duration_s=lc.period_s, dt_s=lc.period_s / n, initial_state=s0)
     end = run.states[-1] if model == "rotational" else run.states[-1, 2:]
     np.testing.assert_allclose(end, x0, atol=2e-7 * (1 + np.abs(x0).max()))
 

@@ -35,7 +35,7 @@ def _same(actual, name):
 
 
 def test_full_model(params):
-    sim = Simulator(params, "full", duration=60.0, dt=0.1)
+    sim = Simulator(params, "full", duration_s=60.0, dt_s=0.1)
     states = sim.run()
     _same(states, "full_default")
     outputs = sim.outputs(states)
@@ -48,7 +48,7 @@ def test_full_model_with_wind_density_tables_and_eq11_sign(params):
     t = np.arange(0, 61, 0.5)
     wind = Wind(t, 3 * np.sin(0.2 * t), 0.5 * np.cos(0.1 * t))
     sim = Simulator(
-        params, "full", duration=60.0, dt=0.2, wind=wind, density="standard",
+        params, "full", duration_s=60.0, dt_s=0.2, wind=wind, density="standard",
         altitude0_ft=8000.0, aero=example_database(), eq11_sign=True,
     )  # fmt: skip
     states = sim.run()
@@ -59,15 +59,15 @@ def test_full_model_with_wind_density_tables_and_eq11_sign(params):
 
 def test_rotational_model(params):
     S0 = np.column_stack([np.linspace(0.01, 0.5, 4), np.zeros(4)])
-    _same(Simulator(params, "rotational", duration=60.0, dt=0.1).run(S0=S0), "rot_batch")
+    _same(Simulator(params, "rotational", duration_s=60.0, dt_s=0.1).run(S0=S0), "rot_batch")
     sim = Simulator(
-        params, "rotational", duration=60.0, dt=0.1, aero=example_database(), eq11_sign=True
+        params, "rotational", duration_s=60.0, dt_s=0.1, aero=example_database(), eq11_sign=True
     )
     _same(sim.run(S0=S0), "rot_tab_eq11")
 
 
 def test_public_simulate(params):
-    run = pendctl.simulate(params, model="full", duration=30.0, theta0=0.1)
+    run = pendctl.simulate(params, model="full", duration_s=30.0, theta0_rad=0.1)
     _same(run.theta_rad, "simulate_full_theta")
 
 
@@ -84,10 +84,10 @@ def test_augmented_model_every_candidate_term():
 
 def test_augmented_model_with_no_extras_is_the_full_model(params):
     """Every candidate term off: the augmented model is the full one (independent check)."""
-    sim = Simulator(params, "full", duration=40.0, dt=0.1)
+    sim = Simulator(params, "full", duration_s=40.0, dt_s=0.1)
     aug = sim.with_model("augmented")
     S0 = np.zeros((1, A.N_AUG))
-    S0[0, :6] = sim.default_initial_state(theta0=0.2)
+    S0[0, :6] = sim.default_initial_state(theta0_rad=0.2)
     Q = np.zeros((1, A.N_Q))
     Q[0, :N_P] = sim.P0
     np.testing.assert_allclose(

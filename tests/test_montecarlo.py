@@ -77,7 +77,7 @@ def test_capsule_velocity_hand_computation():
 def test_capsule_velocity_is_derivative_of_capsule_position():
     """Against central differences of r_L = r_CM + R_L b1 along a swinging, drifting run."""
     wind = pendctl.Wind(np.arange(61.0), 8.0 + 3.0 * np.sin(np.arange(61.0) / 7.0))
-    run = pendctl.simulate(P, duration=60.0, dt=0.01, theta0=0.4, wind=wind)
+    run = pendctl.simulate(P, duration_s=60.0, dt_s=0.01, theta0_rad=0.4, wind=wind)
     x_L = run.x_ft + P.R_L_ft * np.sin(run.theta_rad)
     z_L = run.z_ft + P.R_L_ft * np.cos(run.theta_rad)
     vx, vz = capsule_velocity(run.u_fps, run.w_fps, run.theta_rad, run.theta_dot_rad_s, P.R_L_ft)
@@ -294,7 +294,7 @@ def test_exceedance_agrees_with_a_plain_loop_over_single_runs(sequential):
     for i in range(n):
         h0 = runs.inputs["release_altitude_ft"].iloc[i]
         run = pendctl.simulate(
-            runs.params(i, P), duration=runs.inputs["duration_bound_s"].iloc[i], dt=0.01,
+            runs.params(i, P), duration_s=runs.inputs["duration_bound_s"].iloc[i], dt_s=0.01,
             wind=runs.wind(i), density="standard", altitude0_ft=h0,
             initial_state=runs.initial_states[i], max_step_s=0.01,
         )  # fmt: skip

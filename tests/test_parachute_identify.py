@@ -195,7 +195,7 @@ def test_flight_model_equals_simulate_and_reference(short_flight):
     y = model.simulate(TRUTH_AERO)
     s0 = [0.0, 0.0, f.wind_plane_fps[0] + IC[2], IC[3], IC[0], IC[1]]
     wind = Wind(f.time_s, f.wind_plane_fps, np.zeros(f.n_samples))
-    run = simulate(TRUTH, "full", duration=60.0, dt=0.1, wind=wind, initial_state=s0)
+    run = simulate(TRUTH, "full", duration_s=60.0, dt_s=0.1, wind=wind, initial_state=s0)
     for k, key in enumerate(("theta_rad", "v_down_air_fps", "v_lat_air_fps")):
         np.testing.assert_allclose(y[:, k], run.outputs[key], rtol=0, atol=1e-12)
     y_ref = _reference_outputs(f, TRUTH, IC)

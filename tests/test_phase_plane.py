@@ -20,7 +20,7 @@ P = pendctl.preset("cdt311")
 
 @pytest.fixture(scope="module")
 def rotational():
-    return phase_portrait(P, "rotational", duration=120.0)
+    return phase_portrait(P, "rotational", duration_s=120.0)
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +56,7 @@ def test_rotational_alpha_is_eq13(rotational):
 
 
 def test_full_model_alpha_and_rate():
-    run = simulate(P, "full", duration=60.0, dt=0.01, theta0=0.3)
+    run = simulate(P, "full", duration_s=60.0, dt_s=0.01, theta0_rad=0.3)
     alpha, alpha_dot = alpha_and_rate(P, run.states, "full")
     np.testing.assert_allclose(alpha, air_relative(run.states, P)["alpha_rad"], atol=1e-12)
     fd = np.gradient(alpha, 0.01)[2:-2]
@@ -66,14 +66,14 @@ def test_full_model_alpha_and_rate():
 def test_full_portrait_and_glide_settling():
     """Pinned sign: the full model reaches its cycle and the glide trims are unstable. Printed
     Eq. 11 sign: a small disturbance settles onto a glide trim, theta -> 0, alpha -> alpha_o."""
-    pp = phase_portrait(P, "full", initial_conditions=[[0.05, 0.0], [0.9, 0.0]], duration=500.0)
+    pp = phase_portrait(P, "full", initial_conditions=[[0.05, 0.0], [0.9, 0.0]], duration_s=500.0)
     np.testing.assert_allclose(pp.final_amplitude_rad, pp.cycle.amplitude_rad, rtol=1e-3)
     names = {e["name"]: e for e in pp.equilibria}
     assert set(names) == {"origin", "glide+", "glide-"}
     assert not any(e["stable"] for e in pp.equilibria)
     assert names["glide+"]["alpha_rad"] == pytest.approx(P.alpha_o, abs=1e-9)
     printed = phase_portrait(
-        P, "full", initial_conditions=[[0.05, 0.0]], duration=500.0, eq11_sign=True
+        P, "full", initial_conditions=[[0.05, 0.0]], duration_s=500.0, eq11_sign=True
     )
     assert printed.cycle is None and printed.labels == ["start"]
     assert abs(printed.theta_rad[0, -1]) < 1e-6

@@ -15,7 +15,9 @@ P = pendctl.preset("cdt311")
 @pytest.fixture(scope="module")
 def limit_cycles():
     """Both models from theta0 = 0.05 rad, still air, sea-level density, 900 s."""
-    return {m: simulate(P, model=m, duration=900.0, theta0=0.05) for m in ("rotational", "full")}
+    return {
+        m: simulate(P, model=m, duration_s=900.0, theta0_rad=0.05) for m in ("rotational", "full")
+    }
 
 
 @pytest.mark.parametrize("model", ["rotational", "full"])
@@ -47,18 +49,18 @@ def test_limit_cycle_is_settled(limit_cycles):
 
 def test_printed_eq11_sign_gives_steady_glide():
     """Sec. IV.A: the printed sign makes the full model glide: theta -> 0, alpha -> +/- alpha_o."""
-    run = simulate(P, model="full", duration=900.0, theta0=0.05, eq11_sign=True)
+    run = simulate(P, model="full", duration_s=900.0, theta0_rad=0.05, eq11_sign=True)
     late = run.time_s > 800
     assert np.max(np.abs(run.theta_rad[late])) < 1e-6
     np.testing.assert_allclose(np.abs(run.alpha_rad[late]), P.alpha_o, atol=1e-6)
     assert np.all(run.v_lat_air_fps[late] > 1.0)  # a steady lateral (gliding) air speed
-    pinned = simulate(P, model="full", duration=900.0, theta0=0.05)
+    pinned = simulate(P, model="full", duration_s=900.0, theta0_rad=0.05)
     assert pinned.amplitude_rad > 0.2
 
 
 def test_symmetry_theta_to_minus_theta():
-    a = simulate(P, model="full", duration=200.0, theta0=0.2, theta_dot0=0.01)
-    b = simulate(P, model="full", duration=200.0, theta0=-0.2, theta_dot0=-0.01)
+    a = simulate(P, model="full", duration_s=200.0, theta0_rad=0.2, theta_dot0_rad_s=0.01)
+    b = simulate(P, model="full", duration_s=200.0, theta0_rad=-0.2, theta_dot0_rad_s=-0.01)
     np.testing.assert_allclose(a.theta_rad, -b.theta_rad, rtol=0, atol=1e-12)
     np.testing.assert_allclose(a.u_fps, -b.u_fps, rtol=0, atol=1e-10)
     np.testing.assert_allclose(a.w_fps, b.w_fps, rtol=1e-12)
@@ -67,7 +69,7 @@ def test_symmetry_theta_to_minus_theta():
 def test_energy_balance_of_conservative_limit():
     """Aerodynamics off (zero tables): free fall of the CM and a conservative pendulum."""
     zero = TabulatedAero([-np.pi, np.pi], [0.0, 0.0], [0.0, 0.0], 0.0)
-    run = simulate(P, model="full", duration=300.0, theta0=1.0, aero=zero, dt=0.05)
+    run = simulate(P, model="full", duration_s=300.0, theta0_rad=1.0, aero=zero, dt_s=0.05)
     k = (P.m_C_slug * 32.174 - P.W_C_lbf) / (P.m_C_slug * P.L_ft)
     e_rot = 0.5 * run.theta_dot_rad_s**2 + k * (1.0 - np.cos(run.theta_rad))
     g_eff = P.weight_lbf / P.mass_slug  # entrapped air: mass without weight
@@ -79,9 +81,9 @@ def test_energy_balance_of_conservative_limit():
 
 def test_galilean_invariance_in_uniform_wind():
     """A constant wind only adds a drift: theta is the same when the CM starts with the air."""
-    still = simulate(P, model="full", duration=300.0, theta0=0.1)
+    still = simulate(P, model="full", duration_s=300.0, theta0_rad=0.1)
     wind = Wind.constant(wind_plane_fps=25.0)
-    windy = simulate(P, model="full", duration=300.0, theta0=0.1, wind=wind)
+    windy = simulate(P, model="full", duration_s=300.0, theta0_rad=0.1, wind=wind)
     np.testing.assert_allclose(windy.theta_rad, still.theta_rad, atol=1e-11)
     np.testing.assert_allclose(windy.u_fps - 25.0, still.u_fps, atol=1e-9)
     np.testing.assert_allclose(windy.v_lat_air_fps, still.v_lat_air_fps, atol=1e-9)
@@ -92,7 +94,7 @@ def test_time_varying_wind_against_reference():
     wx = 10 * np.sin(2 * np.pi * t_w / 60)
     wz = 2 * np.cos(2 * np.pi * t_w / 45)
     wind = Wind(t_w, wx, wz)
-    run = simulate(P, model="full", duration=200.0, theta0=0.1, wind=wind, max_step_s=0.01)
+    run = simulate(P, model="full", duration_s=200.0, theta0_rad=0.1, wind=wind, max_step_s=0.01)
     V, _ = ref.steady_speed(P)
     t, s = ref.integrate(
         ref.full_derivative, [0, 0, 0, V, 0.1, 0], 200.0, 0.1, p=P, wind=lambda tt: wind.at(tt)
@@ -104,25 +106,29 @@ def test_time_varying_wind_against_reference():
 
 def test_batch_equals_single_runs():
     S0 = np.column_stack([np.linspace(0.02, 0.6, 5), np.linspace(-0.05, 0.05, 5)])
-    batch = simulate_batch(P, S0, model="rotational", duration=120.0)
+    batch = simulate_batch(P, S0, model="rotational", duration_s=120.0)
     for i, (th0, thd0) in enumerate(S0):
-        one = simulate(P, model="rotational", duration=120.0, theta0=th0, theta_dot0=thd0)
+        one = simulate(
+            P, model="rotational", duration_s=120.0, theta0_rad=th0, theta_dot0_rad_s=thd0
+        )
         np.testing.assert_array_equal(batch.theta_rad[i], one.theta_rad)
 
 
 def test_batch_aero_rows_equal_replaced_parameters():
-    sim = Simulator(P, "full", duration=100.0)
+    sim = Simulator(P, "full", duration_s=100.0)
     A = np.array([P.aero_vector(), P.aero_vector() * [1.1, 0.9, 1.05, 0.8, 1.2]])
     states = sim.run(sim.pack(A), np.tile(sim.default_initial_state(0.1), (2, 1)))
     other = P.with_aero_vector(A[1])
-    one = simulate(other, "full", 100.0, theta0=0.1, initial_state=sim.default_initial_state(0.1))
+    one = simulate(
+        other, "full", 100.0, theta0_rad=0.1, initial_state=sim.default_initial_state(0.1)
+    )
     np.testing.assert_allclose(states[1, :, 4], one.theta_rad, atol=1e-13)
 
 
 def test_tabulated_cubic_matches_cubic():
     tab = TabulatedAero.from_cubic(P, alpha_max_rad=1.5, n=30001)
-    a = simulate(P, "rotational", 200.0, theta0=0.2)
-    b = simulate(P, "rotational", 200.0, theta0=0.2, aero=tab)
+    a = simulate(P, "rotational", 200.0, theta0_rad=0.2)
+    b = simulate(P, "rotational", 200.0, theta0_rad=0.2, aero=tab)
     assert np.max(np.abs(a.theta_rad - b.theta_rad)) < 1e-5
 
 
@@ -137,7 +143,7 @@ def test_standard_density_table_against_isa_troposphere():
 
 
 def test_descent_through_standard_atmosphere_speeds_up_aloft():
-    run = simulate(P, "full", 120.0, theta0=0.0, density="standard", altitude0_ft=20000.0)
+    run = simulate(P, "full", 120.0, theta0_rad=0.0, density="standard", altitude0_ft=20000.0)
     # Thinner air aloft: the settled descent speed exceeds the sea-level V_ss.
     assert run.w_fps[-1] > 1.2 * P.V_ss_fps
 
@@ -145,17 +151,17 @@ def test_descent_through_standard_atmosphere_speeds_up_aloft():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"duration": -1.0}, "duration"),
-        ({"dt": 0.0}, "dt"),
+        ({"duration_s": -1.0}, "duration_s"),
+        ({"dt_s": 0.0}, "dt_s"),
         ({"model": "planar"}, "model"),
-        ({"theta0": float("nan")}, "theta0"),
+        ({"theta0_rad": float("nan")}, "theta0_rad"),
         ({"density": "isa"}, "density"),
         ({"initial_state": [0.0, 1.0]}, "initial_state"),
     ],
 )
 def test_bad_arguments_raise_named_errors(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        simulate(P, **{"model": "full", "duration": 10.0, **kwargs})
+        simulate(P, **{"model": "full", "duration_s": 10.0, **kwargs})
 
 
 def test_noise_is_seeded_and_leaves_truth():

@@ -39,7 +39,7 @@ def test_analytic_three_harmonic_signal(f0):
 @pytest.mark.parametrize("model", ["rotational", "full"])
 def test_simulated_cdt311_against_the_shooting_cycle(model):
     lc = find_limit_cycle(P, model)
-    run = simulate(P, model=model, duration=900.0, theta0=0.05, dt=0.1)
+    run = simulate(P, model=model, duration_s=900.0, theta0_rad=0.05, dt_s=0.1)
     sp = theta_spectrum(run.time_s, run.theta_rad, t_start_s=300.0)
     assert sp.fundamental_hz == pytest.approx(1.0 / lc.period_s, rel=1e-4)  # brief: 0.5%
     assert sp.third_hz == pytest.approx(3.0 / lc.period_s, rel=1e-4)

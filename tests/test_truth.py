@@ -49,7 +49,7 @@ def _still(theta_deg=20.0, w_factor=1.0):
 # ------------------------------------------------------------------------ baseline
 def test_no_effect_reproduces_the_baseline_simulator(gusty):
     wind, perp, start = gusty
-    ref = simulate(P, "full", 300.0, dt=0.1, wind=wind, initial_state=start)
+    ref = simulate(P, "full", 300.0, dt_s=0.1, wind=wind, initial_state=start)
     run = simulate_truth(P, None, wind, start, 300.0, 0.1, wind_perp_fps=perp)
     assert np.max(np.abs(run.theta_rad - ref.theta_rad)) < 1e-6
     assert np.max(np.abs(run.v_down_air_fps - ref.outputs["v_down_air_fps"])) < 1e-4

@@ -542,7 +542,7 @@ def _seed_from_simulation(params, model, eq11_sign, theta0=0.3, duration=None):
     from ..simulation import simulate
 
     duration = duration if duration is not None else (300.0 if model == "rotational" else 900.0)
-    run = simulate(params, model=model, duration=duration, theta0=theta0, dt=0.05,
+    run = simulate(params, model=model, duration_s=duration, theta0_rad=theta0, dt_s=0.05,
                    eq11_sign=eq11_sign)  # fmt: skip
     t, theta = run.time_s, run.theta_rad
     up = np.flatnonzero((theta[:-1] < 0.0) & (theta[1:] >= 0.0))

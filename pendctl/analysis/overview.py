@@ -572,8 +572,8 @@ def _simulation_section(result: AnalysisResult, models):
     for model in models:
         with _quiet_divergence():
             run = simulate(
-                result.params, model=model, duration=SIMULATION_DURATION_S,
-                theta0=SIMULATION_THETA0_RAD, dt=SIMULATION_DT_S, eq11_sign=result.eq11_sign,
+                result.params, model=model, duration_s=SIMULATION_DURATION_S,
+                theta0_rad=SIMULATION_THETA0_RAD, dt_s=SIMULATION_DT_S, eq11_sign=result.eq11_sign,
             )  # fmt: skip
         result.simulation[model] = run
         bad = np.flatnonzero(~np.all(np.isfinite(run.states), axis=1))

@@ -22,7 +22,7 @@ Examples
 --------
 >>> import pendctl
 >>> from pendctl.analysis.phase_plane import phase_portrait
->>> pp = phase_portrait(pendctl.preset("cdt311"), duration=60.0)
+>>> pp = phase_portrait(pendctl.preset("cdt311"), duration_s=60.0)
 >>> pp.theta_rad.shape[0], pp.equilibria[0]["kind"]
 (4, 'unstable focus')
 """
@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from ..core.arguments import renamed_arguments
 from ..models import rotational_coefficients, steady_descent_state
 from ..params import Parameters, preset
 from ..simulation import simulate_batch
@@ -250,12 +251,13 @@ def _half_peak_to_peak(theta, fraction=0.2):
     return 0.5 * (tail.max(axis=1) - tail.min(axis=1))
 
 
+@renamed_arguments(duration="duration_s", dt="dt_s")
 def phase_portrait(
     params: Parameters,
     model: str = "rotational",
     initial_conditions=None,
-    duration: float | None = None,
-    dt: float = 0.05,
+    duration_s: float | None = None,
+    dt_s: float = 0.05,
     eq11_sign: bool = False,
 ) -> PhasePortrait:
     """Phase portraits of theta and alpha with the limit cycle and the equilibria.
@@ -268,9 +270,9 @@ def phase_portrait(
         (theta0 [rad], theta_dot0 [rad/s]) pairs; the full model starts from steady descent
         at V_ss with these angles. Default: four starts on theta_dot = 0 at 0.02 rad, half the
         cycle amplitude (inside), 1.05 times it (near) and twice it (outside).
-    duration : float, optional
+    duration_s : float, optional
         Seconds per trajectory (default 120 rotational, 600 full).
-    dt : float
+    dt_s : float
         Output sample interval, s.
     eq11_sign : bool
 
@@ -280,7 +282,7 @@ def phase_portrait(
     """
     if model not in ("rotational", "full"):
         raise ValueError(f"model: must be 'rotational' or 'full', got {model!r}")
-    duration = _DEFAULT_DURATION_S[model] if duration is None else float(duration)
+    duration_s = _DEFAULT_DURATION_S[model] if duration_s is None else float(duration_s)
     try:
         cycle = find_limit_cycle(params, model, eq11_sign)
     except NoLimitCycleError:
@@ -296,7 +298,9 @@ def phase_portrait(
         S0 = ics
     else:
         S0 = np.array([steady_descent_state(params, a, b) for a, b in ics])
-    batch = simulate_batch(params, S0, model=model, duration=duration, dt=dt, eq11_sign=eq11_sign)
+    batch = simulate_batch(
+        params, S0, model=model, duration_s=duration_s, dt_s=dt_s, eq11_sign=eq11_sign
+    )
     states = batch.states
     theta = batch.channel("theta_rad")
     theta_dot = batch.channel("theta_dot_rad_s")

@@ -144,7 +144,7 @@ class FlightModel:
         wind_down = flight.wind_down_fps if flight.wind_down_fps is not None else np.zeros_like(t)
         self.wind = Wind(t, flight.wind_plane_fps, wind_down)
         self.sim = Simulator(
-            self.params, "full", duration=float(t[-1]), dt=flight.dt_s, wind=self.wind,
+            self.params, "full", duration_s=float(t[-1]), dt_s=flight.dt_s, wind=self.wind,
             max_step_s=max_step_s,
         )  # fmt: skip
         if self.sim.n_out != flight.n_samples:
