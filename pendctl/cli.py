@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import atomic_write_text
+from .core.atomicio import atomic_write_text
 from .params import PARAM_NAMES, ParameterError, Parameters, load_toml, preset
 
 __all__ = ["main"]

@@ -62,7 +62,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._io import atomic_open, atomic_write_text
+from .core.atomicio import atomic_open, atomic_write_text
 from .params import PARAM_NAMES, ParameterError, Parameters, preset
 
 __all__ = [

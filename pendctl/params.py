@@ -31,6 +31,7 @@ __all__ = [
     "AERO_NAMES",
     "TABLE1_NAMES",
     "PARAM_NAMES",
+    "DEFAULT_BOUNDS",
     "Parameters",
     "ParameterError",
     "preset",
@@ -58,6 +59,31 @@ TABLE1_NAMES = (
     "rho_slug_ft3",
 )
 PARAM_NAMES = TABLE1_NAMES + AERO_NAMES
+
+#: Physical bounds (low, high) of the parameters the identification may free: the
+#: Table 2 aerodynamic parameters and the initial state of a flight (theta0_rad,
+#: theta_dot0_rad_s, u_air0_fps, w_air0_fps). The output-error estimator projects its
+#: steps onto them; Monte Carlo dispersions are truncated to the aerodynamic ones.
+DEFAULT_BOUNDS = {
+    # C_A(0): a canopy always makes drag, and no bluff body reaches C_A of 3.
+    "CA0": (0.05, 3.0),
+    # dC_A/dalpha (1/rad): C_A may change by at most its own order over a ~1 rad swing.
+    "CA_alpha": (-3.0, 3.0),
+    # alpha_o (rad): the stable trims sit off the axis (> 1 deg) and below ~70 deg.
+    "alpha_o": (0.02, 1.2),
+    # C_N slope at the trims (1/rad): statically stable there, below thin-aerofoil 2 pi.
+    "CN_alpha": (0.005, 5.0),
+    # C_Nadot (1/(rad/s)): unsteady term of either sign, at most ~10x the static slope.
+    "CN_alphadot": (-10.0, 10.0),
+    # theta at the first sample (rad): the capsule hangs below the canopies (|theta| < 86 deg).
+    "theta0_rad": (-1.5, 1.5),
+    # theta_dot at the first sample (rad/s): well above any swing of a ~0.5 rad/s pendulum.
+    "theta_dot0_rad_s": (-1.5, 1.5),
+    # horizontal CM speed relative to the air (ft/s): below the descent speed scale.
+    "u_air0_fps": (-150.0, 150.0),
+    # vertical CM speed relative to the air (ft/s): descending, below free-fall speeds.
+    "w_air0_fps": (0.5, 300.0),
+}
 
 
 class ParameterError(ValueError):

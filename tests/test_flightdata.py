@@ -10,7 +10,8 @@ import matplotlib
 import numpy as np
 import pytest
 
-from pendctl import _io, flightdata
+from pendctl import flightdata
+from pendctl.core import atomicio as _io
 from pendctl.flightdata import (
     M_PER_FT,
     FlightData,

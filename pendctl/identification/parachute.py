@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..flightdata import FlightData, oscillation_periods
-from ..params import AERO_NAMES, Parameters, preset
+from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, preset
 from ..simulation import Simulator, Wind
 from .metrics import fit_metrics
 from .output_error import (
@@ -66,19 +66,7 @@ __all__ = [
 OUTPUTS = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
 OUTPUT_UNITS = ("rad", "ft/s", "ft/s")
 INITIAL_STATE_NAMES = ("theta0_rad", "theta_dot0_rad_s", "u_air0_fps", "w_air0_fps")
-
-#: Physical bounds of the free parameters (the estimator projects steps onto them).
-DEFAULT_BOUNDS = {
-    "CA0": (0.05, 3.0),
-    "CA_alpha": (-3.0, 3.0),
-    "alpha_o": (0.02, 1.2),
-    "CN_alpha": (0.005, 5.0),
-    "CN_alphadot": (-10.0, 10.0),
-    "theta0_rad": (-1.5, 1.5),
-    "theta_dot0_rad_s": (-1.5, 1.5),
-    "u_air0_fps": (-150.0, 150.0),
-    "w_air0_fps": (0.5, 300.0),
-}
+# DEFAULT_BOUNDS lives in pendctl.params beside the parameters; it stays importable here.
 
 
 def transient_end_s(time_s) -> float:

@@ -69,7 +69,7 @@ import numpy as np
 from scipy.signal import lfilter
 from scipy.special import ndtr, ndtri
 
-from ..params import AERO_NAMES, G_FTPS2, RHO0_SLUG_FT3, Parameters, preset
+from ..params import AERO_NAMES, DEFAULT_BOUNDS, G_FTPS2, RHO0_SLUG_FT3, Parameters, preset
 
 __all__ = [
     "DispersionError",
@@ -276,8 +276,6 @@ _DENSITY_MODELS = ("standard", "constant")
 
 # --------------------------------------------------------------------------- aero
 def _default_bounds() -> dict:
-    from ..identification.parachute import DEFAULT_BOUNDS
-
     return {k: tuple(map(float, DEFAULT_BOUNDS[k])) for k in AERO_NAMES}
 
 
@@ -643,7 +641,7 @@ def save_dispersions(dispersions: Dispersions, path) -> None:
     """Write ``dispersions`` as TOML that :func:`load_dispersions` reads back equal."""
     import tomli_w
 
-    from .._io import atomic_write_text
+    from ..core.atomicio import atomic_write_text
 
     atomic_write_text(path, tomli_w.dumps(dispersions.to_dict()))
 

@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _kernels as K
-from .._io import atomic_open, atomic_write_text
+from ..core.atomicio import atomic_open, atomic_write_text
 from ..params import AERO_NAMES, Parameters, preset
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 

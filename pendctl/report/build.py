@@ -34,7 +34,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._io import atomic_write_text
+from ..core.atomicio import atomic_write_text
 from .cache import ResultCache, _versions
 from .context import BuildContext, BuildSettings
 from .document import Report

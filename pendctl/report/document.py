@@ -34,7 +34,7 @@ import math
 import re
 from pathlib import Path
 
-from .._io import atomic_write_text
+from ..core.atomicio import atomic_write_text
 from .mathtex import is_renderable, split_inline_math, svg_data_uri, to_mathtext
 
 __all__ = ["Report", "format_cell"]

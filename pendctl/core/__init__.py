@@ -1,0 +1,14 @@
+"""Bottom layer of pendctl: helpers every other module may use; imports nothing from pendctl.
+
+Submodules
+----------
+atomicio
+    Atomic file writes (a file holds its old or its complete new content).
+jsonsafe
+    Conversion of results to strict JSON (no NaN/Infinity) and atomic JSON output.
+oscillation
+    Oscillation metrics of a sampled signal: zero crossings, periods, amplitude,
+    turning points, dominant frequency.
+validation
+    Argument checks raising one-line ``ValueError`` messages that name the parameter.
+"""
