@@ -58,11 +58,11 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
 from .core.atomicio import atomic_open, atomic_write_text
+from .core.oscillation import PeriodEstimate, oscillation_periods
 from .params import PARAM_NAMES, ParameterError, Parameters, preset
 
 __all__ = [
@@ -205,86 +205,6 @@ def _check_azimuth(value, what: str) -> float:
     if not _finite_number(value):
         raise FlightDataError(f"{what}: expected a finite number of degrees, got {value!r}")
     return float(value)
-
-
-# ------------------------------------------------------------------ period estimate
-class PeriodEstimate(NamedTuple):
-    """Oscillation period found in a swing-angle record.
-
-    Attributes
-    ----------
-    period_s : float
-        Median spacing of same-direction zero crossings (NaN with fewer than two
-        crossings of one direction).
-    n_periods : float
-        Record duration over ``period_s``; without a period, half the number of
-        crossings (each period crosses zero twice).
-    n_crossings : int
-        Zero crossings (both directions) of the de-meaned signal, with hysteresis.
-    """
-
-    period_s: float
-    n_periods: float
-    n_crossings: int
-
-
-def oscillation_periods(time_s, theta_rad, hysteresis: float = 0.25) -> PeriodEstimate:
-    """Count the oscillation periods in a swing-angle record.
-
-    The mean is removed; a crossing counts only when the signal passes from below
-    ``-h`` to above ``+h`` (or back), ``h = hysteresis * std(theta)``, so noise around
-    zero does not add crossings; its time is the linearly interpolated zero crossing
-    just before the signal clears the band.
-
-    Parameters
-    ----------
-    time_s, theta_rad : array_like
-        Sample times (increasing) and swing angle.
-    hysteresis : float
-        Half-width of the dead band in units of the signal's standard deviation.
-
-    Returns
-    -------
-    PeriodEstimate
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.linspace(0.0, 100.0, 2001)
-    >>> est = oscillation_periods(t, 0.3 + 0.1 * np.sin(2 * np.pi * t / 20.0))
-    >>> round(est.period_s, 6), round(est.n_periods, 6), est.n_crossings
-    (20.0, 5.0, 9)
-    """
-    t = np.asarray(time_s, dtype=float)
-    x = np.asarray(theta_rad, dtype=float)
-    x = x - x.mean()
-    band = hysteresis * float(np.std(x))
-    if x.size < 3 or band == 0.0:
-        return PeriodEstimate(math.nan, 0.0, 0)
-    state = np.zeros(x.size, dtype=np.int8)
-    state[x > band] = 1
-    state[x < -band] = -1
-    outside = np.flatnonzero(state)
-    side = state[outside]
-    flips = np.flatnonzero(np.diff(side) != 0)
-    arrival = outside[flips + 1]  # first sample past the band after a flip
-    rising = side[flips + 1] > 0
-
-    def crossing_times(sign_change: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
-        # the last sign change before the signal clears the band
-        i = sign_change[np.searchsorted(sign_change, arrivals, side="left") - 1]
-        return t[i] - x[i] * (t[i + 1] - t[i]) / (x[i + 1] - x[i])
-
-    up_changes = np.flatnonzero((x[:-1] <= 0.0) & (x[1:] > 0.0))
-    down_changes = np.flatnonzero((x[:-1] >= 0.0) & (x[1:] < 0.0))
-    up = crossing_times(up_changes, arrival[rising])
-    down = crossing_times(down_changes, arrival[~rising])
-    n_crossings = int(up.size + down.size)
-    spacings = np.concatenate([np.diff(up), np.diff(down)])
-    if spacings.size == 0:
-        return PeriodEstimate(math.nan, 0.5 * n_crossings, n_crossings)
-    period_s = float(np.median(spacings))
-    return PeriodEstimate(period_s, float((t[-1] - t[0]) / period_s), n_crossings)
 
 
 # ---------------------------------------------------------------------- FlightData

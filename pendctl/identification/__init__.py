@@ -2,19 +2,18 @@
 
 The estimator is model-generic (:class:`OutputErrorEstimator`: a callable
 ``parameters -> simulated outputs``); the uncertainty tools give Cramer-Rao and
-colored-residual standard errors; :mod:`.metrics` holds the rms, amplitude and
-frequency measures used across pendctl.
+colored-residual standard errors; :mod:`.metrics` holds the rms and model-vs-data
+errors; the oscillation measures come from :mod:`pendctl.core.oscillation`.
 """
 
-from .metrics import (
+from ..core.oscillation import (
     dominant_frequency_fft,
-    fit_metrics,
     fundamental_frequency,
     oscillation_amplitude,
     oscillation_period,
-    rms,
     upward_zero_crossings,
 )
+from .metrics import fit_metrics, rms
 from .output_error import (
     SCHEDULES,
     OutputErrorEstimator,

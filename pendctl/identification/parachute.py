@@ -39,7 +39,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..flightdata import FlightData, oscillation_periods
+from ..core.oscillation import oscillation_periods
+from ..flightdata import FlightData
 from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, preset
 from ..simulation import Simulator, Wind
 from .metrics import fit_metrics
