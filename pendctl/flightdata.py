@@ -63,6 +63,7 @@ import numpy as np
 
 from .core.atomicio import atomic_open, atomic_write_text
 from .core.oscillation import PeriodEstimate, oscillation_periods
+from .core.validation import format_value, is_finite_number
 from .params import PARAM_NAMES, ParameterError, Parameters, preset
 
 __all__ = [
@@ -145,14 +146,6 @@ def _to_imperial_name(column: str) -> str:
     return f"{stem}_{_SI_TO_IMPERIAL[suffix]}" if stem and suffix in _SI_TO_IMPERIAL else column
 
 
-def _finite_number(value) -> bool:
-    return (
-        isinstance(value, (int, float, np.number))
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
-
-
 # --------------------------------------------------------------------------- winds
 def resolve_wind_to_plane(north, east, azimuth_deg):
     """Resolve north/east winds into the oscillation plane.
@@ -202,8 +195,10 @@ def plane_wind_to_north_east(wind_plane, wind_perp, azimuth_deg):
 
 
 def _check_azimuth(value, what: str) -> float:
-    if not _finite_number(value):
-        raise FlightDataError(f"{what}: expected a finite number of degrees, got {value!r}")
+    if not is_finite_number(value):
+        raise FlightDataError(
+            f"{what}: expected a finite number of degrees, got {format_value(value)}"
+        )
     return float(value)
 
 
@@ -414,8 +409,10 @@ class FlightData:
         start = self.time_s[0] if t_start_s is None else t_start_s
         end = self.time_s[-1] if t_end_s is None else t_end_s
         for what, value in (("t_start_s", start), ("t_end_s", end)):
-            if not _finite_number(value):
-                raise FlightDataError(f"{label}: window {what}: expected a number, got {value!r}")
+            if not is_finite_number(value):
+                raise FlightDataError(
+                    f"{label}: window {what}: expected a number, got {format_value(value)}"
+                )
         if not start < end:
             raise FlightDataError(
                 f"{label}: window [{start:g}, {end:g}] s: t_start_s must be < t_end_s"
@@ -453,8 +450,10 @@ class FlightData:
         >>> f.time_s.tolist(), f.theta_rad.tolist()
         ([0.0, 0.5, 1.0, 1.5, 2.0], [0.0, 1.0, 2.0, 3.0, 4.0])
         """
-        if not _finite_number(dt_s) or dt_s <= 0.0:
-            raise FlightDataError(f"{self._label}: resample dt_s: expected > 0, got {dt_s!r}")
+        if not is_finite_number(dt_s) or dt_s <= 0.0:
+            raise FlightDataError(
+                f"{self._label}: resample dt_s: expected > 0, got {format_value(dt_s)}"
+            )
         # a hair of slack so that a span of exactly k steps keeps its last sample
         count = int(math.floor(self.duration_s / dt_s * (1.0 + 1e-12))) + 1
         if count < 2:
@@ -547,17 +546,23 @@ def _validate_metadata(meta: dict, label: str) -> dict:
     n_chutes = meta.get("n_chutes")
     if n_chutes is not None:
         if isinstance(n_chutes, bool) or not isinstance(n_chutes, (int, np.integer)):
-            raise FlightDataError(f"{label}: key 'n_chutes': expected an integer, got {n_chutes!r}")
+            raise FlightDataError(
+                f"{label}: key 'n_chutes': expected an integer, got {format_value(n_chutes)}"
+            )
         if n_chutes < 1:
-            raise FlightDataError(f"{label}: key 'n_chutes': must be >= 1, got {n_chutes!r}")
+            raise FlightDataError(
+                f"{label}: key 'n_chutes': must be >= 1, got {format_value(n_chutes)}"
+            )
         out["n_chutes"] = int(n_chutes)
     azimuth = meta.get("plane_azimuth_deg")
     if azimuth is not None:
         out["plane_azimuth_deg"] = _check_azimuth(azimuth, f"{label}: key 'plane_azimuth_deg'")
     rho = meta.get("rho_slug_ft3")
     if rho is not None:
-        if not _finite_number(rho) or rho <= 0.0:
-            raise FlightDataError(f"{label}: key 'rho_slug_ft3': expected > 0, got {rho!r}")
+        if not is_finite_number(rho) or rho <= 0.0:
+            raise FlightDataError(
+                f"{label}: key 'rho_slug_ft3': expected > 0, got {format_value(rho)}"
+            )
         out["rho_slug_ft3"] = float(rho)
     params = meta.get("params") or {}
     if not isinstance(params, dict):
@@ -568,9 +573,9 @@ def _validate_metadata(meta: dict, label: str) -> dict:
             raise FlightDataError(
                 f"{label}: [params] key '{key}': unknown parameter; known: {', '.join(PARAM_NAMES)}"
             )
-        if not _finite_number(value):
+        if not is_finite_number(value):
             raise FlightDataError(
-                f"{label}: [params] key '{key}': expected a number, got {value!r}"
+                f"{label}: [params] key '{key}': expected a number, got {format_value(value)}"
             )
         clean[key] = int(value) if key == "n_chutes" else float(value)
         top = out.get(key)
@@ -756,8 +761,10 @@ def read_flight(
     label = str(path)
     if kind not in _KINDS:
         raise FlightDataError(f"kind: expected one of {', '.join(_KINDS)}, got {kind!r}")
-    if not _finite_number(min_periods) or min_periods < 0:
-        raise FlightDataError(f"min_periods: expected a number >= 0, got {min_periods!r}")
+    if not is_finite_number(min_periods) or min_periods < 0:
+        raise FlightDataError(
+            f"min_periods: expected a number >= 0, got {format_value(min_periods)}"
+        )
     header, header_line, cells, lines = _read_table(path, label)
     where_header = f"{label}: line {header_line} (header)"
 
@@ -939,7 +946,7 @@ def write_flight(flight: FlightData, path, *, si: bool = False) -> Path:
                 row, j = (int(k) for k in np.argwhere(bad)[0])
                 raise FlightDataError(
                     f"{path}: row {start + row + 1}, column '{names[j]}': non-finite value "
-                    f"{block[row, j]!r} cannot be written"
+                    f"{format_value(block[row, j])} cannot be written"
                 )
             handle.write("".join(",".join(map(repr, r)) + "\n" for r in block.tolist()))
 

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .core.validation import require_finite, require_number, require_positive
+
 __all__ = [
     "G_FTPS2",
     "RHO0_SLUG_FT3",
@@ -138,16 +140,19 @@ class Parameters:
     def __post_init__(self):
         for key in PARAM_NAMES:
             value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-                raise ParameterError(f"parameter {key}: expected a number, got {value!r}")
-            if not math.isfinite(float(value)):
-                raise ParameterError(f"parameter {key}: must be finite, got {value!r}")
+            require_number(f"parameter {key}", value, error=ParameterError)
+            require_finite(f"parameter {key}", value, error=ParameterError)
             object.__setattr__(self, key, int(value) if key == "n_chutes" else float(value))
-        for key in ("S_ref_ft2", "L_ft", "W_L_lbf", "W_C_lbf", "m_C_slug", "R_L_ft"):
-            if getattr(self, key) <= 0.0:
-                raise ParameterError(f"parameter {key}: must be > 0, got {getattr(self, key)!r}")
-        if self.rho_slug_ft3 <= 0.0:
-            raise ParameterError(f"parameter rho_slug_ft3: must be > 0, got {self.rho_slug_ft3!r}")
+        for key in (
+            "S_ref_ft2",
+            "L_ft",
+            "W_L_lbf",
+            "W_C_lbf",
+            "m_C_slug",
+            "R_L_ft",
+            "rho_slug_ft3",
+        ):
+            require_positive(f"parameter {key}", getattr(self, key), error=ParameterError)
         if self.R_L_ft >= self.L_ft:
             raise ParameterError(
                 f"parameter R_L_ft: must be < L_ft = {self.L_ft!r}, got {self.R_L_ft!r}"

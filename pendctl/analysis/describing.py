@@ -48,6 +48,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.validation import require_positive_array
 from ..models import RotationalCoefficients, rotational_coefficients
 from ..params import Parameters
 
@@ -379,16 +380,12 @@ def fourier_coefficients(
     num_points = int(num_points)
     if num_points <= 2 * max(orders):
         raise ValueError(f"num_points must exceed 2*max(orders) = {2 * max(orders)}")
-    A = np.asarray(A, dtype=float)
-    if not np.all(np.isfinite(A)) or np.any(A <= 0):
-        raise ValueError("A: amplitudes must be positive and finite")
+    A = require_positive_array("A", A, what="amplitudes")
     if omega is None:
         if element.uses_rate:
             raise ValueError("omega is required: the element depends on the input rate")
         omega = np.ones(())
-    omega = np.asarray(omega, dtype=float)
-    if not np.all(np.isfinite(omega)) or np.any(omega <= 0):
-        raise ValueError("omega: frequencies must be positive and finite")
+    omega = require_positive_array("omega", omega, what="frequencies")
     A_b, w_b = np.broadcast_arrays(A, omega)
     shape = A_b.shape
     A_flat, w_flat = A_b.ravel(), w_b.ravel()

@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.validation import require_finite_array
+
 __all__ = ["ThetaSpectrum", "theta_spectrum"]
 
 
@@ -183,8 +185,8 @@ def theta_spectrum(time_s, theta_rad, t_start_s: float | None = None, zero_pad: 
         raise ValueError("theta_rad: must be a 1-D array of the same length as time_s")
     if t.size < 16:
         raise ValueError(f"time_s: need at least 16 samples, got {t.size}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-        raise ValueError("theta_rad: values must be finite")
+    require_finite_array("time_s", t)
+    require_finite_array("theta_rad", y)
     dt = np.diff(t)
     if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * dt.mean():
         raise ValueError("time_s: must be uniformly spaced and increasing")

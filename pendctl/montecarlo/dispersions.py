@@ -69,6 +69,7 @@ import numpy as np
 from scipy.signal import lfilter
 from scipy.special import ndtr, ndtri
 
+from ..core.validation import format_value, require_finite, require_positive
 from ..params import AERO_NAMES, DEFAULT_BOUNDS, G_FTPS2, RHO0_SLUG_FT3, Parameters, preset
 
 __all__ = [
@@ -122,9 +123,7 @@ MAX_REDRAWS = 1000
 def _check_number(where, key, value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise DispersionError(f"{where}.{key}: expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise DispersionError(f"{where}.{key}: must be finite, got {value!r}")
-    return float(value)
+    return require_finite(f"{where}.{key}", value, error=DispersionError)
 
 
 @dataclass(frozen=True)
@@ -158,8 +157,7 @@ class Normal:
     high: float = math.inf
 
     def __post_init__(self):
-        if not self.std > 0:
-            raise DispersionError(f"std: must be > 0, got {self.std!r}")
+        require_positive("std", self.std, error=DispersionError)
         if not self.low < self.high:
             raise DispersionError(f"low: must be < high, got low={self.low!r} high={self.high!r}")
         a, b = (self.low - self.mean) / self.std, (self.high - self.mean) / self.std
@@ -310,7 +308,7 @@ class AeroDispersion:
                 raise DispersionError(f"aero.std.{key}: unknown parameter")
             std[key] = _check_number("aero.std", key, value)
             if std[key] < 0:
-                raise DispersionError(f"aero.std.{key}: must be >= 0, got {value!r}")
+                raise DispersionError(f"aero.std.{key}: must be >= 0, got {format_value(value)}")
         object.__setattr__(self, "std", std)
         C = np.asarray(self.correlation, dtype=float)
         if C.shape != (5, 5) or not np.all(np.isfinite(C)):
@@ -498,8 +496,7 @@ class Dispersions:
                     f"limits.{key}: unknown touchdown metric; known: {', '.join(TOUCHDOWN_METRICS)}"
                 )
             limits[key] = _check_number("limits", key, value)
-            if limits[key] <= 0:
-                raise DispersionError(f"limits.{key}: must be > 0, got {value!r}")
+            require_positive(f"limits.{key}", value, error=DispersionError)
         object.__setattr__(self, "limits", limits)
 
     @classmethod
@@ -857,5 +854,5 @@ def draw_runs(
 
 def _check_seed(seed) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise DispersionError(f"seed: expected a non-negative integer, got {seed!r}")
+        raise DispersionError(f"seed: expected a non-negative integer, got {format_value(seed)}")
     return int(seed)
