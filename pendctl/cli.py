@@ -13,9 +13,8 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from .core.atomicio import atomic_write_text
+from .core.jsonsafe import dump_json
 from .params import PARAM_NAMES, ParameterError, Parameters, load_toml, preset
 
 __all__ = ["main"]
@@ -86,17 +85,7 @@ def _params_from_args(args) -> Parameters:
 
 def _write_json(path: Path | None, payload: dict):
     if path is not None:
-        atomic_write_text(path, json.dumps(payload, indent=2, default=_json_default) + "\n")
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, Path):
-        return str(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+        dump_json(payload, path)
 
 
 def _info(message: str):

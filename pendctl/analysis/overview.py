@@ -67,6 +67,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.jsonsafe import to_json
 from ..models import RotationalCoefficients, rotational_coefficients
 from ..params import Parameters
 from ..simulation import SimulationResult, simulate
@@ -103,25 +104,6 @@ _LYAPUNOV_KEYS = ("paper_claim_holds", "vdot_negative_semidefinite", "counterexa
                   "trapping_level", "periodic_orbit_certified")  # fmt: skip
 _HARMONIC_KEYS = ("fundamental_hz", "second_hz", "third_hz")
 _COEFFICIENT_KEYS = ("b", "k1", "k2", "a1", "a2", "a3")
-
-
-# --------------------------------------------------------------------------- JSON helpers
-def _json_safe(obj):
-    """Plain JSON types: numpy scalars to Python, NaN and inf to None, complex to [re, im]."""
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple | np.ndarray):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, int | np.integer):
-        return int(obj)
-    if isinstance(obj, complex | np.complexfloating):
-        return [_json_safe(float(obj.real)), _json_safe(float(obj.imag))]
-    if isinstance(obj, float | np.floating):
-        value = float(obj)
-        return value if math.isfinite(value) else None
-    return obj
 
 
 def _finite(x) -> bool:
@@ -360,7 +342,7 @@ class AnalysisResult:
             "notes": list(self.notes),
             "timings_s": dict(self.timings_s),
         }
-        return _json_safe(out)
+        return to_json(out, nonfinite="null")
 
     # ------------------------------------------------------------------ text
     def summary_lines(self) -> list[str]:

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.jsonsafe import to_json
 from ..core.oscillation import oscillation_periods
 from ..flightdata import FlightData
 from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, preset
@@ -416,7 +417,7 @@ class IdentificationResult:
         """The cli.md ``identify`` JSON: parameters, converged, iterations, cost, fit."""
 
         def num(x):
-            return float(x) if math.isfinite(float(x)) else None
+            return to_json(float(x), nonfinite="null")
 
         return {
             "parameters": {
@@ -468,10 +469,11 @@ class IdentificationResult:
 
 
 def _json_fit(fit):
-    return {
-        ch: {k: (float(v) if math.isfinite(float(v)) else None) for k, v in block.items()}
-        for ch, block in fit.items()
-    }
+    """The ``fit`` block of the JSON: every metric a float, undefined ones None."""
+    return to_json(
+        {ch: {k: float(v) for k, v in block.items()} for ch, block in fit.items()},
+        nonfinite="null",
+    )
 
 
 def plot_overlay(flight: FlightData, simulated: dict, fig=None, title=None, label="model"):
@@ -701,10 +703,10 @@ class PredictionResult:
         out = {
             "fit": _json_fit(self.fit),
             "flight": self.flight.name,
-            "initial_state": {
-                n: (float(v) if math.isfinite(v) else None)
-                for n, v in zip(INITIAL_STATE_NAMES, self.initial_state, strict=True)
-            },
+            "initial_state": to_json(
+                dict(zip(INITIAL_STATE_NAMES, map(float, self.initial_state), strict=True)),
+                nonfinite="null",
+            ),
             "parameters": {k: float(getattr(self.parameters, k)) for k in AERO_NAMES},
         }
         if self.result is not None:

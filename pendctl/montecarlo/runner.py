@@ -47,7 +47,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import _kernels as K
-from ..core.atomicio import atomic_open, atomic_write_text
+from ..core.atomicio import atomic_open
+from ..core.jsonsafe import dump_json
 from ..params import AERO_NAMES, Parameters, preset
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
@@ -446,7 +447,7 @@ def _prepare_out_dir(out_dir: Path, study: Study, overwrite: bool):
     for p in stale:
         with contextlib.suppress(FileNotFoundError):
             p.unlink()
-    atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
+    dump_json(manifest, path)
 
 
 # --------------------------------------------------------------------------- engines

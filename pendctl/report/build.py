@@ -27,7 +27,6 @@ takes about a minute, so it is not run as a doctest::
 from __future__ import annotations
 
 import contextlib
-import json
 import shutil
 import sys
 import time
@@ -35,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.atomicio import atomic_write_text
+from ..core.jsonsafe import dumps
 from .cache import ResultCache, _versions
 from .context import BuildContext, BuildSettings
 from .document import Report
@@ -355,22 +355,15 @@ def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
     json_path = out / f"{REPORT_NAME}.json"
     start = bar.start("numbers (JSON)")
     wall = time.perf_counter() - wall0
-    atomic_write_text(
-        json_path,
-        json.dumps(
-            json_safe(
-                {
-                    "settings": {"fast": settings.fast, "preset": settings.preset},
-                    "versions": _versions(),
-                    "sections": numbers,
-                    "cached": cached,
-                    "timings_s": timings,
-                    "wall_time_s": wall,
-                }
-            ),
-            indent=1,
-        ),
-    )
+    summary = {
+        "settings": {"fast": settings.fast, "preset": settings.preset},
+        "versions": _versions(),
+        "sections": numbers,
+        "cached": cached,
+        "timings_s": timings,
+        "wall_time_s": wall,
+    }
+    atomic_write_text(json_path, dumps(summary, indent=1, nonfinite="null"))
     bar.done(start)
     if progress:
         print(f"report: {html_path} ({wall:.1f} s)", file=sys.stderr, flush=True)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.jsonsafe import to_json
 from .context import CASE_EFFECT, CASE_MAGNITUDE, CASE_SEED, BuildContext
 from .document import Report
 from .figures import (
@@ -34,21 +35,11 @@ __all__ = ["Section", "SECTIONS", "json_safe"]
 
 # --------------------------------------------------------------------------- helpers
 def json_safe(obj):
-    """Plain JSON types: numpy to Python, NaN/inf to None, complex to [re, im], tuples to lists."""
-    if isinstance(obj, dict):
-        return {str(k): json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple | np.ndarray):
-        return [json_safe(v) for v in obj]
-    if isinstance(obj, bool | np.bool_):
-        return bool(obj)
-    if isinstance(obj, int | np.integer):
-        return int(obj)
-    if isinstance(obj, complex | np.complexfloating):
-        return [json_safe(float(obj.real)), json_safe(float(obj.imag))]
-    if isinstance(obj, float | np.floating):
-        value = float(obj)
-        return value if math.isfinite(value) else None
-    return obj
+    """Plain JSON types: numpy to Python, NaN/inf to None, complex to [re, im], tuples to lists.
+
+    :func:`pendctl.core.jsonsafe.to_json` with ``nonfinite="null"``.
+    """
+    return to_json(obj, nonfinite="null")
 
 
 def _figure_of(obj):
