@@ -58,11 +58,12 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
-from ._io import atomic_open, atomic_write_text
+from .core.atomicio import atomic_open, atomic_write_text
+from .core.oscillation import PeriodEstimate, oscillation_periods
+from .core.validation import format_value, is_finite_number
 from .params import PARAM_NAMES, ParameterError, Parameters, preset
 
 __all__ = [
@@ -145,14 +146,6 @@ def _to_imperial_name(column: str) -> str:
     return f"{stem}_{_SI_TO_IMPERIAL[suffix]}" if stem and suffix in _SI_TO_IMPERIAL else column
 
 
-def _finite_number(value) -> bool:
-    return (
-        isinstance(value, (int, float, np.number))
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
-
-
 # --------------------------------------------------------------------------- winds
 def resolve_wind_to_plane(north, east, azimuth_deg):
     """Resolve north/east winds into the oscillation plane.
@@ -202,89 +195,11 @@ def plane_wind_to_north_east(wind_plane, wind_perp, azimuth_deg):
 
 
 def _check_azimuth(value, what: str) -> float:
-    if not _finite_number(value):
-        raise FlightDataError(f"{what}: expected a finite number of degrees, got {value!r}")
+    if not is_finite_number(value):
+        raise FlightDataError(
+            f"{what}: expected a finite number of degrees, got {format_value(value)}"
+        )
     return float(value)
-
-
-# ------------------------------------------------------------------ period estimate
-class PeriodEstimate(NamedTuple):
-    """Oscillation period found in a swing-angle record.
-
-    Attributes
-    ----------
-    period_s : float
-        Median spacing of same-direction zero crossings (NaN with fewer than two
-        crossings of one direction).
-    n_periods : float
-        Record duration over ``period_s``; without a period, half the number of
-        crossings (each period crosses zero twice).
-    n_crossings : int
-        Zero crossings (both directions) of the de-meaned signal, with hysteresis.
-    """
-
-    period_s: float
-    n_periods: float
-    n_crossings: int
-
-
-def oscillation_periods(time_s, theta_rad, hysteresis: float = 0.25) -> PeriodEstimate:
-    """Count the oscillation periods in a swing-angle record.
-
-    The mean is removed; a crossing counts only when the signal passes from below
-    ``-h`` to above ``+h`` (or back), ``h = hysteresis * std(theta)``, so noise around
-    zero does not add crossings; its time is the linearly interpolated zero crossing
-    just before the signal clears the band.
-
-    Parameters
-    ----------
-    time_s, theta_rad : array_like
-        Sample times (increasing) and swing angle.
-    hysteresis : float
-        Half-width of the dead band in units of the signal's standard deviation.
-
-    Returns
-    -------
-    PeriodEstimate
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.linspace(0.0, 100.0, 2001)
-    >>> est = oscillation_periods(t, 0.3 + 0.1 * np.sin(2 * np.pi * t / 20.0))
-    >>> round(est.period_s, 6), round(est.n_periods, 6), est.n_crossings
-    (20.0, 5.0, 9)
-    """
-    t = np.asarray(time_s, dtype=float)
-    x = np.asarray(theta_rad, dtype=float)
-    x = x - x.mean()
-    band = hysteresis * float(np.std(x))
-    if x.size < 3 or band == 0.0:
-        return PeriodEstimate(math.nan, 0.0, 0)
-    state = np.zeros(x.size, dtype=np.int8)
-    state[x > band] = 1
-    state[x < -band] = -1
-    outside = np.flatnonzero(state)
-    side = state[outside]
-    flips = np.flatnonzero(np.diff(side) != 0)
-    arrival = outside[flips + 1]  # first sample past the band after a flip
-    rising = side[flips + 1] > 0
-
-    def crossing_times(sign_change: np.ndarray, arrivals: np.ndarray) -> np.ndarray:
-        # the last sign change before the signal clears the band
-        i = sign_change[np.searchsorted(sign_change, arrivals, side="left") - 1]
-        return t[i] - x[i] * (t[i + 1] - t[i]) / (x[i + 1] - x[i])
-
-    up_changes = np.flatnonzero((x[:-1] <= 0.0) & (x[1:] > 0.0))
-    down_changes = np.flatnonzero((x[:-1] >= 0.0) & (x[1:] < 0.0))
-    up = crossing_times(up_changes, arrival[rising])
-    down = crossing_times(down_changes, arrival[~rising])
-    n_crossings = int(up.size + down.size)
-    spacings = np.concatenate([np.diff(up), np.diff(down)])
-    if spacings.size == 0:
-        return PeriodEstimate(math.nan, 0.5 * n_crossings, n_crossings)
-    period_s = float(np.median(spacings))
-    return PeriodEstimate(period_s, float((t[-1] - t[0]) / period_s), n_crossings)
 
 
 # ---------------------------------------------------------------------- FlightData
@@ -494,8 +409,10 @@ class FlightData:
         start = self.time_s[0] if t_start_s is None else t_start_s
         end = self.time_s[-1] if t_end_s is None else t_end_s
         for what, value in (("t_start_s", start), ("t_end_s", end)):
-            if not _finite_number(value):
-                raise FlightDataError(f"{label}: window {what}: expected a number, got {value!r}")
+            if not is_finite_number(value):
+                raise FlightDataError(
+                    f"{label}: window {what}: expected a number, got {format_value(value)}"
+                )
         if not start < end:
             raise FlightDataError(
                 f"{label}: window [{start:g}, {end:g}] s: t_start_s must be < t_end_s"
@@ -533,8 +450,10 @@ class FlightData:
         >>> f.time_s.tolist(), f.theta_rad.tolist()
         ([0.0, 0.5, 1.0, 1.5, 2.0], [0.0, 1.0, 2.0, 3.0, 4.0])
         """
-        if not _finite_number(dt_s) or dt_s <= 0.0:
-            raise FlightDataError(f"{self._label}: resample dt_s: expected > 0, got {dt_s!r}")
+        if not is_finite_number(dt_s) or dt_s <= 0.0:
+            raise FlightDataError(
+                f"{self._label}: resample dt_s: expected > 0, got {format_value(dt_s)}"
+            )
         # a hair of slack so that a span of exactly k steps keeps its last sample
         count = int(math.floor(self.duration_s / dt_s * (1.0 + 1e-12))) + 1
         if count < 2:
@@ -627,17 +546,23 @@ def _validate_metadata(meta: dict, label: str) -> dict:
     n_chutes = meta.get("n_chutes")
     if n_chutes is not None:
         if isinstance(n_chutes, bool) or not isinstance(n_chutes, (int, np.integer)):
-            raise FlightDataError(f"{label}: key 'n_chutes': expected an integer, got {n_chutes!r}")
+            raise FlightDataError(
+                f"{label}: key 'n_chutes': expected an integer, got {format_value(n_chutes)}"
+            )
         if n_chutes < 1:
-            raise FlightDataError(f"{label}: key 'n_chutes': must be >= 1, got {n_chutes!r}")
+            raise FlightDataError(
+                f"{label}: key 'n_chutes': must be >= 1, got {format_value(n_chutes)}"
+            )
         out["n_chutes"] = int(n_chutes)
     azimuth = meta.get("plane_azimuth_deg")
     if azimuth is not None:
         out["plane_azimuth_deg"] = _check_azimuth(azimuth, f"{label}: key 'plane_azimuth_deg'")
     rho = meta.get("rho_slug_ft3")
     if rho is not None:
-        if not _finite_number(rho) or rho <= 0.0:
-            raise FlightDataError(f"{label}: key 'rho_slug_ft3': expected > 0, got {rho!r}")
+        if not is_finite_number(rho) or rho <= 0.0:
+            raise FlightDataError(
+                f"{label}: key 'rho_slug_ft3': expected > 0, got {format_value(rho)}"
+            )
         out["rho_slug_ft3"] = float(rho)
     params = meta.get("params") or {}
     if not isinstance(params, dict):
@@ -648,9 +573,9 @@ def _validate_metadata(meta: dict, label: str) -> dict:
             raise FlightDataError(
                 f"{label}: [params] key '{key}': unknown parameter; known: {', '.join(PARAM_NAMES)}"
             )
-        if not _finite_number(value):
+        if not is_finite_number(value):
             raise FlightDataError(
-                f"{label}: [params] key '{key}': expected a number, got {value!r}"
+                f"{label}: [params] key '{key}': expected a number, got {format_value(value)}"
             )
         clean[key] = int(value) if key == "n_chutes" else float(value)
         top = out.get(key)
@@ -836,8 +761,10 @@ def read_flight(
     label = str(path)
     if kind not in _KINDS:
         raise FlightDataError(f"kind: expected one of {', '.join(_KINDS)}, got {kind!r}")
-    if not _finite_number(min_periods) or min_periods < 0:
-        raise FlightDataError(f"min_periods: expected a number >= 0, got {min_periods!r}")
+    if not is_finite_number(min_periods) or min_periods < 0:
+        raise FlightDataError(
+            f"min_periods: expected a number >= 0, got {format_value(min_periods)}"
+        )
     header, header_line, cells, lines = _read_table(path, label)
     where_header = f"{label}: line {header_line} (header)"
 
@@ -1019,7 +946,7 @@ def write_flight(flight: FlightData, path, *, si: bool = False) -> Path:
                 row, j = (int(k) for k in np.argwhere(bad)[0])
                 raise FlightDataError(
                     f"{path}: row {start + row + 1}, column '{names[j]}': non-finite value "
-                    f"{block[row, j]!r} cannot be written"
+                    f"{format_value(block[row, j])} cannot be written"
                 )
             handle.write("".join(",".join(map(repr, r)) + "\n" for r in block.tolist()))
 

@@ -39,8 +39,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..flightdata import FlightData, oscillation_periods
-from ..params import AERO_NAMES, Parameters, preset
+from ..core.jsonsafe import to_json
+from ..core.oscillation import oscillation_periods
+from ..flightdata import FlightData
+from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, preset
 from ..simulation import Simulator, Wind
 from .metrics import fit_metrics
 from .output_error import (
@@ -66,19 +68,7 @@ __all__ = [
 OUTPUTS = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
 OUTPUT_UNITS = ("rad", "ft/s", "ft/s")
 INITIAL_STATE_NAMES = ("theta0_rad", "theta_dot0_rad_s", "u_air0_fps", "w_air0_fps")
-
-#: Physical bounds of the free parameters (the estimator projects steps onto them).
-DEFAULT_BOUNDS = {
-    "CA0": (0.05, 3.0),
-    "CA_alpha": (-3.0, 3.0),
-    "alpha_o": (0.02, 1.2),
-    "CN_alpha": (0.005, 5.0),
-    "CN_alphadot": (-10.0, 10.0),
-    "theta0_rad": (-1.5, 1.5),
-    "theta_dot0_rad_s": (-1.5, 1.5),
-    "u_air0_fps": (-150.0, 150.0),
-    "w_air0_fps": (0.5, 300.0),
-}
+# DEFAULT_BOUNDS lives in pendctl.params beside the parameters; it stays importable here.
 
 
 def transient_end_s(time_s) -> float:
@@ -427,7 +417,7 @@ class IdentificationResult:
         """The cli.md ``identify`` JSON: parameters, converged, iterations, cost, fit."""
 
         def num(x):
-            return float(x) if math.isfinite(float(x)) else None
+            return to_json(float(x), nonfinite="null")
 
         return {
             "parameters": {
@@ -479,10 +469,11 @@ class IdentificationResult:
 
 
 def _json_fit(fit):
-    return {
-        ch: {k: (float(v) if math.isfinite(float(v)) else None) for k, v in block.items()}
-        for ch, block in fit.items()
-    }
+    """The ``fit`` block of the JSON: every metric a float, undefined ones None."""
+    return to_json(
+        {ch: {k: float(v) for k, v in block.items()} for ch, block in fit.items()},
+        nonfinite="null",
+    )
 
 
 def plot_overlay(flight: FlightData, simulated: dict, fig=None, title=None, label="model"):
@@ -712,10 +703,10 @@ class PredictionResult:
         out = {
             "fit": _json_fit(self.fit),
             "flight": self.flight.name,
-            "initial_state": {
-                n: (float(v) if math.isfinite(v) else None)
-                for n, v in zip(INITIAL_STATE_NAMES, self.initial_state, strict=True)
-            },
+            "initial_state": to_json(
+                dict(zip(INITIAL_STATE_NAMES, map(float, self.initial_state), strict=True)),
+                nonfinite="null",
+            ),
             "parameters": {k: float(getattr(self.parameters, k)) for k in AERO_NAMES},
         }
         if self.result is not None:

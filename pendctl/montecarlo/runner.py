@@ -46,7 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_open, atomic_write_text
+from ..core.atomicio import atomic_open
+from ..core.jsonsafe import dump_json
 from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
 from ..params import AERO_NAMES, Parameters, preset
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
@@ -444,7 +445,7 @@ def _prepare_out_dir(out_dir: Path, study: Study, overwrite: bool):
     for p in stale:
         with contextlib.suppress(FileNotFoundError):
             p.unlink()
-    atomic_write_text(path, json.dumps(manifest, indent=2) + "\n")
+    dump_json(manifest, path)
 
 
 # --------------------------------------------------------------------------- engines
