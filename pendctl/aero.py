@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .core.validation import require_finite_array
 from .model.formulas import (
     axial_coefficient_cubic,
     normal_coefficient_cubic,
@@ -122,9 +123,7 @@ class TabulatedAero:
         tables = {}
         for key, values in (("CN", CN), ("CA", CA), ("CNadot", CNadot)):
             arr = np.broadcast_to(np.asarray(values, dtype=float), alpha.shape).copy()
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"{key}: table values must be finite")
-            tables[key] = arr
+            tables[key] = require_finite_array(key, arr, what="table values")
         object.__setattr__(self, "alpha_rad", alpha)
         object.__setattr__(self, "CN_table", tables["CN"])
         object.__setattr__(self, "CA_table", tables["CA"])

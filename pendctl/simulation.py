@@ -26,6 +26,8 @@ import numpy as np
 
 from .aero import TabulatedAero
 from .core.arguments import check_keywords, renamed_arguments
+from .core.oscillation import oscillation_amplitude, oscillation_period
+from .core.validation import require_finite, require_finite_array
 from .model.augmented import AUGMENTED
 from .model.formulas import (
     airspeed_from_pressure,
@@ -85,8 +87,8 @@ class Wind:
         wz = np.zeros_like(wx) if self.wind_down_fps is None else np.asarray(self.wind_down_fps)
         if t.ndim != 1 or t.size < 1 or wx.shape != t.shape or wz.shape != t.shape:
             raise ValueError("wind: time_s, wind_plane_fps and wind_down_fps must be equal 1-D")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(wx)) and np.all(np.isfinite(wz))):
-            raise ValueError("wind: values must be finite")
+        for name, values in (("time_s", t), ("wind_plane_fps", wx), ("wind_down_fps", wz)):
+            require_finite_array(f"wind {name}", values)
         if t.size > 1:
             d = np.diff(t)
             if np.any(d <= 0) or np.ptp(d) > 1e-6 * d.mean() + 1e-9:
@@ -394,15 +396,11 @@ class SimulationResult:
     @property
     def amplitude_rad(self) -> float:
         """Limit-cycle amplitude: half peak-to-peak of theta over whole periods, second half."""
-        from .identification.metrics import oscillation_amplitude
-
         return oscillation_amplitude(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
 
     @property
     def period_s(self) -> float:
         """Period from interpolated upward zero crossings over the second half of the run."""
-        from .identification.metrics import oscillation_period
-
         return oscillation_period(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
 
     def flight_columns(self) -> dict:
@@ -524,9 +522,8 @@ def simulate(
     sim = Simulator(
         params, model, duration_s, dt_s, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
     )
-    for key, val in (("theta0_rad", theta0_rad), ("theta_dot0_rad_s", theta_dot0_rad_s)):
-        if not math.isfinite(val):
-            raise ValueError(f"{key}: must be finite, got {val!r}")
+    require_finite("theta0_rad", theta0_rad)
+    require_finite("theta_dot0_rad_s", theta_dot0_rad_s)
     if initial_state is None:
         S0 = sim.default_initial_state(theta0_rad, theta_dot0_rad_s)
     else:

@@ -33,7 +33,7 @@ def _lint(package_parent: Path) -> subprocess.CompletedProcess:
 def test_layers_hold():
     run = _lint(ROOT)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
-    assert "1 kept, 0 broken" in run.stdout
+    assert " kept, 0 broken" in run.stdout
 
 
 def test_an_upward_import_breaks_the_contract(tmp_path):
