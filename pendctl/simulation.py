@@ -35,9 +35,8 @@ from .model.formulas import (
     steady_descent_pressure,
 )
 from .model.integrator import integrate_batch
-from .model.outputs import canopy_angle_of_attack, measured_outputs
 from .model.planar import FULL, P_CA0, P_CNAD, P_VSS, ROTATIONAL, PlanarModel, planar_aux
-from .models import pack_params, rotational_coefficients
+from .models import air_relative, pack_params, rotational_coefficients
 from .params import Parameters
 
 __all__ = [
@@ -347,15 +346,13 @@ class Simulator:
                 "v_lat_air_fps": np.zeros_like(th),
             }
         wx, wz = self.wind.at(self.time_s)
-        u, w, th, thd = states[..., 2], states[..., 3], states[..., 4], states[..., 5]
-        _, v_down, v_lat = measured_outputs(u, w, th, wx, wz)
-        alpha, _ = canopy_angle_of_attack(u, w, th, thd, p.R_C_ft, wx, wz)
+        air = air_relative(states, p, wx, wz)
         return {
-            "theta_rad": th,
-            "theta_dot_rad_s": thd,
-            "alpha_rad": alpha,
-            "v_down_air_fps": v_down,
-            "v_lat_air_fps": v_lat,
+            "theta_rad": states[..., 4],
+            "theta_dot_rad_s": states[..., 5],
+            "alpha_rad": air["alpha_rad"],
+            "v_down_air_fps": air["v_down_air_fps"],
+            "v_lat_air_fps": air["v_lat_air_fps"],
         }
 
 

@@ -62,8 +62,8 @@ from .planar import (
     P_WC,
     P_WL,
     PlanarModel,
-    wind_at,
-)  # fmt: skip
+    canopy_flow,
+)
 
 __all__ = [
     "Q_CL", "Q_TAU", "Q_MU", "Q_WB", "Q_ZB", "Q_KH", "Q_C5", "Q_CNAD2", "Q_RINF", "Q_TINF",
@@ -81,14 +81,11 @@ def aug_deriv(t, s, p, u, aux, out):
     """The baseline full model plus every candidate term; writes ds/dt into ``out``."""
     th = s[4]
     thd = s[5]
-    cth = math.cos(th)
-    sth = math.sin(th)
-    wx, wz = wind_at(t, u, aux)
+    cth, sth, wx, wz, vx, vz = canopy_flow(t, s, p, u, aux)
     rc = p[P_RC]
     m = p[P_MC] + p[P_ML]
     # The canopy moves along -b1 relative to the CM as the riser stretches.
     stretch_rate = s[8] * p[P_ML] / m
-    vx, vz = point_air_velocity(s[2] - wx, s[3] - wz, rc, thd, cth, sth)
     vx = vx - stretch_rate * sth
     vz = vz - stretch_rate * cth
     rho = p[P_RHO]
@@ -180,9 +177,18 @@ def start_lag_states(S0, P, U, aux):
 AUGMENTED = PlanarModel(
     "augmented",
     aug_deriv,
-    ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s", "cn_lag",
-     "stretch_ft", "stretch_rate_fps"),
+    (
+        "x_ft",
+        "z_ft",
+        "u_fps",
+        "w_fps",
+        "theta_rad",
+        "theta_dot_rad_s",
+        "cn_lag",
+        "stretch_ft",
+        "stretch_rate_fps",
+    ),
     N_Q,
     takes_inputs=True,
     prepare=start_lag_states,
-)  # fmt: skip
+)

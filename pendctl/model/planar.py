@@ -38,7 +38,7 @@ __all__ = [
     "P_CNA", "P_CNAD", "P_ML", "P_G", "P_SIGN", "P_VSS", "P_H0", "N_P",
     "FULL_STATES", "ROT_STATES", "full_deriv", "rot_deriv", "planar_aux", "PlanarModel",
     "FULL", "ROTATIONAL",
-    "aerodynamic_coefficients", "wind_at",
+    "aerodynamic_coefficients", "wind_at", "canopy_flow",
 ]  # fmt: skip
 
 # Parameter row layout (one row per trajectory in batch mode).
@@ -75,15 +75,25 @@ def wind_at(t, u, aux):
     )
 
 
+@nb.njit(cache=True, inline="always")
+def canopy_flow(t, s, p, u, aux):
+    """(cos theta, sin theta, W_x, W_z, v_x, v_z): the canopy's air-relative velocity.
+
+    From a planar state (x, z, u, w, theta, theta_dot, ...) and the trajectory's winds.
+    """
+    cth = math.cos(s[4])
+    sth = math.sin(s[4])
+    wx, wz = wind_at(t, u, aux)
+    vx, vz = point_air_velocity(s[2] - wx, s[3] - wz, p[P_RC], s[5], cth, sth)
+    return cth, sth, wx, wz, vx, vz
+
+
 @nb.njit(cache=True)
 def full_deriv(t, s, p, u, aux, out):
     """Eqs. 1-2 with the aerodynamics of docs/conventions.md; writes ds/dt into ``out``."""
     th = s[4]
     thd = s[5]
-    cth = math.cos(th)
-    sth = math.sin(th)
-    wx, wz = wind_at(t, u, aux)
-    vx, vz = point_air_velocity(s[2] - wx, s[3] - wz, p[P_RC], thd, cth, sth)
+    cth, sth, _, _, vx, vz = canopy_flow(t, s, p, u, aux)
     d_h = aux[2]
     rho = p[P_RHO] if d_h.size == 0 else np.interp(p[P_H0] - s[1], d_h, aux[3])
     q = 0.5 * rho * (vx * vx + vz * vz)
