@@ -49,11 +49,23 @@ __all__ = [
     "simulate_batch",
     "NOISE_STD",
     "MODELS",
+    "SimulationError",
+    "THETA_LIMIT_RAD",
 ]
 
 MODELS = ("full", "rotational")
 _PLANAR_MODELS = {m.name: m for m in (FULL, ROTATIONAL, AUGMENTED)}
 _SETUP_KEYWORDS = ("wind", "density", "altitude0_ft", "aero", "eq11_sign", "max_step_s")
+
+#: The planar dumbbell's domain: with |theta| beyond a quarter turn the canopies would fly
+#: below the capsule's horizontal, where neither the riser geometry nor the C_N(alpha) of
+#: Eqs. 5-6 describes a parachute in pendulum motion.
+THETA_LIMIT_RAD = math.pi / 2
+
+
+class SimulationError(ValueError):
+    """A simulation left the model's domain (non-finite state or |theta| too large)."""
+
 
 #: Default measurement-noise standard deviations added when a noise seed is given.
 NOISE_STD = {"theta_rad": 0.005, "v_down_air_fps": 0.3, "v_lat_air_fps": 0.3}
@@ -515,12 +527,21 @@ def simulate(
     Returns
     -------
     SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        When the state becomes non-finite or |theta| reaches pi/2
+        (:data:`THETA_LIMIT_RAD`): the error names the time and the state.
+    ValueError
+        For invalid arguments, e.g. ``theta0_rad`` beyond pi (degrees by mistake).
     """
     sim = Simulator(
         params, model, duration_s, dt_s, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
     )
     require_finite("theta0_rad", theta0_rad)
     require_finite("theta_dot0_rad_s", theta_dot0_rad_s)
+    _check_initial_angle(float(theta0_rad))
     if initial_state is None:
         S0 = sim.default_initial_state(theta0_rad, theta_dot0_rad_s)
     else:
@@ -531,6 +552,7 @@ def simulate(
                 f"({', '.join(sim.state_names)})"
             )
     states = sim.run(S0=S0[None, :])[0]
+    _check_domain(sim, states)
     outputs = sim.outputs(states)
     if model == "full":
         wx, wz = sim.wind.at(sim.time_s)
@@ -556,6 +578,46 @@ def simulate(
         eq11_sign=eq11_sign,
         noise_seed=noise_seed,
         measured=measured,
+    )
+
+
+def _check_initial_angle(theta0_rad: float) -> None:
+    if abs(theta0_rad) > math.pi:
+        raise ValueError(
+            f"theta0_rad: {theta0_rad:g} rad is more than half a turn; degrees by mistake? "
+            f"({theta0_rad:g} deg = {math.radians(theta0_rad):.6g} rad)"
+        )
+    if abs(theta0_rad) >= THETA_LIMIT_RAD:
+        raise ValueError(
+            f"theta0_rad: {theta0_rad:g} rad is outside the model's domain "
+            f"|theta| < pi/2 = {THETA_LIMIT_RAD:.6g} rad"
+        )
+
+
+def _check_domain(sim: Simulator, states: np.ndarray) -> None:
+    """Raise SimulationError at the first sample where the run left the model's domain."""
+    theta = states[:, sim.state_names.index("theta_rad")]
+    finite = np.all(np.isfinite(states), axis=1)
+    inside = finite & (np.abs(np.where(finite, theta, 0.0)) < THETA_LIMIT_RAD)
+    if inside.all():
+        return
+    i = int(np.argmin(inside))
+    t = sim.time_s[i]
+    if not finite[i]:
+        bad = [n for n, v in zip(sim.state_names, states[i], strict=True) if not math.isfinite(v)]
+        if i == 0:
+            raise SimulationError(
+                f"the {sim.model} model's initial state is not finite ({', '.join(bad)}); "
+                f"check the parameters (steady descent V_ss = {sim.params.V_ss_fps:.6g} ft/s)"
+            )
+        raise SimulationError(
+            f"the {sim.model} model diverged: {', '.join(bad)} non-finite at t = {t:g} s "
+            f"(last finite theta {float(theta[max(i - 1, 0)]):.4g} rad at t = "
+            f"{sim.time_s[max(i - 1, 0)]:g} s); check the parameters and max_step_s"
+        )
+    raise SimulationError(
+        f"the {sim.model} model left its domain at t = {t:g} s: theta = {float(theta[i]):.4g} rad, "
+        f"beyond |theta| < pi/2 (the cluster tumbles); check the parameters"
     )
 
 

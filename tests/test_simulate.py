@@ -5,7 +5,15 @@ import pytest
 
 import pendctl
 from pendctl.aero import TabulatedAero
-from pendctl.simulation import Simulator, Wind, simulate, simulate_batch, standard_density_table
+from pendctl.simulation import (
+    THETA_LIMIT_RAD,
+    SimulationError,
+    Simulator,
+    Wind,
+    simulate,
+    simulate_batch,
+    standard_density_table,
+)
 
 from . import reference_model as ref
 
@@ -170,3 +178,47 @@ def test_noise_is_seeded_and_leaves_truth():
     np.testing.assert_array_equal(a.flight_columns()["theta_rad"], b.flight_columns()["theta_rad"])
     resid = a.flight_columns()["theta_rad"] - a.theta_rad
     assert 0.003 < np.std(resid) < 0.007
+
+
+def test_angles_in_degrees_or_outside_the_domain_are_refused():
+    with pytest.raises(ValueError, match="degrees by mistake.*15 deg = 0.261799 rad"):
+        simulate(P, "full", 10.0, theta0_rad=15.0)
+    with pytest.raises(ValueError, match=r"outside the model's domain \|theta\| < pi/2"):
+        simulate(P, "full", 10.0, theta0_rad=3.0)
+
+
+def test_a_diverging_run_raises_naming_the_time_and_the_state():
+    """A huge axial coefficient blows the state up in the first step; nothing is returned."""
+    with pytest.raises(SimulationError, match=r"diverged: .*theta_rad.* non-finite at t = 0\.1 s"):
+        simulate(P.replace(CA0=1e308), "full", 20.0)
+    with pytest.raises(SimulationError, match=r"initial state is not finite \(w_fps\)"):
+        simulate(P.replace(rho_slug_ft3=1e-308), "full", 20.0)
+
+
+def test_a_tumbling_run_raises_at_the_quarter_turn():
+    """A strongly destabilising C_Nadot with a weak C_N slope grows the swing past pi/2
+    within seconds (at C_Nadot = 12 the cycle still closes at 1.567 rad, just inside);
+    the error gives the first sample beyond the limit."""
+    weak = P.replace(CN_alphadot=15.0, CN_alpha=0.05)
+    with pytest.raises(SimulationError, match=r"left its domain at t = 4 s: theta = -1\.586 rad"):
+        simulate(weak, "rotational", 300.0, theta0_rad=0.3)
+    inside = simulate(
+        P.replace(CN_alphadot=12.0, CN_alpha=0.05), "rotational", 300.0, theta0_rad=0.3
+    )
+    assert 1.5 < inside.amplitude_rad < THETA_LIMIT_RAD
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--theta0", "15"], "degrees by mistake"),
+        (["--param", "CN_alpha=-0.25", "--duration", "50"], "the full model diverged"),
+    ],
+)
+def test_cli_simulate_refuses_and_writes_nothing(tmp_path, capsys, argv, message):
+    from pendctl.cli import main
+
+    out = tmp_path / "run.csv"
+    assert main(["simulate", *argv, "--out", str(out), "--json", str(tmp_path / "r.json")]) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
