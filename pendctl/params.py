@@ -42,6 +42,7 @@ __all__ = [
     "ParameterError",
     "preset",
     "PRESETS",
+    "as_parameters",
     "load_toml",
     "save_toml",
 ]
@@ -282,6 +283,29 @@ def preset(name: str) -> Parameters:
         raise ParameterError(
             f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}"
         ) from None
+
+
+def as_parameters(params, name: str = "params") -> Parameters:
+    """A parameter set from a Parameters object, a preset name or a TOML file path.
+
+    Every public function that takes a parameter set accepts these three forms.
+
+    Examples
+    --------
+    >>> as_parameters("stable") == preset("stable")
+    True
+    """
+    if isinstance(params, Parameters):
+        return params
+    if isinstance(params, (str, Path)):
+        if str(params).endswith(".toml"):
+            return load_toml(params)
+        if isinstance(params, str):
+            return preset(params)
+    raise ParameterError(
+        f"{name}: expected a Parameters object, a preset name ({', '.join(PRESETS)}) or a "
+        f"TOML file, got {type(params).__name__}"
+    )
 
 
 def load_toml(path) -> Parameters:

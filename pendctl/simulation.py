@@ -37,7 +37,7 @@ from .model.formulas import (
 from .model.integrator import integrate_batch
 from .model.planar import FULL, P_CA0, P_CNAD, P_VSS, ROTATIONAL, PlanarModel, planar_aux
 from .models import air_relative, pack_params, rotational_coefficients
-from .params import Parameters
+from .params import Parameters, as_parameters
 
 __all__ = [
     "Wind",
@@ -187,8 +187,9 @@ class Simulator:
 
     Parameters
     ----------
-    params : Parameters
-        Template parameter set; batch rows may override the aerodynamic parameters.
+    params : Parameters, str or path
+        Template parameter set (or a preset name or TOML file); batch rows may override
+        the aerodynamic parameters.
     model : {"full", "rotational", "augmented"} or PlanarModel
         The model of :mod:`pendctl.model` to integrate. ``"augmented"`` is the full model
         with the diagnosis' candidate terms (parameter rows of
@@ -223,6 +224,7 @@ class Simulator:
         eq11_sign: bool = False,
         max_step_s: float = 0.05,
     ):
+        params = as_parameters(params)
         spec = _PLANAR_MODELS.get(model) if isinstance(model, str) else model
         if not isinstance(spec, PlanarModel):
             raise ValueError(f"model: must be one of {tuple(_PLANAR_MODELS)}, got {model!r}")
@@ -500,8 +502,8 @@ def simulate(
 
     Parameters
     ----------
-    params : Parameters
-        Parameter set (e.g. ``pendctl.preset("cdt311")``).
+    params : Parameters, str or path
+        Parameter set (e.g. ``pendctl.preset("cdt311")``), a preset name or a TOML file.
     model : {"full", "rotational"}
     duration_s : float
         Length, s.
@@ -536,6 +538,7 @@ def simulate(
     ValueError
         For invalid arguments, e.g. ``theta0_rad`` beyond pi (degrees by mistake).
     """
+    params = as_parameters(params)
     sim = Simulator(
         params, model, duration_s, dt_s, wind, density, altitude0_ft, aero, eq11_sign, max_step_s
     )

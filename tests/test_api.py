@@ -54,3 +54,16 @@ def test_both_spellings_or_an_unknown_keyword_is_a_type_error():
         simulate_batch(p, np.zeros((1, 2)), model="rotational", duration_s=1.0, densty="x")
     with pytest.raises(TypeError, match="unexpected keyword argument 'theta_0'"):
         simulate(p, theta_0=0.1)
+
+
+def test_a_preset_name_or_toml_file_stands_for_a_parameter_set(tmp_path):
+    by_name = simulate("cdt311", model="rotational", duration_s=30.0)
+    by_object = simulate(pendctl.preset("cdt311"), model="rotational", duration_s=30.0)
+    np.testing.assert_array_equal(by_name.theta_rad, by_object.theta_rad)
+    path = tmp_path / "stable.toml"
+    pendctl.save_toml(pendctl.preset("stable"), path)
+    assert Simulator(path, "rotational", duration_s=1.0).params == pendctl.preset("stable")
+    with pytest.raises(pendctl.ParameterError, match="params: expected a Parameters object"):
+        simulate(5)
+    with pytest.raises(pendctl.ParameterError, match="unknown preset 'cdt31'"):
+        simulate("cdt31")

@@ -69,7 +69,7 @@ import numpy as np
 
 from ..core.jsonsafe import to_json
 from ..models import RotationalCoefficients, rotational_coefficients
-from ..params import Parameters
+from ..params import Parameters, as_parameters
 from ..simulation import SimulationResult, simulate
 from .describing import DescribingFunctionResponse, parachute_describing_function
 from .limit_cycle import MODELS, LimitCycle, NoLimitCycleError, find_limit_cycle
@@ -620,8 +620,8 @@ def analyze(
 
     Parameters
     ----------
-    params : Parameters
-        Parameter set, e.g. ``pendctl.preset("cdt311")``.
+    params : Parameters, str or path
+        Parameter set, e.g. ``pendctl.preset("cdt311")``, a preset name or a TOML file.
     eq11_sign : bool
         Use the unsteady-term sign printed in Eq. 11 (Table 2 is then stable: no cycle).
     include : sequence of str
@@ -647,10 +647,7 @@ def analyze(
     >>> round(an.limit_cycle["rotational"].amplitude_rad, 3)
     0.3
     """
-    if not isinstance(params, Parameters):
-        raise ValueError(
-            f"params: expected a pendctl Parameters object, got {type(params).__name__}"
-        )
+    params = as_parameters(params)
     if isinstance(include, str):
         include = (include,)
     include = tuple(include)
