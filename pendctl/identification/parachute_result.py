@@ -1,0 +1,215 @@
+"""What identifying or predicting a parachute flight returns: results, report, JSON, fit.
+
+:class:`IdentificationResult` is the identified model of one flight (its Table 2: the
+estimates, their standard errors, the fit and the growing-horizon stages), with its text
+report, the docs/cli.md ``identify`` JSON and its figures; :class:`PredictionResult` is a
+flight predicted with given parameters (the ``predict`` JSON). Both carry the ``fit``
+block of :func:`fit_block`: per-channel rms and the theta amplitude and frequency errors,
+taken after :func:`transient_end_s`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.jsonsafe import to_json
+from ..flightdata import FlightData
+from ..params import AERO_NAMES, Parameters
+from .flight_model import INITIAL_STATE_NAMES, OUTPUTS, FlightModel
+from .metrics import fit_metrics
+from .output_error import OutputErrorResult
+from .parachute_plots import plot_aero_curves, plot_overlay
+
+__all__ = [
+    "IdentificationResult",
+    "PredictionResult",
+    "fit_block",
+    "outputs_dict",
+    "transient_end_s",
+]
+
+
+def transient_end_s(time_s) -> float:
+    """Start of the amplitude/frequency comparison: 30 s in, or a quarter of a short record.
+
+    The paper's model and flight differ in the first 15 s or so (Fig. 4); the amplitude of
+    cli.md is taken "after the transient".
+    """
+    t = np.asarray(time_s)
+    return float(t[0] + min(30.0, 0.25 * (t[-1] - t[0])))
+
+
+def outputs_dict(y) -> dict:
+    """The columns of an output array ``y`` (N, 3) by channel name (:data:`OUTPUTS`)."""
+    return {k: y[:, i] for i, k in enumerate(OUTPUTS)}
+
+
+def fit_block(model: FlightModel, y) -> dict:
+    """The cli.md ``fit`` block of outputs ``y`` against ``model``'s flight, after the transient."""
+    return fit_metrics(
+        model.time_s,
+        outputs_dict(model.z),
+        outputs_dict(y),
+        t_start=transient_end_s(model.time_s),
+    )
+
+
+@dataclass(repr=False)
+class IdentificationResult:
+    """The identified parachute model for one flight (the Table 2 of that flight).
+
+    Attributes
+    ----------
+    parameters : Parameters
+        The input parameter set with the estimated aerodynamic parameters.
+    estimates : dict
+        ``name -> (estimate, stderr, stderr_colored)`` of the free parameters.
+    result : OutputErrorResult
+        The generic estimator's result (covariances, correlations, history...).
+    fit : dict
+        Per-channel rms, theta amplitude and frequency errors (the cli.md ``fit`` block).
+    simulated : dict
+        Model outputs on the flight's time grid at the estimate.
+    flight : FlightData
+    model : FlightModel
+        The model of the whole record at the estimate's settings.
+    stages : list of dict
+        The growing-horizon stages (``t_end_s``, ``iterations``, ``model_evaluations``,
+        ``converged``, ``message``), the last one on the whole record.
+    """
+
+    parameters: Parameters
+    estimates: dict
+    result: OutputErrorResult
+    fit: dict
+    simulated: dict
+    flight: FlightData
+    model: FlightModel = field(repr=False)
+    stages: list = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        return bool(self.result.converged)
+
+    @property
+    def iterations(self) -> int:
+        return int(self.result.iterations)
+
+    @property
+    def cost(self) -> float:
+        return float(self.result.cost)
+
+    @property
+    def initial_state(self) -> np.ndarray:
+        return self.model.full_vectors(self.result.parameters)[0, 5:]
+
+    def report(self) -> str:
+        """The fit report: estimates, standard errors, percent errors, correlations."""
+        lines = [f"Output-error identification, flight {self.flight.name}", ""]
+        if len(self.stages) > 1:
+            lines.append(
+                "Growing horizon (end time: iterations): "
+                + ", ".join(
+                    f"{s['t_end_s']:.0f} s: {s['iterations']}"
+                    + ("" if s["converged"] else " (not converged)")
+                    for s in self.stages
+                )
+            )
+        lines.append(self.result.report())
+        lines.append("")
+        lines.append("Fit (after the transient):")
+        th = self.fit["theta_rad"]
+        lines.append(
+            f"  theta rms {th['rms']:.4g} rad, amplitude error {th['amplitude_error_pct']:+.2f} %,"
+            f" frequency error {th['frequency_error_pct']:+.2f} %"
+        )
+        for k in OUTPUTS[1:]:
+            lines.append(f"  {k} rms {self.fit[k]['rms']:.4g}")
+        return "\n".join(lines)
+
+    def __repr__(self):
+        body = ", ".join(f"{k}={v[0]:.4g}±{v[2]:.2g}" for k, v in self.estimates.items())
+        return f"IdentificationResult({self.flight.name}: {body}; converged={self.converged})"
+
+    def to_dict(self) -> dict:
+        """The cli.md ``identify`` JSON: parameters, converged, iterations, cost, fit."""
+
+        def num(x):
+            return to_json(float(x), nonfinite="null")
+
+        return {
+            "parameters": {
+                k: {"estimate": num(e), "stderr": num(s), "stderr_colored": num(sc)}
+                for k, (e, s, sc) in self.estimates.items()
+            },
+            "converged": self.converged,
+            "iterations": self.iterations,
+            "cost": num(self.cost),
+            "message": self.result.message,
+            "fit": _json_fit(self.fit),
+            "flight": self.flight.name,
+            "window_s": [float(self.flight.time_s[0]), float(self.flight.time_s[-1])],
+            "n_samples": self.flight.n_samples,
+            "initial_state": dict(
+                zip(INITIAL_STATE_NAMES, map(num, self.initial_state), strict=True)
+            ),
+            "stages": self.stages,
+            "table1": self.parameters.to_dict(),
+        }
+
+    def plot(self, fig=None, title=None):
+        """Identified model vs flight data: theta, V_n3,air, V_lat,air (Figs. 4 and 9)."""
+        return plot_overlay(self.flight, self.simulated, fig=fig, title=title)
+
+    def plot_curves(self, database=None, fig=None):
+        """Identified C_N, C_Nadot and C_A against alpha beside a database curve (Figs. 5-7)."""
+        return plot_aero_curves(self.parameters, database=database, fig=fig)
+
+
+def _json_fit(fit):
+    """The ``fit`` block of the JSON: every metric a float, undefined ones None."""
+    return to_json(
+        {ch: {k: float(v) for k, v in block.items()} for ch, block in fit.items()},
+        nonfinite="null",
+    )
+
+
+@dataclass(repr=False)
+class PredictionResult:
+    """A flight predicted with given aerodynamic parameters (its own initial state fitted)."""
+
+    parameters: Parameters
+    fit: dict
+    simulated: dict
+    flight: FlightData
+    initial_state: np.ndarray
+    result: OutputErrorResult | None
+
+    def to_dict(self) -> dict:
+        """The cli.md ``predict`` JSON: the ``fit`` block, plus the fitted initial state."""
+        out = {
+            "fit": _json_fit(self.fit),
+            "flight": self.flight.name,
+            "initial_state": to_json(
+                dict(zip(INITIAL_STATE_NAMES, map(float, self.initial_state), strict=True)),
+                nonfinite="null",
+            ),
+            "parameters": {k: float(getattr(self.parameters, k)) for k in AERO_NAMES},
+        }
+        if self.result is not None:
+            out["initial_state_converged"] = bool(self.result.converged)
+            out["message"] = self.result.message
+        return out
+
+    def plot(self, fig=None, title=None):
+        return plot_overlay(self.flight, self.simulated, fig=fig, title=title, label="prediction")
+
+    def __repr__(self):
+        th = self.fit["theta_rad"]
+        return (
+            f"PredictionResult({self.flight.name}: amplitude error "
+            f"{th['amplitude_error_pct']:+.1f} %, "
+            f"frequency error {th['frequency_error_pct']:+.1f} %)"
+        )
