@@ -4,6 +4,11 @@ The estimator is model-generic (:class:`OutputErrorEstimator`: a callable
 ``parameters -> simulated outputs``); the uncertainty tools give Cramer-Rao and
 colored-residual standard errors; :mod:`.metrics` holds the rms and model-vs-data
 errors; the oscillation measures come from :mod:`pendctl.core.oscillation`.
+
+The parachute layer: :mod:`.parachute` (``identify``, ``predict``) over
+:mod:`.flight_model` (the model of one flight for the estimator), :mod:`.growing_horizon`
+(the stage schedule), :mod:`.parachute_result` (results, report, JSON) and
+:mod:`.parachute_plots` (figures).
 """
 
 from ..core.oscillation import (
