@@ -67,3 +67,14 @@ def test_a_preset_name_or_toml_file_stands_for_a_parameter_set(tmp_path):
         simulate(5)
     with pytest.raises(pendctl.ParameterError, match="unknown preset 'cdt31'"):
         simulate("cdt31")
+
+
+def test_identify_reads_a_flight_file_given_by_path(tmp_path):
+    flight = pendctl.synthetic_flight("cdt311", duration_s=60.0)
+    path = tmp_path / "flight.csv"
+    pendctl.write_flight(flight, path)
+    from_path = pendctl.identify(path, "cdt311", horizon_periods=None, max_iterations=2)
+    from_object = pendctl.identify(
+        pendctl.read_flight(path), "cdt311", horizon_periods=None, max_iterations=2
+    )
+    assert from_path.estimates == from_object.estimates

@@ -33,11 +33,12 @@ True
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
-from ..flightdata import FlightData
-from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, preset
+from ..flightdata import FlightData, read_flight
+from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, as_parameters, preset
 from .flight_model import INITIAL_STATE_NAMES, OUTPUTS, FlightModel
 from .flight_model import OUTPUT_UNITS as OUTPUT_UNITS  # re-exported
 from .growing_horizon import STAGE_MAX_ITERATIONS as STAGE_MAX_ITERATIONS  # re-exported
@@ -71,13 +72,13 @@ def _resolve_params(flight, params):
     """The start parameter set of ``identify``: as given, a preset name, or the sidecar's."""
     if params is None:
         return flight.parameters()
-    if isinstance(params, str):
+    if isinstance(params, str) and not params.endswith(".toml"):
         return flight.parameters(base=preset(params))
-    return params
+    return as_parameters(params)
 
 
 def identify(
-    flight: FlightData,
+    flight: FlightData | str | Path,
     params: Parameters | str | None = None,
     *,
     estimate_initial_state: bool = True,
@@ -91,9 +92,10 @@ def identify(
 
     Parameters
     ----------
-    flight : FlightData
-        The pendulum portion of a flight (use ``flight.window`` to select it).
-    params : Parameters or preset name, optional
+    flight : FlightData or path
+        The pendulum portion of a flight (use ``flight.window`` to select it), or a
+        flight-data CSV (docs/flight-data.md) to read.
+    params : Parameters, preset name or TOML path, optional
         Table 1 values and start values; default the flight's sidecar over ``cdt311``.
     estimate_initial_state : bool
         Estimate (theta0, theta_dot0, u_air0, w_air0) with the parameters (default), or
@@ -133,6 +135,8 @@ def identify(
     >>> abs(est.estimates["CN_alpha"][0] - 0.40) < 3 * est.estimates["CN_alpha"][2]
     True
     """
+    if isinstance(flight, (str, Path)):
+        flight = read_flight(flight)
     params = _resolve_params(flight, params)
     free = tuple(free_aero) + (INITIAL_STATE_NAMES if estimate_initial_state else ())
     model, result, stages = fit_growing_horizon(
