@@ -2,6 +2,8 @@
 
 Submodules
 ----------
+arguments
+    Keyword hygiene of the public API: deprecated spellings, unknown keywords.
 atomicio
     Atomic file writes (a file holds its old or its complete new content).
 jsonsafe
