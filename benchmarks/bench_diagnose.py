@@ -9,8 +9,8 @@ from __future__ import annotations
 import time
 
 from pendctl.diagnosis import diagnose
-from pendctl.diagnosis.gapbench import population_prior
-from pendctl.diagnosis.truth import make_case
+from pendctl.gapbench.bench import population_prior
+from pendctl.gapbench.cases import make_case
 
 
 def run():

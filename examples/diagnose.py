@@ -15,7 +15,7 @@ pendctl.read_flight("b.csv"))``.
 import argparse
 
 from pendctl.diagnosis import diagnose
-from pendctl.diagnosis.truth import make_case
+from pendctl.gapbench.cases import make_case
 
 
 def main(argv=None):

@@ -12,7 +12,7 @@ The console entry points (shared/spec/cli.md):
 """
 
 from .analysis import analyze
-from .diagnosis import diagnose
+from .diagnosis.api import diagnose
 from .flightdata import FlightData, FlightDataError, read_flight, write_flight
 from .identification.parachute import identify, predict
 from .params import ParameterError, Parameters, load_toml, preset, save_toml

@@ -181,7 +181,7 @@ def _prior_from_args(args):
         return None
     if args.model != "parachute":
         raise UsageError("pendctl diagnose: --prior is for the parachute model only")
-    from .diagnosis import aerodynamic_prior
+    from .diagnosis.parachute import aerodynamic_prior
 
     source = Path(args.prior)
     database = load_toml(source) if source.suffix == ".toml" else preset(args.prior)
@@ -190,7 +190,7 @@ def _prior_from_args(args):
 
 
 def _cmd_diagnose(args) -> int:
-    from .diagnosis import diagnose
+    from .diagnosis.api import diagnose
     from .flightdata import read_flight
 
     kind = "pendulum" if args.model == "pendulum" else "parachute"
@@ -265,7 +265,7 @@ def _cmd_montecarlo(args) -> int:
 
 # --------------------------------------------------------------------------- gapbench
 def _cmd_gapbench(args) -> int:
-    from .diagnosis.gapbench import run_gapbench
+    from .gapbench.bench import run_gapbench
 
     _info(f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights")
     result = run_gapbench(

@@ -6,8 +6,8 @@ import json
 import pytest
 
 from pendctl.cli import main
-from pendctl.diagnosis.gapbench import BenchCase, population_prior, run_gapbench
-from pendctl.diagnosis.truth import VEHICLE_SPREAD, make_case
+from pendctl.gapbench.bench import BenchCase, population_prior, run_gapbench
+from pendctl.gapbench.cases import VEHICLE_SPREAD, make_case
 from pendctl.flightdata import write_flight
 from pendctl.params import preset
 

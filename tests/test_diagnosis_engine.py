@@ -5,15 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from pendctl.diagnosis.engine import (
-    _spectral_lines,
-    _swing_share,
+from pendctl.diagnosis.evidence import (
     channel_gaps,
     delta_bic,
     effective_sample_size,
     gap,
     localise,
 )
+from pendctl.diagnosis.evidence import spectral_lines as _spectral_lines
+from pendctl.diagnosis.evidence import swing_share as _swing_share
 from pendctl.diagnosis.sparse import stlsq
 
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from pendctl.diagnosis import ParachuteFamily, diagnose
-from pendctl.diagnosis.gapbench import population_prior
-from pendctl.diagnosis.truth import make_case, simulate_truth
+from pendctl.gapbench.bench import population_prior
+from pendctl.gapbench.cases import make_case
+from pendctl.gapbench.truth import simulate_truth
 from pendctl.params import preset
 
 CONTRACT = {"baseline", "localisation", "ranking", "verdict"}

@@ -251,12 +251,12 @@ class BuildContext:
     @_lazy
     def case(self):
         """The sealed truth case (known effect) behind the second diagnosis."""
-        from ..diagnosis.truth import make_case
+        from ..gapbench.cases import make_case
 
         duration = self.settings.case_duration_s
         return self._cached(
             "truth_case",
-            ("pendctl.diagnosis.truth",),
+            ("pendctl.gapbench.cases",),
             lambda: make_case(
                 CASE_EFFECT,
                 CASE_MAGNITUDE,
@@ -277,7 +277,7 @@ class BuildContext:
         duration = self.settings.case_duration_s
         return self._cached(
             "diagnosis_case",
-            (*self._DIAGNOSIS_MODULES, "pendctl.diagnosis.truth"),
+            (*self._DIAGNOSIS_MODULES, "pendctl.gapbench.cases"),
             lambda: diagnose(case.train, case.holdout, effects=effects, progress=self._step),
             inputs={
                 "case": [CASE_EFFECT, CASE_MAGNITUDE, CASE_SEED, duration],

@@ -1025,7 +1025,7 @@ def diagnosis_section(rep: Report, ctx: BuildContext) -> dict:
     )
     rep.subsection(
         f"A sealed case with a known effect: {CASE_EFFECT}, magnitude {CASE_MAGNITUDE}",
-        f"pendctl.diagnosis.truth.make_case({CASE_EFFECT!r}, {CASE_MAGNITUDE}, seed={CASE_SEED}) "
+        f"pendctl.gapbench.cases.make_case({CASE_EFFECT!r}, {CASE_MAGNITUDE}, seed={CASE_SEED}) "
         "makes a training and a holdout flight of one vehicle (Table 2 varied by up to ±10 %) "
         "with a drag force on the capsule that the baseline ignores (Sec. II); the truth-side "
         "form (quadratic drag) differs from the candidate the diagnosis fits (linear damping), "
@@ -1181,7 +1181,7 @@ SECTIONS = (
         (
             "pendctl.diagnosis",
             "pendctl.diagnosis.engine",
-            "pendctl.diagnosis.truth",
+            "pendctl.gapbench.cases",
             "pendctl.synthetic",
         ),
     ),

@@ -1,6 +1,6 @@
 """The blind benchmark of the gap diagnosis (``pendctl gapbench``, ``make gapbench``).
 
-Sealed cases come from the truth simulator (:mod:`pendctl.diagnosis.truth`): one hidden
+Sealed cases come from the truth simulator (:mod:`pendctl.gapbench.truth`): one hidden
 effect each at a randomised magnitude, winds and seeds, plus no-effect cases and cases
 with effects outside the candidate library. :func:`run_gapbench` hands only the flights
 to :func:`pendctl.diagnosis.diagnose` and keeps the answers to score it afterwards:
@@ -13,7 +13,7 @@ to :func:`pendctl.diagnosis.diagnose` and keeps the answers to score it afterwar
 
 Prior knowledge: by default the diagnosis is given the aerodynamic database the sealed
 vehicles come from (:func:`population_prior`: ``cdt311``, each parameter with the standard
-deviation of the uniform +/- ``VEHICLE_SPREAD`` draw of :func:`~.truth.make_case`), as a
+deviation of the uniform +/- ``VEHICLE_SPREAD`` draw of :func:`~.cases.make_case`), as a
 flight-test engineer has a wind-tunnel database; ``prior=None`` runs on the flights alone.
 It says nothing about the effect, its magnitude or the particular vehicle.
 
@@ -30,10 +30,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..diagnosis.api import diagnose
+from ..diagnosis.parachute import aerodynamic_prior
 from ..params import preset
-from . import diagnose
-from .parachute import aerodynamic_prior
-from .truth import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, VEHICLE_SPREAD, make_case
+from .cases import VEHICLE_SPREAD, make_case
+from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS
 
 __all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
 

@@ -1,0 +1,69 @@
+"""The entry point of the gap diagnosis: :func:`diagnose` picks the family by name, drops
+the candidates the records lack columns for, and runs the engine."""
+
+from __future__ import annotations
+
+from .engine import GapDiagnosis
+from .family import ModelFamily
+from .parachute import ParachuteFamily
+from .pendulum import PendulumFamily
+
+__all__ = ["diagnose", "make_family", "MODEL_FAMILIES"]
+
+#: Model families by the name ``diagnose(model=...)`` takes.
+MODEL_FAMILIES = ("parachute", "pendulum")
+
+
+def make_family(model: str = "parachute", params=None) -> ModelFamily:
+    """The family named ``model`` (``params``: the parachute's Table 1 and start values)."""
+    if model == "parachute":
+        return ParachuteFamily(params)
+    if model == "pendulum":
+        return PendulumFamily()
+    raise ValueError(f"model: unknown model family {model!r}; choose parachute or pendulum")
+
+
+def diagnose(
+    train, holdout, *, model="parachute", effects=None, params=None, prior=None, progress=None,
+    **options,
+):  # fmt: skip
+    """Diagnose the gap between a model family and measured records.
+
+    Parameters
+    ----------
+    train, holdout : FlightData or sequence of FlightData
+        Training records (the baseline and every candidate are fitted on them) and holdout
+        records (scored by free run with the training parameters, own initial state).
+    model : {"parachute", "pendulum"}
+        The model family and its effect library.
+    effects : sequence of str, optional
+        Candidates to try (default the whole library; an effect whose data columns are
+        missing is then skipped with a note, or an error when asked for by name).
+    params : Parameters, optional
+        Parachute Table 1 values and start values.
+    prior : mapping, optional
+        ``{name: (mean, sd)}`` prior knowledge of shared baseline parameters, e.g.
+        :func:`~pendctl.diagnosis.parachute.aerodynamic_prior` of a wind-tunnel database.
+        Effects that the re-identified baseline absorbs on a limit-cycle record (added
+        mass, a C_N shape) can then be named by the parameters they reconcile with it.
+    **options
+        Passed to :class:`~pendctl.diagnosis.engine.GapDiagnosis` (bic_threshold,
+        min_shrink_pct, ...).
+
+    Returns
+    -------
+    DiagnosisResult
+    """
+    train = [train] if hasattr(train, "time_s") else list(train)
+    holdout = [holdout] if hasattr(holdout, "time_s") else list(holdout)
+    family = make_family(model, params)
+    # The engine checks the effect names; the records' columns may then drop some.
+    engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)
+    notes = []
+    needs = family.require_columns(engine.effects, train + holdout, explicit=effects is not None)
+    for effect, col in needs:
+        engine.effects.remove(effect)
+        notes.append(f"effect {effect} skipped: the records have no {col} column")
+    result = engine.fit(train, holdout)
+    result.notes = notes + result.notes
+    return result

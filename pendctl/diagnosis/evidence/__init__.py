@@ -1,0 +1,28 @@
+"""The evidence of the gap diagnosis: gap measures, effective sizes and Delta BIC
+(:mod:`.measures`), the localisation of a residual (:mod:`.localisation`) and narrow
+spectral lines (:mod:`.lines`)."""
+
+from .lines import spectral_lines, swing_share
+from .localisation import localise
+from .measures import (
+    channel_effective_sizes,
+    channel_gaps,
+    delta_bic,
+    effective_sample_size,
+    gap,
+    holdout_score,
+    log_mse,
+)
+
+__all__ = [
+    "gap",
+    "channel_gaps",
+    "effective_sample_size",
+    "channel_effective_sizes",
+    "delta_bic",
+    "holdout_score",
+    "log_mse",
+    "localise",
+    "spectral_lines",
+    "swing_share",
+]

@@ -1,0 +1,155 @@
+"""Result objects of the gap diagnosis: one candidate's fit and scores
+(:class:`CandidateResult`) and a whole run (:class:`DiagnosisResult`, the ``diagnose``
+JSON of ``docs/cli.md``)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["CandidateResult", "DiagnosisResult"]
+
+
+@dataclass
+class CandidateResult:
+    """One candidate's fit and scores."""
+
+    effect: str
+    parameters: dict
+    delta_bic: float
+    gap_train: float
+    gap_holdout: float
+    shrink_train_pct: float
+    shrink_holdout_pct: float
+    channel_gaps_holdout: list
+    converged: bool
+    supported: bool = False
+    message: str = ""
+    holdout_fit: np.ndarray | None = field(default=None, repr=False)
+    delta_bic_holdout: float = math.nan
+    train_residuals: np.ndarray | None = field(default=None, repr=False)
+    #: Holdout gap with the extras re-fitted on the holdout charged, and with a prior
+    #: its chi-square change folded in (ranking key; module notes).
+    holdout_score: float = math.nan
+    #: Change of the prior's chi-square against the baseline (0 without a prior).
+    delta_chi2_prior: float = 0.0
+    #: Shared parameters against the prior, in prior standard deviations.
+    prior_z: dict = field(default_factory=dict)
+
+    def to_dict(self):
+        return {
+            "effect": self.effect,
+            "delta_bic": _num(self.delta_bic),
+            "delta_bic_holdout": _num(self.delta_bic_holdout),
+            "delta_chi2_prior": _num(self.delta_chi2_prior),
+            "shrink_train_pct": _num(self.shrink_train_pct),
+            "shrink_holdout_pct": _num(self.shrink_holdout_pct),
+            "parameters": {k: _num(v) for k, v in self.parameters.items()},
+            "gap_train": _num(self.gap_train),
+            "gap_holdout": _num(self.gap_holdout),
+            "channel_gaps_holdout": [_num(x) for x in self.channel_gaps_holdout],
+            "supported": bool(self.supported),
+            "converged": bool(self.converged),
+        }
+
+
+def _num(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+@dataclass
+class DiagnosisResult:
+    """Verdict, ranking, localisation and shrinkage of one diagnosis run."""
+
+    family: str
+    baseline: dict
+    localisation: dict
+    ranking: list
+    verdict: dict
+    holdout_overlay: dict = field(default_factory=dict, repr=False)
+    notes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """The cli.md ``diagnose`` JSON."""
+        return {
+            "family": self.family,
+            "baseline": self.baseline,
+            "localisation": self.localisation,
+            "ranking": [c.to_dict() for c in self.ranking],
+            "verdict": self.verdict,
+            "notes": list(self.notes),
+        }
+
+    def __repr__(self):
+        v = self.verdict
+        return (
+            f"DiagnosisResult(verdict={v['effect']!r}, confidence={v['confidence']}, "
+            f"gap {v['gap_before']:.4f} -> {v['gap_after']:.4f} on the holdout)"
+        )
+
+    def plot(self, fig=None):
+        """Residual map by time window, ranking with shrinkage bars, holdout overlay."""
+        import matplotlib.pyplot as plt
+
+        fig = fig or plt.figure(figsize=(11, 7))
+        axes = fig.subplots(2, 2)
+        ax = axes[0, 0]
+        tw = self.localisation.get("time_windows", [])
+        if tw:
+            centers = [0.5 * (w["t_start_s"] + w["t_end_s"]) for w in tw]
+            widths = [w["t_end_s"] - w["t_start_s"] for w in tw]
+            colors = ["C3" if w["significant"] else "C0" for w in tw]
+            ax.bar(centers, [w["share"] for w in tw], width=widths, color=colors, edgecolor="k")
+            ax.axhline(1.0 / len(tw), color="k", ls=":", label="uniform share")
+            ax.legend()
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("share of squared residual")
+        ax.set_title("where: residual by time window (red: significant)")
+        ax = axes[0, 1]
+        fr = self.localisation.get("frequency", [])
+        if fr:
+            ax.bar([f"{f['harmonic']}f" for f in fr], [f["share"] for f in fr],
+                   color=["C3" if f["significant"] else "C0" for f in fr])  # fmt: skip
+            ax.plot([f"{f['harmonic']}f" for f in fr], [f["null_share"] for f in fr], "k_", ms=20,
+                    label="noise null")  # fmt: skip
+            ax.legend()
+        ax.set_ylabel("share of residual power")
+        ax.set_title("where: residual at the swing harmonics")
+        ax = axes[1, 0]
+        names = [c.effect for c in self.ranking]
+        vals = [
+            c.shrink_holdout_pct if math.isfinite(c.shrink_holdout_pct) else 0 for c in self.ranking
+        ]
+        ax.barh(
+            names[::-1],
+            vals[::-1],
+            color=["C2" if c.supported else "0.6" for c in self.ranking[::-1]],
+        )
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_xlabel("holdout gap shrinkage [%]")
+        ax.set_title(f"which: verdict {self.verdict['effect']}")
+        ax = axes[1, 1]
+        ov = self.holdout_overlay
+        if ov:
+            ax.plot(ov["time_s"], ov["measured"], color="0.5", lw=0.8, label="holdout data")
+            ax.plot(ov["time_s"], ov["baseline"], color="C0", lw=1, label="baseline")
+            if ov.get("after") is not None:
+                ax.plot(
+                    ov["time_s"],
+                    ov["after"],
+                    color="C3",
+                    lw=1,
+                    label=f"with {self.verdict['effect']}",
+                )
+            ax.set_ylabel(ov.get("label", "output"))
+            ax.legend(loc="upper right", fontsize=8)
+        ax.set_xlabel("time [s]")
+        ax.set_title("how far: holdout before/after")
+        fig.tight_layout()
+        return fig

@@ -1,0 +1,31 @@
+"""Test data for the sim-to-real gap diagnosis and its blind benchmark.
+
+The truth simulator (:mod:`.truth`, effects in :mod:`.effects`) makes flights with hidden
+effects, :mod:`.cases` seals them into diagnosis cases with the answer kept apart, and
+:mod:`.bench` hands the flights to :func:`pendctl.diagnosis.diagnose` and scores its
+verdicts (``pendctl gapbench``).
+"""
+
+from .bench import BenchCase, GapBenchResult, population_prior, run_gapbench, sealed_cases
+from .cases import VEHICLE_SPREAD, TruthCase, make_case
+from .effects import ALL_EFFECTS, EFFECTS, LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, EffectSpec
+from .truth import FLIGHT_COLUMNS, TruthRun, simulate_truth
+
+__all__ = [
+    "ALL_EFFECTS",
+    "BenchCase",
+    "EFFECTS",
+    "EffectSpec",
+    "FLIGHT_COLUMNS",
+    "GapBenchResult",
+    "LIBRARY_EFFECTS",
+    "OUT_OF_LIBRARY_EFFECTS",
+    "TruthCase",
+    "TruthRun",
+    "VEHICLE_SPREAD",
+    "make_case",
+    "population_prior",
+    "run_gapbench",
+    "sealed_cases",
+    "simulate_truth",
+]

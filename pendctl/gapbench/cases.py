@@ -1,0 +1,189 @@
+"""Sealed diagnosis cases: a training and a holdout truth flight of one vehicle carrying one
+hidden effect (:func:`make_case`), the answer kept apart in a :class:`TruthCase`.
+
+The vehicle is ``cdt311`` with its five aerodynamic parameters varied by up to
+:data:`VEHICLE_SPREAD`; the two flights differ in winds, initial state, altitude and noise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..flightdata import FlightData, resolve_wind_to_plane
+from ..params import Parameters, preset
+from ..simulation import Wind
+from ..synthetic import FlightRecipe, wind_north_east
+from .effects import EFFECTS, _check_magnitude
+from .truth import TruthRun, simulate_truth
+
+__all__ = ["VEHICLE_SPREAD", "TruthCase", "make_case"]
+
+#: A sealed case's vehicle: each aerodynamic parameter of ``cdt311`` times a factor drawn
+#: uniformly in 1 +/- VEHICLE_SPREAD.
+VEHICLE_SPREAD = 0.1
+
+
+@dataclass(eq=False)
+class TruthCase:
+    """A sealed diagnosis case: two flights of one vehicle with one effect, and the answer.
+
+    Attributes
+    ----------
+    effect : str
+        ``"none"`` or a name of :data:`EFFECTS` (the answer).
+    magnitude : float
+        Its magnitude in [0, 1] (the answer; 0 for ``"none"``).
+    seed : int
+    train, holdout : FlightData
+        The records handed to the diagnosis (no trace of the answer).
+    params : Parameters
+        Truth baseline parameters (``cdt311`` with the aerodynamic parameters varied).
+    settings : dict
+        Physical settings of the effect, shared by both flights (empty for ``"none"``).
+    train_run, holdout_run : TruthRun
+        Everything behind the records.
+    """
+
+    effect: str
+    magnitude: float
+    seed: int
+    train: FlightData
+    holdout: FlightData
+    params: Parameters
+    settings: dict
+    train_run: TruthRun = field(repr=False)
+    holdout_run: TruthRun = field(repr=False)
+
+    @property
+    def answer(self) -> tuple:
+        """``(effect, magnitude)``."""
+        return self.effect, self.magnitude
+
+    def __repr__(self) -> str:
+        return (
+            f"TruthCase(effect={self.effect!r}, magnitude={self.magnitude:g}, seed={self.seed}, "
+            f"train={self.train.n_samples} samples, holdout={self.holdout.n_samples} samples)"
+        )
+
+
+def _flight_recipe(rng, name, seed, duration_s, dt_s) -> FlightRecipe:
+    """A seed-derived variation of the synthetic-flight wind recipe."""
+    return FlightRecipe(
+        name=name,
+        seed=seed,
+        duration_s=float(duration_s),
+        dt_s=float(dt_s),
+        theta0_deg=float(rng.uniform(5.0, 18.0)),
+        altitude0_ft=float(rng.uniform(12000.0, 25000.0)),
+        plane_azimuth_deg=float(rng.uniform(0.0, 360.0)),
+        wind_toward_deg=float(rng.uniform(0.0, 360.0)),
+        mean_speed_fps=(float(rng.uniform(14.0, 28.0)), float(rng.uniform(6.0, 14.0))),
+        turn_deg=float(rng.uniform(-30.0, 30.0)),
+        gust_std_fps=float(rng.uniform(1.5, 4.0)),
+        gust_time_s=float(rng.uniform(8.0, 25.0)),
+    )
+
+
+def _case_flight(params, effects, flight_seq, name, duration_s, dt_s):
+    wind_seq, state_seq, sim_seq = flight_seq.spawn(3)
+    sim_seed = int(sim_seq.generate_state(1)[0])
+    rng = np.random.default_rng(state_seq)
+    recipe = _flight_recipe(rng, name, sim_seed, duration_s, dt_s)
+    wind_t = np.arange(0.0, math.ceil(duration_s) + 1.0, 1.0)
+    north, east = wind_north_east(recipe, np.random.default_rng(wind_seq), wind_t)
+    plane, perp = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
+    wind = Wind(wind_t, plane, np.zeros_like(plane))
+    theta0 = math.radians(recipe.theta0_deg) * float(rng.choice((-1.0, 1.0)))
+    initial = [
+        0.0,
+        0.0,
+        float(plane[0]) + rng.uniform(-3.0, 3.0),
+        params.V_ss_fps * rng.uniform(0.98, 1.02),
+        theta0,
+        rng.uniform(-0.04, 0.04),
+    ]
+    run = simulate_truth(
+        params, effects, wind, initial, duration_s, dt_s, sim_seed,
+        altitude0_ft=recipe.altitude0_ft, wind_perp_fps=perp, noise=recipe,
+    )  # fmt: skip
+    return run, run.to_flight(name)
+
+
+def make_case(
+    effect,
+    magnitude: float,
+    seed: int,
+    duration_s: float = 300.0,
+    holdout_duration_s: float = 300.0,
+    *,
+    dt_s: float = 0.1,
+    name: str = "case",
+) -> TruthCase:
+    """Make a sealed diagnosis case: a training and a holdout flight with one effect.
+
+    Parameters
+    ----------
+    effect : str or None
+        A name of :data:`EFFECTS`, or None / ``"none"`` for a flight without effect.
+    magnitude : float
+        In [0, 1] (ignored for no effect).
+    seed : int
+        Everything follows from it: the vehicle's aerodynamic parameters (``cdt311``
+        varied uniformly by up to +/- :data:`VEHICLE_SPREAD`), the effect's random
+        signs, and per flight the winds (the synthetic recipe with seed-varied mean
+        speed, direction, shear and gusts), the initial state, the altitude
+        (12,000-25,000 ft), the effect's realisation and the noise.
+    duration_s, holdout_duration_s : float
+        Lengths of the two records, s.
+    dt_s : float
+        Sample interval (10 Hz).
+    name : str
+        The flights are named ``{name}_train`` and ``{name}_holdout``.
+
+    Returns
+    -------
+    TruthCase
+
+    Examples
+    --------
+    >>> from pendctl.gapbench.truth import FLIGHT_COLUMNS
+    >>> case = make_case("capsule_drag", 0.5, seed=3, duration_s=40.0, holdout_duration_s=40.0)
+    >>> case.answer, list(case.train.columns) == list(FLIGHT_COLUMNS)
+    (('capsule_drag', 0.5), True)
+    """
+    if effect is None or effect == "none":
+        effect, magnitude = "none", 0.0
+    elif effect not in EFFECTS:
+        raise ValueError(f"effect: unknown {effect!r}; choose none or one of {', '.join(EFFECTS)}")
+    magnitude = _check_magnitude(magnitude, effect)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    params_seq, settings_seq, train_seq, holdout_seq = np.random.SeedSequence(int(seed)).spawn(4)
+
+    base = preset("cdt311")
+    factors = 1.0 + np.random.default_rng(params_seq).uniform(-VEHICLE_SPREAD, VEHICLE_SPREAD, 5)
+    params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
+
+    settings = {}
+    if effect != "none" and magnitude > 0.0:
+        settings = {
+            effect: EFFECTS[effect].settings(magnitude, np.random.default_rng(settings_seq))
+        }
+    train_run, train = _case_flight(params, settings, train_seq, f"{name}_train", duration_s, dt_s)
+    holdout_run, holdout = _case_flight(
+        params, settings, holdout_seq, f"{name}_holdout", holdout_duration_s, dt_s
+    )
+    return TruthCase(
+        effect=effect,
+        magnitude=magnitude,
+        seed=int(seed),
+        train=train,
+        holdout=holdout,
+        params=params,
+        settings=settings,
+        train_run=train_run,
+        holdout_run=holdout_run,
+    )
