@@ -66,8 +66,10 @@ def main(argv=None) -> int:
 
     fam = PendulumFamily()
     fam.check_records(train, holdout)
-    pub_train, pprob_t, pfit_t = fam.score_fixed(train, published)
-    pub_hold, pprob_h, pfit_h = fam.score_fixed(holdout, published)
+    context = train + holdout  # both sides simulated with the same numerical settings
+    num = fam.numerics(context)
+    pub_train, pprob_t, pfit_t = fam.score_fixed(train, published, context=context)
+    pub_hold, pprob_h, pfit_h = fam.score_fixed(holdout, published, context=context)
     base = result.baseline
     refit = base["parameters"]
     verdict = result.verdict
@@ -76,10 +78,12 @@ def main(argv=None) -> int:
     # The verdict model, refitted on the training pieces (its omega0 and c included).
     after = {}
     if best is not None:
-        prob = fam.problem(train, effect=best.effect)
+        prob = fam.problem(train, effect=best.effect, context=context)
         fit = prob.fit(**fam.estimator_settings)
         model_params = prob.decode(fit.parameters)
-        gap_after_hold, hprob, hfit = fam.score_fixed(holdout, model_params, effect=best.effect)
+        gap_after_hold, hprob, hfit = fam.score_fixed(
+            holdout, model_params, effect=best.effect, context=context
+        )
         for side, p, f in (("train", prob, fit), ("holdout", hprob, hfit)):
             for sl, rec in zip(p.slices, train if side == "train" else holdout, strict=True):
                 after[rec.name] = _rms(f.residuals[sl, 0])
@@ -102,7 +106,7 @@ def main(argv=None) -> int:
     w("## MultiArm single pendulum: gap diagnosis (train identification_1-4, holdout "
       "validation_1-2)\n")  # fmt: skip
     w(f"Diagnosis time {elapsed:.1f} s. Gap = root-mean normalised squared output error of "
-      f"{' and '.join(fam.output_names)} (engine notes); each piece's initial state is "
+      f"{' and '.join(num.output_names)} (engine notes); each piece's initial state is "
       "estimated.\n")  # fmt: skip
     w("### Baseline gap\n")
     w("| parameters | omega0 (rad/s) | c (1/s) | gap train | gap holdout |")
@@ -143,7 +147,7 @@ def main(argv=None) -> int:
         a = b["mean_amplitude_rad"]
         pub_loss = loss_per_cycle_from_rest([a], published)[0][0]
         v_loss = (
-            loss_per_cycle_from_rest([a], model_params, coulomb_eps_rad_s=fam.coulomb_eps_rad_s)[0][
+            loss_per_cycle_from_rest([a], model_params, coulomb_eps_rad_s=num.coulomb_eps_rad_s)[0][
                 0
             ]
             if model_params

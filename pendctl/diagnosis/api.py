@@ -54,8 +54,8 @@ def diagnose(
     -------
     DiagnosisResult
     """
-    train = [train] if hasattr(train, "time_s") else list(train)
-    holdout = [holdout] if hasattr(holdout, "time_s") else list(holdout)
+    train = [train] if getattr(train, "time_s", None) is not None else list(train)
+    holdout = [holdout] if getattr(holdout, "time_s", None) is not None else list(holdout)
     family = make_family(model, params)
     # The engine checks the effect names; the records' columns may then drop some.
     engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)

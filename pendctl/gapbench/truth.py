@@ -729,30 +729,9 @@ def simulate_truth(
     >>> round(float(np.degrees(np.mean(run.theta_rad - run.truth["theta_true_rad"]))), 6)
     1.5
     """
-    if not isinstance(params, Parameters):
-        raise ValueError(f"params: expected a pendctl.Parameters, got {type(params).__name__}")
-    for key, value in (("duration_s", duration_s), ("dt_s", dt_s)):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
-            raise ValueError(f"{key}: expected a number of seconds, got {value!r}")
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{key}: must be a positive number of seconds, got {value!r}")
-    if duration_s < dt_s:
-        raise ValueError(f"duration_s: must be at least dt_s = {dt_s!r}, got {duration_s!r}")
-    if not (isinstance(altitude0_ft, (int, float, np.number)) and math.isfinite(altitude0_ft)):
-        raise ValueError(f"altitude0_ft: must be a finite number, got {altitude0_ft!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    if not (0.0 < rtol < 1e-3):
-        raise ValueError(f"rtol: must be in (0, 1e-3), got {rtol!r}")
-    wind = Wind.constant() if wind is None else wind
-    if not isinstance(wind, Wind):
-        raise ValueError(f"wind: expected a pendctl.simulation.Wind, got {type(wind).__name__}")
-    perp = None
-    if wind_perp_fps is not None:
-        perp = np.asarray(wind_perp_fps, dtype=float)
-        if perp.shape != wind.time_s.shape or not np.all(np.isfinite(perp)):
-            raise ValueError("wind_perp_fps: expected finite values on wind.time_s")
-
+    wind, perp = _checked_inputs(
+        params, wind, duration_s, dt_s, seed, altitude0_ft, wind_perp_fps, rtol
+    )
     settings = resolve_effects(effects)
     streams = np.random.SeedSequence(int(seed)).spawn(len(ALL_EFFECTS) + 1)
     noise_stream = streams[-1]
@@ -765,81 +744,19 @@ def simulate_truth(
     time_s = np.arange(n_out) * float(dt_s)
     duration = float(time_s[-1])
     model = _TruthModel(params, settings, realisation, wind, perp, altitude0_ft, duration)
-
-    delay = settings.get("sensor_delay")
-    if delay:
-        # The delayed angle needs the motion before the record: integrate back from t = 0
-        # over a pre-roll (delay + 8 filter time constants) on a grid of 200 Hz or finer.
-        per_sample = max(1, math.ceil(dt_s / 0.005 - 1e-9))
-        h_fine = dt_s / per_sample
-        steps_pre = math.ceil((delay["delay_s"] + 8.0 * delay["filter_time_s"]) / h_fine - 1e-9)
-        t_grid = np.arange((n_out - 1) * per_sample + 1) * h_fine
-        t_pre_grid = -np.arange(steps_pre + 1) * h_fine
-        out_index = np.arange(n_out) * per_sample
-    else:
-        t_grid, out_index = time_s, np.arange(n_out)
-
-    if initial_state is None:
-        wx0, _ = wind.at(0.0)
-        S0 = np.array([0.0, 0.0, float(wx0), params.V_ss_fps, 0.05, 0.0])
-    else:
-        S0 = np.asarray(initial_state, dtype=float).copy()
-        if S0.shape != (6,) or not np.all(np.isfinite(S0)):
-            raise ValueError(
-                "initial_state: expected 6 finite values (x_ft, z_ft, u_fps, w_fps, "
-                "theta_rad, theta_dot_rad_s)"
-            )
-    if "initial_conditions" in settings:
-        s, r = settings["initial_conditions"], realisation["initial_conditions"]
-        S0[2] += r["extra_lateral_fps"]
-        S0[3] /= math.sqrt(s["initial_area_fraction"])  # terminal speed of the smaller area
-        S0[5] += r["extra_rate_rad_s"]
-
+    grid = _sensor_grid(settings.get("sensor_delay"), time_s, dt_s)
+    S0 = _start_state(initial_state, wind, params, settings, realisation)
     breaks = list(wind.time_s) + [0.0]
     if "initial_conditions" in settings:
         breaks.append(settings["initial_conditions"]["fill_time_s"])
     y0 = model.initial_vector(S0, 0.0, realisation)
-    Y = _integrate(model, y0, t_grid, breaks, rtol)
-
-    # Sensor: angle in the recorded plane, delayed and filtered, biased.
-    theta_seen = model.theta_seen(t_grid, Y)
-    theta_meas = theta_seen[out_index]
-    if delay:
-        model.frozen_lag = True  # a lag integrated backwards would blow up; hold it
-        Y_pre = _integrate(model, y0, t_pre_grid, breaks, rtol)
-        model.frozen_lag = False
-        t_all = np.concatenate([t_pre_grid[:0:-1], t_grid])
-        seen_all = np.concatenate([model.theta_seen(t_pre_grid, Y_pre)[:0:-1], theta_seen])
-        shifted = np.interp(t_all - delay["delay_s"], t_all, seen_all)
-        tau = delay["filter_time_s"]
-        a = math.exp(-h_fine / tau)
-        b0 = 1.0 - tau * (1.0 - a) / h_fine  # exact for an input linear between grid points
-        b1 = tau * (1.0 - a) / h_fine - a
-        zi = lfilter_zi([b0, b1], [1.0, -a]) * shifted[0]  # at rest before the pre-roll
-        filtered = lfilter([b0, b1], [1.0, -a], shifted, zi=zi)[0]
-        theta_meas = filtered[steps_pre:][out_index]
-    if "sensor_bias" in settings:
-        s = settings["sensor_bias"]
-        drift = 1.0 + s["drift_fraction"] * (time_s / duration - 0.5)
-        theta_meas = theta_meas + math.radians(s["bias_deg"]) * drift
+    Y = _integrate(model, y0, grid["t"], breaks, rtol)
+    theta_seen, theta_meas = _sensor_theta(model, settings, grid, y0, Y, breaks, rtol, time_s)
 
     # Velocity channels and truth diagnostics on the record's samples.
-    Y_out = Y[out_index]
+    Y_out = Y[grid["out_index"]]
     states = model.rigid_states(Y_out)
-    probes = []
-    pieces = np.unique(np.concatenate([np.asarray(breaks, float), [0.0, duration]]))
-    pieces = pieces[(pieces >= 0.0) & (pieces <= duration)]
-    piece_of = np.clip(np.searchsorted(pieces, time_s, side="right"), 1, pieces.size - 1)
-    for i in np.unique(piece_of):
-        model.set_piece(pieces[i - 1], pieces[i])
-        for k in np.flatnonzero(piece_of == i):
-            probe = {}
-            model.rhs(time_s[k], Y_out[k], probe)
-            probes.append(probe)
-
-    def column(key):
-        return np.array([pr[key] for pr in probes])
-
+    column = _probe_columns(model, time_s, Y_out, breaks)
     wx_true, wz_true, wp_true = column("wind_x_fps"), column("wind_z_fps"), column("wind_perp_fps")
     wx_known, wz_known = wind.at(time_s)
     u_rel = states[:, 2] - wx_true
@@ -852,18 +769,9 @@ def simulate_truth(
         "v_down_air_fps": states[:, 3] - wz_known,
         "v_lat_air_fps": v_lat,
     }
-    measured = dict(clean)
-    if noise is not None and noise is not False:
-        recipe = FlightRecipe(name="noise", seed=0) if noise is True else noise
-        if not isinstance(recipe, FlightRecipe):
-            raise ValueError(f"noise: expected a bool or a FlightRecipe, got {noise!r}")
-        rng = np.random.default_rng(noise_stream)
-        for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
-            white = recipe.noise_std[key] * rng.standard_normal(n_out)
-            colored = _gauss_markov(rng, n_out, dt_s, recipe.colored_std[key], recipe.noise_time_s)
-            measured[key] = clean[key] + white + colored
+    measured = _with_noise(clean, noise, noise_stream, n_out, dt_s)
     truth = {
-        "theta_true_rad": theta_seen[out_index],
+        "theta_true_rad": theta_seen[grid["out_index"]],
         "alpha_rad": column("alpha_rad"),
         "rho_slug_ft3": column("rho_slug_ft3"),
         "area_factor": column("area_factor"),
@@ -889,3 +797,138 @@ def simulate_truth(
         realisation=realisation,
         seed=int(seed),
     )
+
+
+def _checked_inputs(params, wind, duration_s, dt_s, seed, altitude0_ft, wind_perp_fps, rtol):
+    """One-line errors for bad arguments of :func:`simulate_truth`; the wind (still air by
+    default) and the cross wind as arrays."""
+    if not isinstance(params, Parameters):
+        raise ValueError(f"params: expected a pendctl.Parameters, got {type(params).__name__}")
+    for key, value in (("duration_s", duration_s), ("dt_s", dt_s)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+            raise ValueError(f"{key}: expected a number of seconds, got {value!r}")
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{key}: must be a positive number of seconds, got {value!r}")
+    if duration_s < dt_s:
+        raise ValueError(f"duration_s: must be at least dt_s = {dt_s!r}, got {duration_s!r}")
+    if not (isinstance(altitude0_ft, (int, float, np.number)) and math.isfinite(altitude0_ft)):
+        raise ValueError(f"altitude0_ft: must be a finite number, got {altitude0_ft!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    if not (0.0 < rtol < 1e-3):
+        raise ValueError(f"rtol: must be in (0, 1e-3), got {rtol!r}")
+    wind = Wind.constant() if wind is None else wind
+    if not isinstance(wind, Wind):
+        raise ValueError(f"wind: expected a pendctl.simulation.Wind, got {type(wind).__name__}")
+    perp = None
+    if wind_perp_fps is not None:
+        perp = np.asarray(wind_perp_fps, dtype=float)
+        if perp.shape != wind.time_s.shape or not np.all(np.isfinite(perp)):
+            raise ValueError("wind_perp_fps: expected finite values on wind.time_s")
+    return wind, perp
+
+
+def _sensor_grid(delay, time_s, dt_s) -> dict:
+    """Integration output grid ``t`` and the record's samples on it (``out_index``); with a
+    sensor delay a fine grid, and the pre-roll grid before t = 0."""
+    n_out = time_s.size
+    if not delay:
+        return {"t": time_s, "out_index": np.arange(n_out), "delay": None}
+    # The delayed angle needs the motion before the record: integrate back from t = 0
+    # over a pre-roll (delay + 8 filter time constants) on a grid of 200 Hz or finer.
+    per_sample = max(1, math.ceil(dt_s / 0.005 - 1e-9))
+    h_fine = dt_s / per_sample
+    steps_pre = math.ceil((delay["delay_s"] + 8.0 * delay["filter_time_s"]) / h_fine - 1e-9)
+    return {
+        "t": np.arange((n_out - 1) * per_sample + 1) * h_fine,
+        "out_index": np.arange(n_out) * per_sample,
+        "delay": delay,
+        "h_fine": h_fine,
+        "steps_pre": steps_pre,
+        "t_pre": -np.arange(steps_pre + 1) * h_fine,
+    }
+
+
+def _start_state(initial_state, wind, params, settings, realisation) -> np.ndarray:
+    """Rigid initial state, with the disturbances of ``initial_conditions``."""
+    if initial_state is None:
+        wx0, _ = wind.at(0.0)
+        S0 = np.array([0.0, 0.0, float(wx0), params.V_ss_fps, 0.05, 0.0])
+    else:
+        S0 = np.asarray(initial_state, dtype=float).copy()
+        if S0.shape != (6,) or not np.all(np.isfinite(S0)):
+            raise ValueError(
+                "initial_state: expected 6 finite values (x_ft, z_ft, u_fps, w_fps, "
+                "theta_rad, theta_dot_rad_s)"
+            )
+    if "initial_conditions" in settings:
+        s, r = settings["initial_conditions"], realisation["initial_conditions"]
+        S0[2] += r["extra_lateral_fps"]
+        S0[3] /= math.sqrt(s["initial_area_fraction"])  # terminal speed of the smaller area
+        S0[5] += r["extra_rate_rad_s"]
+    return S0
+
+
+def _sensor_theta(model, settings, grid, y0, Y, breaks, rtol, time_s):
+    """The angle in the recorded plane on the grid, and as measured on the record's
+    samples: delayed and filtered, biased."""
+    theta_seen = model.theta_seen(grid["t"], Y)
+    out_index = grid["out_index"]
+    theta_meas = theta_seen[out_index]
+    delay = grid["delay"]
+    if delay:
+        t_pre_grid, h_fine = grid["t_pre"], grid["h_fine"]
+        model.frozen_lag = True  # a lag integrated backwards would blow up; hold it
+        Y_pre = _integrate(model, y0, t_pre_grid, breaks, rtol)
+        model.frozen_lag = False
+        t_all = np.concatenate([t_pre_grid[:0:-1], grid["t"]])
+        seen_all = np.concatenate([model.theta_seen(t_pre_grid, Y_pre)[:0:-1], theta_seen])
+        shifted = np.interp(t_all - delay["delay_s"], t_all, seen_all)
+        tau = delay["filter_time_s"]
+        a = math.exp(-h_fine / tau)
+        b0 = 1.0 - tau * (1.0 - a) / h_fine  # exact for an input linear between grid points
+        b1 = tau * (1.0 - a) / h_fine - a
+        zi = lfilter_zi([b0, b1], [1.0, -a]) * shifted[0]  # at rest before the pre-roll
+        filtered = lfilter([b0, b1], [1.0, -a], shifted, zi=zi)[0]
+        theta_meas = filtered[grid["steps_pre"] :][out_index]
+    if "sensor_bias" in settings:
+        s = settings["sensor_bias"]
+        duration = float(time_s[-1])
+        drift = 1.0 + s["drift_fraction"] * (time_s / duration - 0.5)
+        theta_meas = theta_meas + math.radians(s["bias_deg"]) * drift
+    return theta_seen, theta_meas
+
+
+def _probe_columns(model, time_s, Y_out, breaks):
+    """``column(key)``: a truth diagnostic of the right-hand side on the record's samples."""
+    duration = float(time_s[-1])
+    probes = []
+    pieces = np.unique(np.concatenate([np.asarray(breaks, float), [0.0, duration]]))
+    pieces = pieces[(pieces >= 0.0) & (pieces <= duration)]
+    piece_of = np.clip(np.searchsorted(pieces, time_s, side="right"), 1, pieces.size - 1)
+    for i in np.unique(piece_of):
+        model.set_piece(pieces[i - 1], pieces[i])
+        for k in np.flatnonzero(piece_of == i):
+            probe = {}
+            model.rhs(time_s[k], Y_out[k], probe)
+            probes.append(probe)
+
+    def column(key):
+        return np.array([pr[key] for pr in probes])
+
+    return column
+
+
+def _with_noise(clean, noise, noise_stream, n_out, dt_s) -> dict:
+    """The measured channels: ``clean`` plus the recipe's white and AR(1) noise."""
+    measured = dict(clean)
+    if noise is not None and noise is not False:
+        recipe = FlightRecipe(name="noise", seed=0) if noise is True else noise
+        if not isinstance(recipe, FlightRecipe):
+            raise ValueError(f"noise: expected a bool or a FlightRecipe, got {noise!r}")
+        rng = np.random.default_rng(noise_stream)
+        for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
+            white = recipe.noise_std[key] * rng.standard_normal(n_out)
+            colored = _gauss_markov(rng, n_out, dt_s, recipe.colored_std[key], recipe.noise_time_s)
+            measured[key] = clean[key] + white + colored
+    return measured

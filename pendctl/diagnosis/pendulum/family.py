@@ -256,7 +256,7 @@ class PendulumFamily(ModelFamily):
     @staticmethod
     def _check_record_types(records):
         for r in records:
-            if not (hasattr(r, "time_s") and hasattr(r, "theta_rad")):
+            if getattr(r, "time_s", None) is None or getattr(r, "theta_rad", None) is None:
                 raise ValueError(f"{_name(r)}: a pendulum record needs time_s and theta_rad")
             t = np.asarray(r.time_s, dtype=float)
             if t.size < 8:
