@@ -346,6 +346,8 @@ class PendulumFamily(ModelFamily):
 
     # ------------------------------------------------------------------ problems
     def problem(self, records, effect=None, fixed=None, *, context=None) -> FitProblem:
+        """See :meth:`ModelFamily.problem`: the numerical settings follow from ``context``
+        (:meth:`numerics`), the start values of omega0 and c from ``records``."""
         records = list(records)
         num = self.numerics(records if context is None else context)
         members = effect.split("+") if effect else []
