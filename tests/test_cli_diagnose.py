@@ -6,9 +6,9 @@ import json
 import pytest
 
 from pendctl.cli import main
+from pendctl.flightdata import write_flight
 from pendctl.gapbench.bench import BenchCase, population_prior, run_gapbench
 from pendctl.gapbench.cases import VEHICLE_SPREAD, make_case
-from pendctl.flightdata import write_flight
 from pendctl.params import preset
 
 

@@ -8,10 +8,11 @@ from ambiance import Atmosphere
 from scipy.signal import lsim, lti
 
 import pendctl
+from pendctl.flightdata import read_flight, resolve_wind_to_plane, write_flight
 from pendctl.gapbench.cases import make_case
 from pendctl.gapbench.effects import ALL_EFFECTS, EFFECTS, OUT_OF_LIBRARY_EFFECTS, resolve_effects
-from pendctl.gapbench.truth import FLIGHT_COLUMNS, _TruthModel, simulate_truth
-from pendctl.flightdata import read_flight, resolve_wind_to_plane, write_flight
+from pendctl.gapbench.truth import FLIGHT_COLUMNS, simulate_truth
+from pendctl.gapbench.truth_model import _TruthModel
 from pendctl.identification.metrics import oscillation_amplitude, oscillation_period
 from pendctl.params import G_FTPS2, RHO0_SLUG_FT3
 from pendctl.simulation import Wind, simulate

@@ -377,7 +377,3 @@ def _check_settings(name: str, s: dict) -> None:
         raise ValueError("effects['aero_lag']['lagged_fraction']: must be in (0, 1]")
     if name == "initial_conditions" and s["initial_area_fraction"] > 1.0:
         raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 1")
-
-
-# ------------------------------------------------------------------------- atmosphere
-_DENSITY_TABLE: tuple | None = None
