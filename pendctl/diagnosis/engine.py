@@ -78,7 +78,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..identification.metrics import dominant_frequency_fft
+from ..core.oscillation import dominant_frequency_fft
 from ..identification.output_error import OutputErrorResult
 from .evidence import (
     channel_effective_sizes,

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.jsonsafe import to_json
+
 __all__ = ["CandidateResult", "DiagnosisResult"]
 
 
@@ -56,11 +58,11 @@ class CandidateResult:
 
 
 def _num(x):
+    """A number for the JSON: None when missing or not finite."""
     try:
-        x = float(x)
+        return to_json(float(x), nonfinite="null")
     except (TypeError, ValueError):
         return None
-    return x if math.isfinite(x) else None
 
 
 @dataclass

@@ -86,16 +86,13 @@ class GapBenchResult:
         in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
         none = [r for r in self.rows if r["truth"] == "none"]
         out = [r for r in self.rows if r["truth"] in OUT_OF_LIBRARY_EFFECTS]
-        top1 = np.mean([r["verdict"] == r["truth"] for r in in_lib]) if in_lib else math.nan
-        top2 = np.mean([r["truth"] in r["top2"] for r in in_lib]) if in_lib else math.nan
-        fa = np.mean([r["verdict"] != "none" for r in none]) if none else math.nan
-        unexpl = np.mean([r["verdict"] == "unexplained" for r in out]) if out else math.nan
+        # A class with no cases has no rate: None (null in the JSON), not NaN.
         return {
             "n_cases": len(self.rows),
-            "top1_in_library": float(top1),
-            "top2_in_library": float(top2),
-            "false_alarm_rate": float(fa),
-            "out_of_library_unexplained": float(unexpl),
+            "top1_in_library": _rate([r["verdict"] == r["truth"] for r in in_lib]),
+            "top2_in_library": _rate([r["truth"] in r["top2"] for r in in_lib]),
+            "false_alarm_rate": _rate([r["verdict"] != "none" for r in none]),
+            "out_of_library_unexplained": _rate([r["verdict"] == "unexplained" for r in out]),
         }
 
     def confusion(self):
@@ -111,11 +108,11 @@ class GapBenchResult:
         lines = [
             f"cases: {s['n_cases']}",
             f"prior: {self.prior_label}",
-            f"top-1 accuracy (in library): {100 * s['top1_in_library']:.1f} % (target >= 90 %)",
-            f"top-2 accuracy (in library): {100 * s['top2_in_library']:.1f} %",
-            f"false alarms (no-effect cases): {100 * s['false_alarm_rate']:.1f} % (target <= 10 %)",
+            f"top-1 accuracy (in library): {_pct(s['top1_in_library'])} (target >= 90 %)",
+            f"top-2 accuracy (in library): {_pct(s['top2_in_library'])}",
+            f"false alarms (no-effect cases): {_pct(s['false_alarm_rate'])} (target <= 10 %)",
             "out-of-library called unexplained: "
-            f"{100 * s['out_of_library_unexplained']:.1f} % (target >= 80 %)",
+            f"{_pct(s['out_of_library_unexplained'])} (target >= 80 %)",
             "",
         ]
         truths, verdicts, table = self.confusion()
@@ -184,3 +181,11 @@ def run_gapbench(
             f"{row['verdict']} in {row['seconds']:.0f} s"
         )
     return result
+
+
+def _rate(hits: list) -> float | None:
+    return float(np.mean(hits)) if hits else None
+
+
+def _pct(rate: float | None) -> str:
+    return "n/a (no such cases)" if rate is None else f"{100 * rate:.1f} %"

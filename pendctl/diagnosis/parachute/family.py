@@ -33,7 +33,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ...flightdata import FlightData, oscillation_periods
+from ...core.oscillation import oscillation_periods
+from ...flightdata import FlightData
 from ...identification.parachute import (
     DEFAULT_BOUNDS,
     INITIAL_STATE_NAMES,

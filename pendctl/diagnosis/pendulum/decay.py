@@ -11,29 +11,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import ellipk
 
+from ...core.jsonsafe import to_json
 from ...flightdata import FlightData
 from .candidates import AMPLITUDE_BANDS_RAD, REGIME_PERIOD_RATIOS
 from .dynamics import loss_per_cycle_from_rest, period_law
 from .records import _equilibrium, _name, join_consecutive, turning_points
 
 __all__ = ["classify_decay", "DecayEnvelope", "decay_envelope"]
-
-
-def _json(x):
-    if isinstance(x, dict):
-        return {k: _json(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return [_json(v) for v in x.tolist()]
-    if isinstance(x, (bool, np.bool_)):
-        return bool(x)
-    if isinstance(x, (int, np.integer)):
-        return int(x)
-    if isinstance(x, (float, np.floating)):
-        x = float(x)
-        return x if math.isfinite(x) else None
-    return x
 
 
 def _cycles(tp_t, tp_x, equilibrium):
@@ -174,7 +158,7 @@ class DecayEnvelope:
 
     def to_dict(self) -> dict:
         """JSON-ready content (NaN as None)."""
-        return _json(
+        return to_json(
             {
                 "equilibrium_rad": self.equilibrium_rad,
                 "omega0_rad_s": self.omega0_rad_s,
@@ -185,7 +169,8 @@ class DecayEnvelope:
                 "regimes": self.regimes,
                 "overall": self.overall,
                 "model_parameters": self.model_parameters,
-            }
+            },
+            nonfinite="null",
         )
 
     def __repr__(self):

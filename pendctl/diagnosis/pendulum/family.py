@@ -85,8 +85,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import savgol_filter
 
-from ...flightdata import FlightData, oscillation_periods
-from ...identification.metrics import dominant_frequency_fft
+from ...core.oscillation import dominant_frequency_fft, oscillation_periods
+from ...flightdata import FlightData
 from ...model import pendulum as PK
 from ..evidence import gap
 from ..family import FitProblem, ModelFamily

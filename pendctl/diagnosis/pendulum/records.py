@@ -3,12 +3,12 @@ its local amplitude."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from ...flightdata import FlightData, oscillation_periods
+from ...core.oscillation import turning_points
+from ...flightdata import FlightData
 from .candidates import RATE
 
 __all__ = ["join_consecutive", "turning_points"]
@@ -90,76 +90,6 @@ def join_consecutive(records: Sequence[FlightData], rtol: float = 0.01) -> list:
             )
         )
     return out
-
-
-def turning_points(time_s, theta_rad, *, band_fraction: float = 0.05):
-    """Turning points of a swing: time and angle of every extremum between zero passes.
-
-    The signal is split into half swings at the passes through a dead band
-    ``+/- band_fraction * max|theta - median|`` around the median; the sample extremum of
-    each half swing is refined by a quadratic fitted through the 7 samples around it
-    (fewer when 7 samples span more than a tenth of a period). Extrema at the record's
-    ends that are not interior maxima are dropped (the record starts or ends mid-swing).
-
-    Returns
-    -------
-    time_s, theta_rad : ndarray
-        One entry per turning point, alternating sides.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.arange(0.0, 5.0, 0.01)
-    >>> tp_t, tp_x = turning_points(t, np.cos(2 * np.pi * t))
-    >>> np.round(tp_t[:3], 3).tolist(), np.round(tp_x[:3], 4).tolist()
-    ([0.5, 1.0, 1.5], [-1.0, 1.0, -1.0])
-    """
-    t = np.asarray(time_s, dtype=float)
-    x = np.asarray(theta_rad, dtype=float)
-    n = x.size
-    xc = x - np.median(x)
-    scale = float(np.max(np.abs(xc))) if n else 0.0
-    if n < 7 or scale == 0.0:
-        return np.empty(0), np.empty(0)
-    band = band_fraction * scale
-    state = np.zeros(n, dtype=np.int8)
-    state[xc > band] = 1
-    state[xc < -band] = -1
-    outside = np.flatnonzero(state)
-    if outside.size == 0:
-        return np.empty(0), np.empty(0)
-    side = state[outside]
-    flips = np.flatnonzero(np.diff(side) != 0)
-    # Half swing j runs between the arrivals on alternate sides of the dead band.
-    starts = np.concatenate([[0], outside[flips + 1]])
-    ends = np.concatenate([outside[flips + 1], [n]])
-    signs = np.concatenate([[side[0]], side[flips + 1]])
-    dt = float(np.median(np.diff(t)))
-    est = oscillation_periods(t, x)
-    period = est.period_s if math.isfinite(est.period_s) else (t[-1] - t[0])
-    half = int(min(3, max(1, math.floor(0.05 * period / dt))))
-    tt, xx = [], []
-    for a, b, s in zip(starts, ends, signs, strict=True):
-        i = a + int(np.argmax(s * xc[a:b]))
-        if i - half < 0 or i + half >= n:
-            continue  # at the record's edge: not a turning point inside the record
-        seg = s * xc[i - half : i + half + 1]
-        if seg[half] < seg[0] or seg[half] < seg[-1]:
-            continue
-        u = t[i - half : i + half + 1] - t[i]
-        c2, c1, c0 = np.polyfit(u, x[i - half : i + half + 1], 2)
-        if c2 == 0.0:
-            tt.append(t[i])
-            xx.append(x[i])
-            continue
-        u0 = -c1 / (2.0 * c2)
-        if abs(u0) > half * dt:  # vertex outside the window: keep the sample extremum
-            tt.append(t[i])
-            xx.append(x[i])
-            continue
-        tt.append(t[i] + u0)
-        xx.append(c0 - c1 * c1 / (4.0 * c2))
-    return np.array(tt), np.array(xx)
 
 
 def _equilibrium(tp_x_list) -> float:
