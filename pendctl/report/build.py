@@ -159,8 +159,9 @@ class _Progress:
 
 
 def _report_sources() -> list[Path]:
-    """The report package's own files: they shape every section, so every key has them."""
-    return sorted(Path(__file__).resolve().parent.glob("*.py"))
+    """The report package's own files (``sections/`` included): they shape every section, so
+    every key has them."""
+    return sorted(Path(__file__).resolve().parent.rglob("*.py"))
 
 
 def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
