@@ -344,7 +344,10 @@ class Simulator:
         U = self.wind_tables(S0.shape[0], wind_x, wind_z)
         if self.spec.prepare is not None:
             S0 = self.spec.prepare(S0, P, U, self.aux)
-        return integrate_batch(self.spec.rhs, S0, P, U, self.aux, self.h, self.nsteps, self.every)
+        return integrate_batch(
+            self.spec.rhs, S0, P, U, self.aux, self.h, self.nsteps, self.every,
+            runner=self.spec.runner,
+        )  # fmt: skip
 
     def outputs(self, states: np.ndarray) -> dict:
         """Measured outputs (theta, V_n3,air, V_lat,air) and alpha from batch states."""

@@ -42,6 +42,7 @@ from .formulas import (
     swing_acceleration,
     unsteady_normal_coefficient,
 )
+from .integrator import PRANGE_ONLY, run_batch
 from .planar import (
     N_P,
     P_AO,
@@ -174,6 +175,11 @@ def start_lag_states(S0, P, U, aux):
     return S
 
 
+@nb.njit(cache=True, parallel=PRANGE_ONLY)
+def run_augmented(S0, P, U, aux, h, nsteps, every, parallel):
+    return run_batch(aug_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+
+
 AUGMENTED = PlanarModel(
     "augmented",
     aug_deriv,
@@ -189,6 +195,7 @@ AUGMENTED = PlanarModel(
         "stretch_rate_fps",
     ),
     N_Q,
+    run_augmented,
     takes_inputs=True,
     prepare=start_lag_states,
 )

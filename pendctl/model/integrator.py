@@ -42,7 +42,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["integrate", "integrate_batch", "PARALLEL_MIN_BATCH"]
+__all__ = ["integrate", "integrate_batch", "run_batch", "PARALLEL_MIN_BATCH", "PRANGE_ONLY"]
 
 # Dormand-Prince 5(4) tableau, used as a fixed-step 5th-order method (6 stages; the
 # embedded 4th-order weights are not needed without step-size control).
@@ -81,7 +81,12 @@ def _step_update(s, k, h):
         s[m] += h * acc
 
 
-@nb.njit(cache=True)
+# The stepper and the batch loop take the right-hand side as an argument and are inlined
+# (numba IR) into each model's entry point, which names its right-hand side: there the
+# model is a compile-time constant, so the entry point compiles to direct calls and can be
+# cached on disk. (A function-typed argument cannot: numba keys a cache entry by argument
+# types, and a function value would be a run-time pointer.)
+@nb.njit(inline="always")
 def integrate(rhs, s0, p, u, aux, h, nsteps, every, Y):
     """Integrate one trajectory from ``s0`` with ``nsteps`` steps of ``h`` (h < 0: backwards).
 
@@ -103,23 +108,41 @@ def integrate(rhs, s0, p, u, aux, h, nsteps, every, Y):
             j += 1
 
 
-@nb.njit(cache=True, parallel=True)
-def _batch_parallel(rhs, S0, P, U, aux, h, nsteps, every):
+#: Parallel compilation that turns only ``prange`` loops into threads: the array
+#: statements of the stepper stay sequential code inside each trajectory.
+PRANGE_ONLY = {
+    "prange": True,
+    "comprehension": False,
+    "setitem": False,
+    "reduction": False,
+    "numpy": False,
+    "stencil": False,
+    "fusion": False,
+    "inplace_binop": False,
+}
+
+
+@nb.njit(parallel=PRANGE_ONLY, inline="always")
+def run_batch(rhs, S0, P, U, aux, h, nsteps, every, parallel):
+    """Integrate every row of a batch, in parallel over trajectories or one by one.
+
+    A model's cached entry point is this call with its right-hand side fixed::
+
+        @nb.njit(cache=True, parallel=PRANGE_ONLY)
+        def run_full(S0, P, U, aux, h, nsteps, every, parallel):
+            return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+    """
     Y = np.empty((S0.shape[0], nsteps // every + 1, S0.shape[1]))
-    for b in nb.prange(S0.shape[0]):
-        integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
+    if parallel:
+        for b in nb.prange(S0.shape[0]):
+            integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
+    else:
+        for b in range(S0.shape[0]):
+            integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
     return Y
 
 
-@nb.njit(cache=True)
-def _batch_serial(rhs, S0, P, U, aux, h, nsteps, every):
-    Y = np.empty((S0.shape[0], nsteps // every + 1, S0.shape[1]))
-    for b in range(S0.shape[0]):
-        integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
-    return Y
-
-
-def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every):
+def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every, *, runner=None):
     """Integrate a batch of trajectories of the model ``rhs``.
 
     Parameters
@@ -138,6 +161,9 @@ def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every):
         Integration step, s (negative integrates backwards in time).
     nsteps, every : int
         Number of steps, and steps per stored sample.
+    runner : numba dispatcher, optional
+        The model's cached entry point (see :func:`run_batch`); without it the batch is
+        compiled for ``rhs`` in this process.
 
     Returns
     -------
@@ -150,5 +176,6 @@ def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every):
         raise ValueError(
             f"batch sizes differ: S0 {S0.shape[0]}, P {P.shape[0]}, U {U.shape[0]} rows"
         )
-    run = _batch_parallel if S0.shape[0] >= PARALLEL_MIN_BATCH else _batch_serial
-    return run(rhs, S0, P, U, aux, float(h), int(nsteps), int(every))
+    parallel = S0.shape[0] >= PARALLEL_MIN_BATCH
+    args = (S0, P, U, aux, float(h), int(nsteps), int(every), parallel)
+    return runner(*args) if runner is not None else run_batch(rhs, *args)

@@ -30,7 +30,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .integrator import integrate_batch
+from .integrator import PRANGE_ONLY, integrate_batch, run_batch
 
 __all__ = ["Q_OMEGA0", "Q_C", "Q_MU", "Q_Q", "Q_K3", "Q_EPS", "N_Q", "pendulum_deriv",
            "simulate_batch"]  # fmt: skip
@@ -53,6 +53,11 @@ def pendulum_deriv(t, s, q, u, aux, out):
         - q[Q_MU] * math.tanh(w / q[Q_EPS])
         - q[Q_Q] * w * abs(w)
     )
+
+
+@nb.njit(cache=True, parallel=PRANGE_ONLY)
+def run_pendulum(S0, P, U, aux, h, nsteps, every, parallel):
+    return run_batch(pendulum_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 
 
 def simulate_batch(S0, Q, h, n_sub, n_forward, n_back):
@@ -82,10 +87,14 @@ def simulate_batch(S0, Q, h, n_sub, n_forward, n_back):
     U = np.empty((B, 0, 0))
     n_sub, n_forward, n_back = int(n_sub), int(n_forward), int(n_back)
     Y = np.empty((B, n_back + n_forward, 2))
-    Y[:, n_back:] = integrate_batch(
-        pendulum_deriv, S0, Q, U, (0.0,), h, (n_forward - 1) * n_sub, n_sub
-    )
+    aux = (0.0,)  # the pendulum reads no shared tables
+
+    def run(step, nsteps):
+        return integrate_batch(
+            pendulum_deriv, S0, Q, U, aux, step, nsteps, n_sub, runner=run_pendulum
+        )
+
+    Y[:, n_back:] = run(h, (n_forward - 1) * n_sub)
     if n_back > 0:
-        back = integrate_batch(pendulum_deriv, S0, Q, U, (0.0,), -h, n_back * n_sub, n_sub)
-        Y[:, : n_back + 1] = back[:, ::-1]
+        Y[:, : n_back + 1] = run(-h, n_back * n_sub)[:, ::-1]
     return Y

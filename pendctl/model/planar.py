@@ -32,6 +32,7 @@ from .formulas import (
     uniform_table_value,
     unsteady_normal_coefficient,
 )
+from .integrator import PRANGE_ONLY, run_batch
 
 __all__ = [
     "P_S", "P_L", "P_WL", "P_WC", "P_MC", "P_RC", "P_N", "P_RHO", "P_CA0", "P_CAA", "P_AO",
@@ -155,6 +156,9 @@ class PlanarModel:
     state_names : tuple of str
     n_params : int
         Width of a parameter row.
+    runner : numba dispatcher
+        The cached batch entry point (:func:`pendctl.model.integrator.run_batch` with
+        ``rhs`` fixed).
     takes_inputs : bool
         Whether the model reads the wind tables and the density profile.
     prepare : callable or None
@@ -166,9 +170,22 @@ class PlanarModel:
     rhs: Callable
     state_names: tuple
     n_params: int
+    runner: Callable
     takes_inputs: bool
     prepare: Callable | None = None
 
 
-FULL = PlanarModel("full", full_deriv, FULL_STATES, N_P, takes_inputs=True)
-ROTATIONAL = PlanarModel("rotational", rot_deriv, ROT_STATES, N_P, takes_inputs=False)
+@nb.njit(cache=True, parallel=PRANGE_ONLY)
+def run_full(S0, P, U, aux, h, nsteps, every, parallel):
+    return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+
+
+@nb.njit(cache=True, parallel=PRANGE_ONLY)
+def run_rotational(S0, P, U, aux, h, nsteps, every, parallel):
+    return run_batch(rot_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+
+
+FULL = PlanarModel("full", full_deriv, FULL_STATES, N_P, run_full, takes_inputs=True)
+ROTATIONAL = PlanarModel(
+    "rotational", rot_deriv, ROT_STATES, N_P, run_rotational, takes_inputs=False
+)
