@@ -619,7 +619,7 @@ def test_flightdata_validation(changes, expected):
 # ------------------------------------------------------------------ atomic output
 def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
     # small chunks, so that rows 1-2500 are already in the temporary file when it fails
-    monkeypatch.setattr(flightdata, "_WRITE_CHUNK_ROWS", 500)
+    monkeypatch.setattr(flightdata.writer, "_WRITE_CHUNK_ROWS", 500)
     flight = full_flight()
     bad = np.full(flight.n_samples, 1.0, dtype=object)
     bad[2500] = "not a number"  # set after validation, as a caller could
