@@ -410,12 +410,12 @@ class SimulationResult:
     @property
     def amplitude_rad(self) -> float:
         """Limit-cycle amplitude: half peak-to-peak of theta over whole periods, second half."""
-        return oscillation_amplitude(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
+        return oscillation_amplitude(self.time_s, self.theta_rad, t_start_s=self.time_s[-1] / 2)
 
     @property
     def period_s(self) -> float:
         """Period from interpolated upward zero crossings over the second half of the run."""
-        return oscillation_period(self.time_s, self.theta_rad, t_start=self.time_s[-1] / 2)
+        return oscillation_period(self.time_s, self.theta_rad, t_start_s=self.time_s[-1] / 2)
 
     def flight_columns(self) -> dict:
         """Columns of the flight-data CSV (flight-data.md), noisy where a seed was given."""

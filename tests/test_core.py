@@ -186,7 +186,7 @@ def test_sinusoid_period_and_amplitude():
     t, x = _sinusoid()
     rel = 1e-6
     assert oscillation.oscillation_period(t, x) == pytest.approx(_PERIOD, rel=rel)
-    assert oscillation.oscillation_period(t, x, t_start=20.0) == pytest.approx(_PERIOD, rel=rel)
+    assert oscillation.oscillation_period(t, x, t_start_s=20.0) == pytest.approx(_PERIOD, rel=rel)
     assert oscillation.fundamental_frequency(t, x) == pytest.approx(1.0 / _PERIOD, rel=rel)
     assert oscillation.oscillation_amplitude(t, x) == pytest.approx(_AMPLITUDE, rel=rel)
     est = oscillation.oscillation_periods(t, x)

@@ -143,7 +143,7 @@ def test_complex_step_jacobian_matches_the_analytic_rotational_jacobian():
 @pytest.mark.parametrize("model", ["rotational", "full"])
 def test_cycle_matches_a_long_simulation(cycles, long_runs, model):
     lc, run = cycles[model], long_runs[model]
-    amp, period = _measured_amplitude_period(run.time_s, run.theta_rad, t_start=600.0)
+    amp, period = _measured_amplitude_period(run.time_s, run.theta_rad, t_start_s=600.0)
     assert lc.converged and lc.residual < 1e-8
     assert lc.amplitude_rad == pytest.approx(amp, rel=1e-4)
     assert lc.period_s == pytest.approx(period, rel=1e-5)

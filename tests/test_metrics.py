@@ -43,8 +43,8 @@ def test_transient_excluded_by_t_start():
     theta = AMPLITUDE_RAD * np.sin(2 * np.pi * t / PERIOD_S)
     theta = theta + np.where(t < 20.0, 1.5 * np.sin(2 * np.pi * t / 3.0), 0.0)
     assert oscillation_amplitude(t, theta) > 1.0
-    assert oscillation_amplitude(t, theta, t_start=25.0) == pytest.approx(AMPLITUDE_RAD, rel=1e-6)
-    assert oscillation_period(t, theta, t_start=25.0) == pytest.approx(PERIOD_S, rel=1e-6)
+    assert oscillation_amplitude(t, theta, t_start_s=25.0) == pytest.approx(AMPLITUDE_RAD, rel=1e-6)
+    assert oscillation_period(t, theta, t_start_s=25.0) == pytest.approx(PERIOD_S, rel=1e-6)
 
 
 def test_damped_sine():
@@ -98,7 +98,7 @@ def test_fit_metrics_layout_and_values():
         "theta_rad": 0.33 * np.sin(2 * np.pi * 1.02 * t / PERIOD_S),
         "v_down_air_fps": np.full_like(t, 30.5),
     }
-    out = fit_metrics(t, measured, simulated, t_start=10.0)
+    out = fit_metrics(t, measured, simulated, t_start_s=10.0)
     assert set(out) == {"theta_rad", "v_down_air_fps"}
     assert set(out["theta_rad"]) == {"rms", "amplitude_error_pct", "frequency_error_pct"}
     assert set(out["v_down_air_fps"]) == {"rms"}
@@ -108,7 +108,7 @@ def test_fit_metrics_layout_and_values():
     # Array input with names gives the same numbers.
     z = np.stack([measured["theta_rad"], measured["v_down_air_fps"]], axis=1)
     y = np.stack([simulated["theta_rad"], simulated["v_down_air_fps"]], axis=1)
-    out2 = fit_metrics(t, z, y, names=["theta_rad", "v_down_air_fps"], t_start=10.0)
+    out2 = fit_metrics(t, z, y, names=["theta_rad", "v_down_air_fps"], t_start_s=10.0)
     assert out2 == out
     # Same frequency, amplitude difference 0.03 over whole periods: rms = 0.03 / sqrt 2.
     t_whole = np.arange(0.0, 20 * PERIOD_S, PERIOD_S / 1000)

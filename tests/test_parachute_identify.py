@@ -72,7 +72,7 @@ def test_horizon_stages_double_from_two_periods(cdt311):
     ends = horizon_ends_s(cdt311, 2.0)
     # The period of the noise-free swing by the reference zero-crossing code.
     _, period_s = ref.amplitude_and_period(
-        cdt311.time_s, cdt311.extras["theta_true_rad"], t_start=0.0
+        cdt311.time_s, cdt311.extras["theta_true_rad"], t_start_s=0.0
     )
     assert ends[0] == pytest.approx(2 * period_s, rel=0.01)
     assert np.allclose(np.diff(ends[:-1]) / ends[:-2], 1.0, rtol=1e-9)

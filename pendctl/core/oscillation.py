@@ -21,7 +21,7 @@ Definitions (docs/cli.md):
 
 * **amplitude** of an oscillation: half the peak-to-peak of theta over whole periods
   after the transient, i.e. between the first and the last upward zero crossing at or
-  after ``t_start``;
+  after ``t_start_s``;
 * **period**: mean spacing of the upward zero crossings, each located by linear
   interpolation between samples; the fundamental frequency is ``1 / period``.
 
@@ -46,6 +46,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .arguments import renamed_arguments
+
 __all__ = [
     "upward_zero_crossings",
     "oscillation_amplitude",
@@ -58,15 +60,15 @@ __all__ = [
 ]
 
 
-def _window(t, theta, t_start):
+def _window(t, theta, t_start_s):
     t = np.asarray(t, dtype=float)
     theta = np.asarray(theta, dtype=float)
     if t.ndim != 1 or theta.shape != t.shape:
         raise ValueError(f"theta: expected the shape of t {t.shape}, got {theta.shape}")
     if t.size > 1 and np.any(np.diff(t) <= 0.0):
         raise ValueError("t: sample times must be strictly increasing")
-    if t_start is not None:
-        keep = t >= float(t_start)
+    if t_start_s is not None:
+        keep = t >= float(t_start_s)
         t, theta = t[keep], theta[keep]
     return t, theta
 
@@ -78,7 +80,8 @@ def _crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     return t[idx] + frac * (t[idx + 1] - t[idx])
 
 
-def upward_zero_crossings(t, theta, t_start=None) -> tuple[np.ndarray, float]:
+@renamed_arguments(t_start="t_start_s")
+def upward_zero_crossings(t, theta, t_start_s=None) -> tuple[np.ndarray, float]:
     """Upward zero crossings of ``theta - mean`` and that mean.
 
     The mean is taken over the samples between the first and last crossing (whole
@@ -90,7 +93,7 @@ def upward_zero_crossings(t, theta, t_start=None) -> tuple[np.ndarray, float]:
         Sample times (s), strictly increasing.
     theta : array_like, shape (N,)
         Signal (e.g. swing angle, rad).
-    t_start : float, optional
+    t_start_s : float, optional
         Ignore samples before this time (s), e.g. the transient.
 
     Returns
@@ -100,7 +103,7 @@ def upward_zero_crossings(t, theta, t_start=None) -> tuple[np.ndarray, float]:
     mean : float
         The level that was removed (NaN for an empty window).
     """
-    t, theta = _window(t, theta, t_start)
+    t, theta = _window(t, theta, t_start_s)
     if theta.size < 2:
         return np.empty(0), math.nan
     mean = float(np.mean(theta))
@@ -124,8 +127,9 @@ def _peak(t: np.ndarray, x: np.ndarray, k: int) -> float:
     return float(b - 0.125 * (a - c) ** 2 / denom)
 
 
-def oscillation_amplitude(t, theta, t_start=None) -> float:
-    """Half the peak-to-peak of ``theta`` over whole periods after ``t_start``.
+@renamed_arguments(t_start="t_start_s")
+def oscillation_amplitude(t, theta, t_start_s=None) -> float:
+    """Half the peak-to-peak of ``theta`` over whole periods after ``t_start_s``.
 
     The window runs from the first to the last upward zero crossing (of theta minus
     its mean); extremes are refined by a parabola through the three samples around
@@ -137,7 +141,7 @@ def oscillation_amplitude(t, theta, t_start=None) -> float:
         Sample times (s).
     theta : array_like, shape (N,)
         Signal, e.g. swing angle in rad; the result has its unit.
-    t_start : float, optional
+    t_start_s : float, optional
         Start of the analysis (s), after the transient.
 
     Returns
@@ -152,18 +156,19 @@ def oscillation_amplitude(t, theta, t_start=None) -> float:
     >>> oscillation_amplitude(t, t)  # no oscillation
     nan
     """
-    crossings, _ = upward_zero_crossings(t, theta, t_start)
+    crossings, _ = upward_zero_crossings(t, theta, t_start_s)
     if crossings.size < 2:
         return math.nan
-    t, theta = _window(t, theta, t_start)
+    t, theta = _window(t, theta, t_start_s)
     inside = np.flatnonzero((t >= crossings[0]) & (t <= crossings[-1]))
     seg_t, seg = t[inside[0] : inside[-1] + 1], theta[inside[0] : inside[-1] + 1]
     k_max, k_min = int(np.argmax(seg)), int(np.argmin(seg))
     return 0.5 * (_peak(seg_t, seg, k_max) - _peak(seg_t, seg, k_min))
 
 
-def oscillation_period(t, theta, t_start=None) -> float:
-    """Mean period (s) from interpolated upward zero crossings after ``t_start``.
+@renamed_arguments(t_start="t_start_s")
+def oscillation_period(t, theta, t_start_s=None) -> float:
+    """Mean period (s) from interpolated upward zero crossings after ``t_start_s``.
 
     ``(t_last - t_first) / (n_crossings - 1)``; NaN with fewer than two crossings. This
     is the period of docs/cli.md (the mean over whole periods, every crossing counted);
@@ -177,18 +182,20 @@ def oscillation_period(t, theta, t_start=None) -> float:
     >>> round(oscillation_period(t, np.sin(2 * np.pi * t / 4.0)), 9)
     4.0
     """
-    crossings, _ = upward_zero_crossings(t, theta, t_start)
+    crossings, _ = upward_zero_crossings(t, theta, t_start_s)
     if crossings.size < 2:
         return math.nan
     return float((crossings[-1] - crossings[0]) / (crossings.size - 1))
 
 
-def fundamental_frequency(t, theta, t_start=None) -> float:
+@renamed_arguments(t_start="t_start_s")
+def fundamental_frequency(t, theta, t_start_s=None) -> float:
     """Fundamental frequency (Hz) ``1 / oscillation_period``; NaN if undefined."""
-    return 1.0 / oscillation_period(t, theta, t_start)
+    return 1.0 / oscillation_period(t, theta, t_start_s)
 
 
-def dominant_frequency_fft(t, theta, t_start=None, zero_pad: int = 4) -> float:
+@renamed_arguments(t_start="t_start_s")
+def dominant_frequency_fft(t, theta, t_start_s=None, zero_pad: int = 4) -> float:
     """Frequency (Hz) of the largest spectral peak, Hann window, parabolic interpolation.
 
     An alternative to the zero-crossing estimate for noisy or multi-harmonic signals.
@@ -207,7 +214,7 @@ def dominant_frequency_fft(t, theta, t_start=None, zero_pad: int = 4) -> float:
     >>> round(dominant_frequency_fft(t, np.sin(2 * np.pi * 0.137 * t)), 4)
     0.137
     """
-    t, theta = _window(t, theta, t_start)
+    t, theta = _window(t, theta, t_start_s)
     if theta.size < 4:
         return math.nan
     dt = (t[-1] - t[0]) / (t.size - 1)

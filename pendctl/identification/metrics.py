@@ -21,6 +21,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..core.arguments import renamed_arguments
 from ..core.oscillation import (
     dominant_frequency_fft,
     fundamental_frequency,
@@ -51,6 +52,7 @@ def _relative_error_pct(model: float, data: float) -> float:
     return 100.0 * (model - data) / data
 
 
+@renamed_arguments(t_start="t_start_s")
 def fit_metrics(
     time_s,
     measured,
@@ -58,14 +60,14 @@ def fit_metrics(
     *,
     names: Sequence[str] | None = None,
     oscillation_channel: str | None = "theta_rad",
-    t_start=None,
+    t_start_s=None,
 ) -> dict[str, dict[str, float]]:
     """Model-vs-data metrics per channel, in the layout of the CLI ``fit`` block.
 
     Every channel gets ``rms`` (of measured minus simulated); the oscillation channel
     also gets ``amplitude_error_pct`` and ``frequency_error_pct``,
     ``100 (model - data) / data`` of :func:`oscillation_amplitude` and of the
-    zero-crossing fundamental frequency, both after ``t_start``.
+    zero-crossing fundamental frequency, both after ``t_start_s``.
 
     Parameters
     ----------
@@ -76,7 +78,7 @@ def fit_metrics(
         Channel names for array input.
     oscillation_channel : str or None, default "theta_rad"
         Channel that gets amplitude and frequency errors (skipped if absent or None).
-    t_start : float, optional
+    t_start_s : float, optional
         Start of the amplitude and frequency analysis (s); rms uses every sample.
 
     Returns
@@ -122,10 +124,10 @@ def fit_metrics(
         entry = {"rms": float(rms(z_k - y_k))}
         if name == oscillation_channel:
             entry["amplitude_error_pct"] = _relative_error_pct(
-                oscillation_amplitude(t, y_k, t_start), oscillation_amplitude(t, z_k, t_start)
+                oscillation_amplitude(t, y_k, t_start_s), oscillation_amplitude(t, z_k, t_start_s)
             )
             entry["frequency_error_pct"] = _relative_error_pct(
-                fundamental_frequency(t, y_k, t_start), fundamental_frequency(t, z_k, t_start)
+                fundamental_frequency(t, y_k, t_start_s), fundamental_frequency(t, z_k, t_start_s)
             )
         out[name] = entry
     return out

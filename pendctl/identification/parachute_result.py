@@ -52,7 +52,7 @@ def fit_block(model: FlightModel, y) -> dict:
         model.time_s,
         outputs_dict(model.z),
         outputs_dict(y),
-        t_start=transient_end_s(model.time_s),
+        t_start_s=transient_end_s(model.time_s),
     )
 
 
