@@ -3,26 +3,57 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.pendctl-installed
+EXTRAS := test,montecarlo
+LINTED := pendctl tests examples benchmarks scripts
 
-.PHONY: reports test lint bench gapbench clean
+# The lowest allowed version of every dependency (pins made from pyproject.toml).
+LOW_VENV  := build/venv-lowest
+LOW_BIN   := $(LOW_VENV)/bin
+LOW_STAMP := $(LOW_VENV)/.pendctl-installed
+
+# pytest exits 5 when it ran no test; say so, and keep the exit code (a failure).
+define pytest
+$(1) -m pytest $(2) || { rc=$$?; \
+  if [ $$rc -eq 5 ]; then echo "error: pytest ran no test (exit code 5)" >&2; fi; exit $$rc; }
+endef
+
+.PHONY: reports test test-fast test-lowest lint bench gapbench clean
 
 $(STAMP): pyproject.toml setup.cfg
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 ## The engineering report on the built-in default (cdt311), written to reports/.
 reports: $(STAMP)
 	$(BIN)/python -m pendctl.report --out reports
 
-## Style checks, then the test suite.
+## Style checks, then the whole test suite.
 test: $(STAMP) lint
-	$(BIN)/python -m pytest
+	$(call pytest,$(BIN)/python)
+
+## Style checks, then the tests not marked slow (the edit loop).
+test-fast: $(STAMP) lint
+	$(call pytest,$(BIN)/python,-q -m "not slow")
+
+## The fast lane on the lowest versions that pyproject.toml allows, in $(LOW_VENV).
+test-lowest: $(LOW_STAMP)
+	$(LOW_BIN)/ruff check $(LINTED)
+	$(LOW_BIN)/ruff format --check $(LINTED)
+	$(call pytest,$(LOW_BIN)/python,-q -m "not slow")
+
+$(LOW_STAMP): pyproject.toml setup.cfg .ci/lowest_constraints.py
+	rm -rf $(LOW_VENV)
+	$(PYTHON) -m venv $(LOW_VENV)
+	$(LOW_BIN)/python -m pip install --quiet --upgrade pip
+	$(PYTHON) .ci/lowest_constraints.py > $(LOW_VENV)/constraints.txt
+	$(LOW_BIN)/python -m pip install --quiet -c $(LOW_VENV)/constraints.txt -e '.[$(EXTRAS)]'
+	touch $(LOW_STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check pendctl tests examples benchmarks scripts
-	$(BIN)/ruff format --check pendctl tests examples benchmarks scripts
+	$(BIN)/ruff check $(LINTED)
+	$(BIN)/ruff format --check $(LINTED)
 
 ## Timings, printed as medians and side-by-side ratios (not part of the test suite).
 bench: $(STAMP)

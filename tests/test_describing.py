@@ -1,7 +1,6 @@
 """Describing-function block: Eqs. 15-18, closed forms, python-control agreement, limit cycles."""
 
 import math
-import time
 
 import control as ct
 import matplotlib
@@ -141,18 +140,6 @@ def test_grid_equals_pointwise(co):
     grid = describing_function(backlash, A[:, None], np.array([0.5, 2.0])[None, :], num_points=256)
     single = [describing_function(backlash, a, num_points=256) for a in A[::-1]][::-1]
     assert np.max(np.abs(grid - np.array(single)[:, None])) < 1e-15
-
-
-def test_grid_timing_200x200(co):
-    element = parachute_nonlinearity(co)
-    A, w = np.linspace(0.05, 1.0, 200)[:, None], np.linspace(0.08, 1.2, 200)[None, :]
-    describing_function(element, A, w)
-    best = math.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        describing_function(element, A, w)
-        best = min(best, time.perf_counter() - t0)
-    assert best < 1.0
 
 
 # ------------------------------------------------------------------ python-control agreement

@@ -6,7 +6,6 @@ limit, non-finite model outputs, initial-state parameters).
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -23,8 +22,6 @@ from pendctl.identification import (
 
 matplotlib.use("Agg")
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-TWIN_OTTER_NPZ = SHARED_DATA / "sidpac-twin-otter-lateral" / "twin_otter_lateral.npz"
 
 # "Joint fixed point" of p and R from the data README (ML estimate with unknown diagonal
 # R, computed there with independent code; 7 significant digits).
@@ -44,10 +41,8 @@ JOINT_FIXED_POINT_R = np.array(
 
 
 @pytest.fixture(scope="module")
-def twin_otter():
-    if not TWIN_OTTER_NPZ.exists():
-        pytest.skip(f"shared data folder absent: {TWIN_OTTER_NPZ} not found")
-    with np.load(TWIN_OTTER_NPZ) as data:
+def twin_otter(data_path):
+    with np.load(data_path("sidpac-twin-otter-lateral", "twin_otter_lateral.npz")) as data:
         d = {k: data[k] for k in data.files}
     return d, _twin_otter_model(d)
 

@@ -15,7 +15,6 @@ References used as expected values (none is produced by the code under test):
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,10 +31,8 @@ from pendctl.diagnosis.pendulum import (
 )
 from pendctl.flightdata import FlightData, read_flight
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "multiarm-single-pendulum"
+DATA = "multiarm-single-pendulum"  # under tests/data (conftest.data_path)
 PIECES = [f"identification_{i}" for i in range(1, 5)] + ["validation_1", "validation_2"]
-
-needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="MultiArm data folder not present")
 
 
 # --------------------------------------------------------------------------- simulator
@@ -76,19 +73,16 @@ def test_loss_per_cycle_small_amplitude_laws():
 
 # --------------------------------------------------------------------------- MultiArm data
 @pytest.fixture(scope="module")
-def pieces():
-    if not DATA.is_dir():
-        pytest.skip("MultiArm data folder not present")
-    return [read_flight(DATA / f"{name}.csv", kind="pendulum") for name in PIECES]
+def pieces(data_path):
+    return [read_flight(data_path(DATA, f"{name}.csv"), kind="pendulum") for name in PIECES]
 
 
 @pytest.fixture(scope="module")
-def published():
-    derived = json.loads((DATA / "published_parameters.json").read_text())["derived"]
+def published(data_path):
+    derived = json.loads(data_path(DATA, "published_parameters.json").read_text())["derived"]
     return {"omega0_rad_s": derived["omega0_rad_per_s"], "c_per_s": derived["c_viscous_per_s"]}
 
 
-@needs_data
 def test_published_model_from_first_row_reproduces_readme_rms(pieces, published):
     """README "Size of the gap per piece", row "published" (4 decimals: +-5e-5 rad)."""
     readme = [0.2231, 0.1462, 0.0818, 0.0423, 0.0147, 0.0205]
@@ -100,12 +94,12 @@ def test_published_model_from_first_row_reproduces_readme_rms(pieces, published)
         assert math.sqrt(np.mean((theta - rec.theta_rad) ** 2)) == pytest.approx(expected, abs=6e-5)
 
 
-@needs_data
-def test_join_and_turning_points_match_readme_file(pieces):
+def test_join_and_turning_points_match_readme_file(pieces, data_path):
     joined = join_consecutive(pieces[::-1])
     assert len(joined) == 1 and joined[0].n_samples == sum(p.n_samples for p in pieces)
     assert len(join_consecutive([pieces[0], pieces[2]])) == 2
-    ref = np.genfromtxt(DATA / "turning_points.csv", delimiter=",", names=True, dtype=None)
+    path = data_path(DATA, "turning_points.csv")
+    ref = np.genfromtxt(path, delimiter=",", names=True, dtype=None)
     t, x = turning_points(joined[0].time_s, joined[0].theta_rad)
     assert t.size == ref.size == 133
     # Same method (quadratic through 7 samples), other code: agreement to rounding.
@@ -113,7 +107,6 @@ def test_join_and_turning_points_match_readme_file(pieces):
     np.testing.assert_allclose(x, ref["theta_rad"], atol=2e-5)
 
 
-@needs_data
 def test_decay_envelope_reproduces_readme_band_table(pieces, published):
     env = decay_envelope(pieces, published)
     # README: omega0 = 8.00454 from the period law, rms residual 0.25 ms.
@@ -160,7 +153,6 @@ def multiarm(pieces):
     return diagnose(pieces[:4], pieces[4:], model="pendulum")
 
 
-@needs_data
 def test_multiarm_baseline_gap_published_and_refitted(pieces, published, multiarm):
     fam = PendulumFamily()
     fam.check_records(pieces[:4], pieces[4:])
@@ -176,7 +168,6 @@ def test_multiarm_baseline_gap_published_and_refitted(pieces, published, multiar
     assert 0.0533 <= base["parameters"]["c_per_s"] <= 0.0579
 
 
-@needs_data
 def test_multiarm_verdict_is_physical_and_closes_the_holdout_gap(multiarm):
     v = multiarm.verdict
     physical = {"coulomb_friction", "quadratic_drag"}
@@ -196,7 +187,6 @@ def test_multiarm_verdict_is_physical_and_closes_the_holdout_gap(multiarm):
         assert 0.0033 <= best.parameters["q_per_rad"] <= 0.0055
 
 
-@needs_data
 def test_multiarm_localisation_agrees_with_readme(multiarm):
     env = multiarm.localisation["decay_envelope"]
     bands = {tuple(b["band_rad"]): b for b in env["bands"]}

@@ -4,8 +4,6 @@ of interval coverage under white and AR(1) output noise.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from scipy.signal import lfilter
@@ -119,15 +117,12 @@ def test_correlation_matrix():
     np.testing.assert_allclose(correlation_matrix(C), [[1.0, 0.6], [0.6, 1.0]])
 
 
-def test_colored_covariance_is_fast_for_large_records():
+def test_colored_covariance_of_white_residuals_on_a_large_record():
+    # Its wall time is measured in benchmarks/bench_covariance.py.
     rng = np.random.default_rng(4)
     S = rng.normal(size=(10_000, 5, 20))
     v = rng.normal(size=(10_000, 5))
-    colored_residual_covariance(S[:100], v[:100], np.ones(5))  # warm up the FFT plans
-    start = time.perf_counter()
     cov = colored_residual_covariance(S, v, np.ones(5))
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0  # measured 0.15 s (N = 10^4, n_y = 5, n_p = 20)
     # White residuals and broadband sensitivities: corrected ~ Cramer-Rao.
     cr, _ = pseudo_inverse(information_matrix(S, np.ones(5)))
     ratio = np.sqrt(np.diag(cov) / np.diag(cr))

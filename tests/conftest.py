@@ -1,0 +1,80 @@
+"""Shared test fixtures: the vendored real data sets and the expensive objects several
+test modules build from the cdt311 preset.
+
+Session fixtures are built once per test run and shared, so a test must not mutate what
+it receives from them (results are treated as read-only everywhere in the suite).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+DATA_DIR = Path(__file__).resolve().parent / "data"
+
+
+@pytest.fixture(scope="session")
+def data_path():
+    """``data_path(*parts)``: the path of a file under ``tests/data``, which must exist.
+
+    The data sets ship with the repository (see ``tests/data/README.md``), so a missing
+    file fails the test instead of skipping it.
+    """
+
+    def path(*parts: str) -> Path:
+        p = DATA_DIR.joinpath(*parts)
+        if not p.exists():
+            raise FileNotFoundError(f"test data missing: {p} (tests/data ships with the repo)")
+        return p
+
+    return path
+
+
+# ------------------------------------------------------------------ cdt311 / cdt312 objects
+@pytest.fixture(scope="session")
+def cdt311_params():
+    """The built-in cdt311 parameter set."""
+    from pendctl.params import preset
+
+    return preset("cdt311")
+
+
+@pytest.fixture(scope="session")
+def cdt311_flight():
+    """``synthetic_flight("cdt311")`` with its defaults."""
+    from pendctl.synthetic import synthetic_flight
+
+    return synthetic_flight("cdt311")
+
+
+@pytest.fixture(scope="session")
+def cdt312_flight():
+    """``synthetic_flight("cdt312")`` with its defaults."""
+    from pendctl.synthetic import synthetic_flight
+
+    return synthetic_flight("cdt312")
+
+
+@pytest.fixture(scope="session")
+def cdt311_limit_cycles(cdt311_params):
+    """``find_limit_cycle(cdt311, model)`` for the rotational and the full model."""
+    from pendctl.analysis import find_limit_cycle
+
+    return {m: find_limit_cycle(cdt311_params, m) for m in ("rotational", "full")}
+
+
+@pytest.fixture(scope="session")
+def cdt311_describing_function(cdt311_params):
+    """``parachute_describing_function(cdt311)`` with its defaults."""
+    from pendctl.analysis import parachute_describing_function
+
+    return parachute_describing_function(cdt311_params)
+
+
+@pytest.fixture(scope="session")
+def cdt311_lyapunov(cdt311_params):
+    """``lyapunov_analysis(cdt311)`` with its defaults."""
+    from pendctl.analysis import lyapunov_analysis
+
+    return lyapunov_analysis(cdt311_params)
