@@ -13,6 +13,21 @@ import pytest
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 
+#: Doctests (collected from pendctl/ by ``--doctest-modules``) that take seconds: marked
+#: slow here, as a docstring cannot carry a marker.
+SLOW_DOCTESTS = {
+    "pendctl.analysis.lyapunov.certify_annulus",
+    "pendctl.analysis.lyapunov.lyapunov_analysis",
+    "pendctl.identification.parachute",
+    "pendctl.identification.parachute.identify",
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if isinstance(item, pytest.DoctestItem) and item.name in SLOW_DOCTESTS:
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture(scope="session")
 def data_path():

@@ -65,6 +65,7 @@ def _pairs(x):
 
 
 # ------------------------------------------------------------------ the JSON contract
+@pytest.mark.slow
 def test_json_has_every_cli_key_with_the_right_type(d):
     df = d["describing_function"]
     for key in ("amplitude_rad", "omega_rad_s", "period_s"):
@@ -90,12 +91,14 @@ def test_json_has_every_cli_key_with_the_right_type(d):
     assert d["notes"] == []  # nothing failed for cdt311
 
 
+@pytest.mark.slow
 def test_progress_reports_each_section(messages, an):
     assert len(messages) == len(SECTIONS)
     assert any("describing function" in m for m in messages)
     assert set(an.timings_s) == set(SECTIONS)
 
 
+@pytest.mark.slow
 def test_numbers_are_those_of_the_individual_modules(an, d):
     df = parachute_describing_function(P)
     assert d["describing_function"]["amplitude_rad"] == df.amplitude_rad
@@ -138,6 +141,7 @@ def _loop_residual(A, w, co, full_sin=True):
     return 1.0 + G * _quadrature_N(A, w, co, full_sin)
 
 
+@pytest.mark.slow
 def test_df_solution_is_a_root_of_an_independent_quadrature(d):
     co = _eq19()
     df = d["describing_function"]
@@ -154,6 +158,7 @@ def test_df_solution_is_a_root_of_an_independent_quadrature(d):
     assert abs(_loop_residual(an_["amplitude_rad"], an_["omega_rad_s"], co, False)) < 1e-8
 
 
+@pytest.mark.slow
 def test_shooting_matches_a_long_independent_simulation(d):
     """tests/reference_model.py (frame vectors, DOP853), started near the cycle."""
     t, y = ref.integrate(ref.rotational_derivative, [0.3, 0.0], 300.0, 0.01, rtol=1e-10,
@@ -169,6 +174,7 @@ def test_shooting_matches_a_long_independent_simulation(d):
     assert d["limit_cycle"]["full"]["period_s"] == pytest.approx(T, rel=1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("eq11_sign", [False, True])
 def test_coefficients_equal_the_symbolic_derivation(an, printed, eq11_sign):
     got = (printed if eq11_sign else an).to_dict()["coefficients"]
@@ -177,6 +183,7 @@ def test_coefficients_equal_the_symbolic_derivation(an, printed, eq11_sign):
         assert got[key] == pytest.approx(sym[key], rel=1e-12, abs=1e-15), key
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("eq11_sign", [False, True])
 def test_rotational_origin_is_the_linear_part_of_eq14(an, printed, eq11_sign):
     """Eigenvalues of the rotational origin are the roots of s^2 + b s + k1 (derivation's b, k1)."""
@@ -189,6 +196,7 @@ def test_rotational_origin_is_the_linear_part_of_eq14(an, printed, eq11_sign):
     assert origin["stable"] == (co["b"] > 0)
 
 
+@pytest.mark.slow
 def test_harmonics_are_those_of_the_full_cycle(an, d):
     """Fig. 15 from the simulation against the Fourier series of the shooting orbit."""
     h = d["harmonics"]
@@ -203,6 +211,7 @@ def test_harmonics_are_those_of_the_full_cycle(an, d):
 
 
 # ------------------------------------------------------------------ printed sign, failures
+@pytest.mark.slow
 def test_printed_sign_reports_no_cycle_and_explains(printed):
     assert _eq19(True)["b"] > 0  # the printed sign damps the origin
     d = json.loads(json.dumps(printed.to_dict(), allow_nan=False))
@@ -248,6 +257,7 @@ def test_bad_arguments_raise_one_line_value_errors():
 
 
 # ------------------------------------------------------------------ the paper's claims
+@pytest.mark.slow
 def test_qualitative_claims_of_figs_11_and_12(d):
     lower = pendctl.analyze(P.replace(CN_alpha=0.75 * P.CN_alpha), include=("limit_cycle",))
     stable = pendctl.analyze(pendctl.preset("stable"), include=("limit_cycle",))
@@ -258,6 +268,7 @@ def test_qualitative_claims_of_figs_11_and_12(d):
         assert stable.limit_cycle[model].amplitude_rad < 0.5 * base, model
 
 
+@pytest.mark.slow
 def test_df_vs_full_gap_is_the_difference_of_the_reported_numbers(d):
     A_df = d["describing_function"]["amplitude_rad"]
     A_rot = d["limit_cycle"]["rotational"]["amplitude_rad"]
@@ -280,6 +291,7 @@ def test_df_vs_full_gap_is_the_difference_of_the_reported_numbers(d):
     assert abs(gap["amplitude_coupling_pct"]) > 5 * abs(gap["amplitude_df_approximation_pct"])
 
 
+@pytest.mark.slow
 def test_simulation_block_agrees_with_the_cycles(d):
     for model in MODELS:
         sim = d["simulation"][model]
@@ -294,6 +306,7 @@ def test_simulation_block_agrees_with_the_cycles(d):
 
 
 # ------------------------------------------------------------------ repr and plot
+@pytest.mark.slow
 def test_repr_and_plot(an):
     import matplotlib
 

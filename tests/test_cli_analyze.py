@@ -21,6 +21,7 @@ CLI_KEYS = {
 }
 
 
+@pytest.mark.slow
 def test_analyze_writes_the_cli_json_and_a_summary(tmp_path, capsys):
     out = tmp_path / "an.json"
     assert (
@@ -43,6 +44,7 @@ def test_analyze_writes_the_cli_json_and_a_summary(tmp_path, capsys):
     assert "Lyapunov: paper's claim holds: False" in err
 
 
+@pytest.mark.slow
 def test_eq11_sign_flag_reaches_the_analysis(tmp_path, capsys):
     out = tmp_path / "printed.json"
     assert main(["analyze", "--eq11-sign", "--json", str(out)]) == 0

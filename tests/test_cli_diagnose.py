@@ -27,6 +27,7 @@ def _run(files, *extra):
     return main(["diagnose", str(files["train"]), "--holdout", str(files["holdout"]), *extra])
 
 
+@pytest.mark.slow
 def test_diagnose_json_contract_with_a_prior(files):
     out = files["dir"] / "gap.json"
     code = _run(files, "--effects", "capsule_drag,sensor_bias", "--prior", "cdt311",
@@ -44,6 +45,7 @@ def test_diagnose_json_contract_with_a_prior(files):
         assert {"effect", "delta_bic", "delta_chi2_prior", "shrink_holdout_pct"} <= set(r)
 
 
+@pytest.mark.slow
 def test_diagnose_prior_from_a_database_file(files):
     # A database TOML (cdt311 with C_N_alpha 20 % higher): the prior is centred on it.
     db = files["dir"] / "database.toml"
@@ -94,6 +96,7 @@ def test_population_prior_is_the_vehicle_spread():
         assert sd / abs(mean) == pytest.approx(VEHICLE_SPREAD / 3**0.5, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_gapbench_scores_and_reports_the_prior():
     cases = [BenchCase("capsule_drag", 0.8, 11), BenchCase(None, 0.0, 12)]
     res = run_gapbench(cases=cases, duration_s=120.0, effects=["capsule_drag", "sensor_bias"])

@@ -94,6 +94,7 @@ def test_identify_not_converged_is_reported_with_status_zero(files, tmp_path, ca
     assert "warning: the fit did not converge" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_identify_north_east_winds_need_and_use_the_azimuth(files, identified, tmp_path, capsys):
     f = synthetic_flight("cdt311", duration_s=150.0)
     ne = FlightData(
@@ -122,6 +123,7 @@ def test_identify_north_east_winds_need_and_use_the_azimuth(files, identified, t
         assert data["parameters"][k]["estimate"] == pytest.approx(expected, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_predict_fit_block(files, identified, tmp_path, capsys):
     out = tmp_path / "pred.json"
     argv = ["predict", str(files["holdout"]), "--estimates", str(files["dir"] / "est.json")]
@@ -173,7 +175,7 @@ BAD_FLIGHTS = {
 
 @pytest.mark.parametrize("case", sorted(BAD_FLIGHTS))
 @pytest.mark.parametrize("command", ["identify", "predict"])
-def test_bad_flight_exits_2_with_one_line(files, tmp_path, capsys, case, command):
+def test_bad_flight_exits_2_with_one_line(files, identified, tmp_path, capsys, case, command):
     edit, expected = BAD_FLIGHTS[case]
     path = _write(tmp_path / f"{case}.csv", edit(_good_lines(files)))
     out = tmp_path / "out.json"

@@ -100,6 +100,7 @@ def test_first_lyapunov_coefficient_textbook_planar_formula():
     assert omega0 * l1 / (4 * abs(q[0]) ** 2) == pytest.approx(-0.3, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_branch_reaches_the_hopf_point(branch):
     h = branch.hopf
     assert branch.terminated == "completed" and branch.values.size == 10
@@ -119,6 +120,7 @@ def test_branch_reaches_the_hopf_point(branch):
     assert branch.amplitudes_rad[0] == pytest.approx(0.2999, abs=2e-4)
 
 
+@pytest.mark.slow
 def test_full_model_hopf_and_fold():
     """Full model: the origin's pair crosses at a subcritical Hopf point with the static
     divergence still unstable; the stable cycle instead ends at a fold (multiplier -> 1)."""
@@ -134,6 +136,7 @@ def test_full_model_hopf_and_fold():
     assert abs(res.multipliers[-1][1]) > 0.6 > abs(res.multipliers[0][1])
 
 
+@pytest.mark.slow
 def test_bad_input_and_plot(branch):
     with pytest.raises(ValueError, match="parameter"):
         hopf_point(P, "CA0")

@@ -328,6 +328,7 @@ def test_describing_function_matches_fourier_quadrature(truncate_sin):
         assert complex(N(A, omega)) == pytest.approx(_fourier_N(nonlinear, A, omega), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_eq18_phase_needs_atan2():
     a1, b1 = 0.3, -0.8
     phase = np.arctan2(a1, b1)

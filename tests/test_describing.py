@@ -36,8 +36,8 @@ def co():
 
 
 @pytest.fixture(scope="module")
-def cdt311_df():
-    return parachute_describing_function(pendctl.preset("cdt311"))
+def cdt311_df(cdt311_describing_function):
+    return cdt311_describing_function
 
 
 def rel_err(a, b):

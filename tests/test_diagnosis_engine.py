@@ -55,6 +55,7 @@ def test_effective_sample_size_of_ar1(phi):
     assert effective_sample_size(x) == pytest.approx(expected, rel=0.15)
 
 
+@pytest.mark.slow
 def test_localise_flags_a_burst_but_not_stationary_noise():
     rng = np.random.default_rng(3)
     t = np.arange(0, 300, 0.1)
@@ -129,6 +130,7 @@ def _ar1(rng, n, phi, gain):
     return x
 
 
+@pytest.mark.slow
 def test_spectral_lines_find_a_line_but_not_colored_noise():
     rng = np.random.default_rng(6)
     dt, n, f0 = 0.1, 3000, 1 / 14
@@ -148,6 +150,7 @@ def test_spectral_lines_find_a_line_but_not_colored_noise():
     assert lines[1]["share"] == pytest.approx(0.5, abs=0.05)
 
 
+@pytest.mark.slow
 def test_spectral_lines_ignore_the_red_edge_of_a_short_record():
     # A 120-s record of slow AR(1) noise (correlation time 10 s) plus white noise: the
     # spectrum falls steeply at the low end, where a one-sided neighbourhood would see

@@ -27,6 +27,7 @@ def capsule_result(capsule_case):
     )
 
 
+@pytest.mark.slow
 def test_names_the_hidden_effect_and_shrinks_the_holdout_gap(capsule_result):
     v = capsule_result.verdict
     assert v["effect"] == "capsule_drag"
@@ -37,6 +38,7 @@ def test_names_the_hidden_effect_and_shrinks_the_holdout_gap(capsule_result):
     assert best.delta_bic < -10.0
 
 
+@pytest.mark.slow
 def test_json_contract_keys(capsule_result):
     d = capsule_result.to_dict()
     assert CONTRACT <= set(d)
@@ -62,24 +64,28 @@ def test_json_contract_keys(capsule_result):
     assert v["shrink_holdout_pct"] == pytest.approx(100 * (1 - v["gap_after"] / v["gap_before"]))
 
 
+@pytest.mark.slow
 def test_sensor_bias_is_recovered():
     case = make_case("sensor_bias", 0.8, seed=21, duration_s=150.0, holdout_duration_s=150.0)
     res = diagnose(case.train, case.holdout, effects=["sensor_bias", "capsule_drag"])
     assert res.verdict["effect"] == "sensor_bias"
 
 
+@pytest.mark.slow
 def test_different_sampling_is_rejected(capsule_case):
     slow = capsule_case.holdout.resample(0.2)
     with pytest.raises(ValueError, match="different sampling"):
         diagnose(capsule_case.train, slow, effects=["capsule_drag"])
 
 
+@pytest.mark.slow
 def test_short_holdout_is_rejected(capsule_case):
     short = capsule_case.holdout.window(0.0, 30.0, min_periods=1.0)
     with pytest.raises(ValueError, match="periods"):
         diagnose(capsule_case.train, short, effects=["capsule_drag"])
 
 
+@pytest.mark.slow
 def test_missing_column_for_a_requested_effect(capsule_case):
     no_alt = dataclasses.replace(capsule_case.train, altitude_ft=None)
     with pytest.raises(ValueError, match="altitude_ft"):
@@ -92,6 +98,7 @@ def test_missing_column_for_a_requested_effect(capsule_case):
     assert dropped == [("density_altitude", "altitude_ft")]
 
 
+@pytest.mark.slow
 def test_holdout_overlay_shows_before_and_after(capsule_result):
     ov = capsule_result.holdout_overlay
     assert ov["after"] is not None and ov["after"].shape == ov["measured"].shape
@@ -100,6 +107,7 @@ def test_holdout_overlay_shows_before_and_after(capsule_result):
     assert after < before
 
 
+@pytest.mark.slow
 def test_normal_force_lag_candidate_reduces_to_the_baseline():
     """Lag fraction 0 is the baseline exactly; the lag state starts quasi-steady."""
     case = make_case("none", 0.0, seed=4, duration_s=60.0, holdout_duration_s=45.0)
@@ -151,6 +159,7 @@ def test_added_mass_candidate_matches_the_truth_simulator():
     assert np.max(np.abs(candidate(flight, 0.0)[:, 0] - run.theta_rad)) > 0.1
 
 
+@pytest.mark.slow
 def test_a_two_pole_normal_force_lag_is_named_aero_lag():
     """The truth's Wagner-like lag (half at once, half through two poles) against the
     candidates it was confused with: a flexible vertical wind and damping(alpha)."""
@@ -160,6 +169,7 @@ def test_a_two_pole_normal_force_lag_is_named_aero_lag():
     assert res.verdict["shrink_holdout_pct"] > 30.0
 
 
+@pytest.mark.slow
 def test_a_periodic_forcing_outside_the_library_is_unexplained():
     """Canopy breathing: a narrow V_n3,air line no candidate makes."""
     case = make_case("canopy_breathing", 0.7, seed=31, duration_s=150.0, holdout_duration_s=150.0)
@@ -168,6 +178,7 @@ def test_a_periodic_forcing_outside_the_library_is_unexplained():
     assert any("narrow line" in note and "v_down_air_fps" in note for note in res.notes)
 
 
+@pytest.mark.slow
 def test_a_candidate_that_leaves_a_foreign_line_does_not_get_the_verdict():
     """Capsule drag and canopy breathing at once: the drag candidate closes most of the
     gap (supported), but the breathing line stays in V_n3,air, so the verdict does not
@@ -188,6 +199,7 @@ def test_a_candidate_that_leaves_a_foreign_line_does_not_get_the_verdict():
                for note in res.notes)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_a_prior_names_an_absorbed_added_mass():
     """On a limit-cycle record the baseline absorbs a canopy added mass (m_n = 0.48 m_C)
     into C_N_alpha and C_N_alphadot (-30 %): from the flights alone the verdict is none.

@@ -30,6 +30,7 @@ def test_every_example_is_tested():
     assert scripts == {"simulate", "identify", "analyze", "diagnose"}
 
 
+@pytest.mark.slow
 def test_simulate_settles_on_the_limit_cycle(capsys, tmp_path):
     png = tmp_path / "run.png"
     _, v = run_example("simulate", capsys, "--plot", str(png))
@@ -40,6 +41,7 @@ def test_simulate_settles_on_the_limit_cycle(capsys, tmp_path):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_identify_recovers_table2(capsys):
     out, v = run_example("identify", capsys)
     assert v["converged"] == "True"
@@ -52,6 +54,7 @@ def test_identify_recovers_table2(capsys):
     assert abs(float(v["prediction_amplitude_error_pct"])) < 5.0
 
 
+@pytest.mark.slow
 def test_analyze_reports_the_cycle_and_eq19(capsys):
     _, v = run_example("analyze", capsys)
     rot = find_limit_cycle(P, "rotational")
@@ -64,6 +67,7 @@ def test_analyze_reports_the_cycle_and_eq19(capsys):
     assert float(v["b"]) == pytest.approx(-c * (P.CN_alphadot + 0.5 * P.CN_alpha * tau), rel=1e-5)
 
 
+@pytest.mark.slow
 def test_diagnose_finds_the_sealed_effect(capsys):
     _, v = run_example("diagnose", capsys)
     assert v["verdict"] == v["answer"] == "capsule_drag"

@@ -25,8 +25,8 @@ P = pendctl.preset("cdt311")
 
 
 @pytest.fixture(scope="module")
-def cycles():
-    return {m: find_limit_cycle(P, model=m) for m in ("rotational", "full")}
+def cycles(cdt311_limit_cycles):
+    return cdt311_limit_cycles
 
 
 @pytest.fixture(scope="module")
@@ -140,6 +140,7 @@ def test_complex_step_jacobian_matches_the_analytic_rotational_jacobian():
 
 
 # ---------------------------------------------------------------- the pendulum cycles
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["rotational", "full"])
 def test_cycle_matches_a_long_simulation(cycles, long_runs, model):
     lc, run = cycles[model], long_runs[model]

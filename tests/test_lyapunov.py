@@ -165,6 +165,7 @@ def rayleigh_field(mu):
     return [y, -x + mu * (1 - x**2 - y**2) * y]
 
 
+@pytest.mark.slow
 def test_rayleigh_type_limit_cycle_annulus():
     # x'' - mu (1 - x^2 - x'^2) x' + x = 0: V = r^2/2 has V_dot = mu (1 - r^2) y^2, so the
     # smallest trapping level is c* = 1/2 and the unit circle is the cycle.
@@ -192,6 +193,7 @@ def test_rayleigh_type_limit_cycle_annulus():
     assert "Poincare-Bendixson" in cert.certificate
 
 
+@pytest.mark.slow
 def test_no_annulus_when_the_function_cannot_trap():
     # stable focus: V_dot = -y^2/2 <= 0 everywhere, no repelling origin, no inner level
     cert = ly.certify_annulus([y, -x - y / 2], (x**2 + y**2) / 2, [x, y], box=[(-2, 2)] * 2)
@@ -206,9 +208,8 @@ def test_no_annulus_when_the_function_cannot_trap():
 
 # ------------------------------------------------------------------------------ parachute
 @pytest.fixture(scope="module")
-def cdt311():
-    params = pendctl.preset("cdt311")
-    return params, rotational_coefficients(params), ly.lyapunov_analysis(params)
+def cdt311(cdt311_params, cdt311_lyapunov):
+    return cdt311_params, rotational_coefficients(cdt311_params), cdt311_lyapunov
 
 
 @pytest.fixture(scope="module")

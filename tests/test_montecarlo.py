@@ -263,6 +263,7 @@ def test_logistic_sensitivity_recovers_known_coefficients():
 
 
 # --------------------------------------------------------------------------- engines
+@pytest.mark.slow
 def test_dask_local_and_distributed_are_bit_identical_to_sequential(
     sequential, loopback_scheduler, tmp_path
 ):
@@ -285,6 +286,7 @@ def test_dask_local_and_distributed_are_bit_identical_to_sequential(
     np.testing.assert_array_equal(sequential.table["run_index"], np.arange(RUNS))
 
 
+@pytest.mark.slow
 def test_exceedance_agrees_with_a_plain_loop_over_single_runs(sequential):
     """One pendctl.simulate call per run (same seeds) and a linear-interpolation touchdown."""
     n = 40
@@ -331,6 +333,7 @@ def test_exceedance_agrees_with_a_plain_loop_over_single_runs(sequential):
         assert 0 < loop.sum() < n  # both outcomes present: the comparison can fail
 
 
+@pytest.mark.slow
 def test_interrupted_and_resumed_run_loses_and_duplicates_nothing(
     sequential, tmp_path, monkeypatch
 ):

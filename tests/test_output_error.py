@@ -129,6 +129,7 @@ def test_twin_otter_cramer_rao_bound_at_published_estimate(twin_otter):
     assert rel < 1e-10
 
 
+@pytest.mark.slow
 def test_twin_otter_sidpac_schedule_reproduces_published_estimates(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate, schedule="sidpac").fit(d["z"], time_s=d["t"])
@@ -150,6 +151,7 @@ def test_twin_otter_sidpac_schedule_reproduces_published_estimates(twin_otter):
     assert fit.cost == pytest.approx(0.5 * d["z"].size, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_twin_otter_default_schedule_reaches_joint_fixed_point(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate).fit(d["z"], time_s=d["t"])
@@ -172,6 +174,7 @@ def test_twin_otter_default_schedule_reaches_joint_fixed_point(twin_otter):
     assert np.max(np.abs(fit.gradient * fit.stderr)) < 1e-3
 
 
+@pytest.mark.slow
 def test_twin_otter_iteration_limit_reported(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate, max_iterations=2).fit(d["z"])
@@ -183,6 +186,7 @@ def test_twin_otter_iteration_limit_reported(twin_otter):
     assert not fit.converged and fit.iterations == 10 and "iteration limit" in fit.message
 
 
+@pytest.mark.slow
 def test_twin_otter_result_presentation(twin_otter):
     d, simulate = twin_otter
     est = _estimator(d, simulate, max_iterations=3)

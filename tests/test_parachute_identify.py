@@ -40,8 +40,8 @@ def _z_scores(est):
 
 
 @pytest.fixture(scope="module")
-def cdt311():
-    return synthetic_flight("cdt311")
+def cdt311(cdt311_flight):
+    return cdt311_flight
 
 
 @pytest.fixture(scope="module")
@@ -80,6 +80,7 @@ def test_horizon_stages_double_from_two_periods(cdt311):
     assert horizon_ends_s(cdt311, None) == [300.0]
 
 
+@pytest.mark.slow
 def test_coverage_on_short_flights():
     # Eight noise seeds of 150-s stand-ins, 40 z-scores in all. The colored-residual
     # standard errors are about twice the Cramer-Rao ones. Measured (12 seeds, 150 s):
@@ -105,8 +106,9 @@ def test_coverage_on_short_flights():
     assert cover_cr < cover_colored - 0.15
 
 
-def test_cross_flight_prediction(est311):
-    holdout = synthetic_flight("cdt312")
+@pytest.mark.slow
+def test_cross_flight_prediction(est311, cdt312_flight):
+    holdout = cdt312_flight
     pred = predict(holdout, est311)
     th = pred.fit["theta_rad"]
     # Measured: amplitude -1.3 %, frequency -0.01 %. The stand-ins share the truth, so
@@ -124,8 +126,8 @@ def test_cross_flight_prediction(est311):
     assert pred.result.converged
 
 
-def test_prediction_parameters_keep_holdout_table1(est311):
-    holdout = synthetic_flight("cdt312")
+def test_prediction_parameters_keep_holdout_table1(est311, cdt312_flight):
+    holdout = cdt312_flight
     holdout.rho_slug_ft3 = 0.002
     params = prediction_parameters(holdout, est311.to_dict())
     assert params.rho_slug_ft3 == 0.002
@@ -137,6 +139,7 @@ def test_prediction_parameters_keep_holdout_table1(est311):
         prediction_parameters(holdout, data)
 
 
+@pytest.mark.slow
 def test_no_initial_state_fits_worse_or_equal(cdt311, est311):
     fixed = identify(cdt311, START, estimate_initial_state=False)
     assert fixed.converged, fixed.result.message
@@ -203,6 +206,7 @@ def test_flight_model_equals_simulate_and_reference(short_flight):
     assert np.max(np.abs(y[:, 1:] - y_ref[:, 1:])) < 1e-5  # ft/s
 
 
+@pytest.mark.slow
 def test_sensitivities_match_reference_formulation(short_flight):
     # The estimator's sensitivities (fixed-step DP5, 1e-4 central differences, signed
     # lateral channel) against 1e-3 central differences of the independent formulation;

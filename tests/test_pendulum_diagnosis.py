@@ -36,6 +36,7 @@ PIECES = [f"identification_{i}" for i in range(1, 5)] + ["validation_1", "valida
 
 
 # --------------------------------------------------------------------------- simulator
+@pytest.mark.slow
 def test_simulation_matches_dop853_with_every_term():
     """Fixed-step DP5 against DOP853 (rtol 1e-12) of the same smoothed equation."""
     w0, c, mu, q, k3, eps = 8.0, 0.05, 0.2, 0.005, 1.5, 0.06
@@ -107,6 +108,7 @@ def test_join_and_turning_points_match_readme_file(pieces, data_path):
     np.testing.assert_allclose(x, ref["theta_rad"], atol=2e-5)
 
 
+@pytest.mark.slow
 def test_decay_envelope_reproduces_readme_band_table(pieces, published):
     env = decay_envelope(pieces, published)
     # README: omega0 = 8.00454 from the period law, rms residual 0.25 ms.
@@ -153,6 +155,7 @@ def multiarm(pieces):
     return diagnose(pieces[:4], pieces[4:], model="pendulum")
 
 
+@pytest.mark.slow
 def test_multiarm_baseline_gap_published_and_refitted(pieces, published, multiarm):
     fam = PendulumFamily()
     fam.check_records(pieces[:4], pieces[4:])
@@ -168,6 +171,7 @@ def test_multiarm_baseline_gap_published_and_refitted(pieces, published, multiar
     assert 0.0533 <= base["parameters"]["c_per_s"] <= 0.0579
 
 
+@pytest.mark.slow
 def test_multiarm_verdict_is_physical_and_closes_the_holdout_gap(multiarm):
     v = multiarm.verdict
     physical = {"coulomb_friction", "quadratic_drag"}
@@ -187,6 +191,7 @@ def test_multiarm_verdict_is_physical_and_closes_the_holdout_gap(multiarm):
         assert 0.0033 <= best.parameters["q_per_rad"] <= 0.0055
 
 
+@pytest.mark.slow
 def test_multiarm_localisation_agrees_with_readme(multiarm):
     env = multiarm.localisation["decay_envelope"]
     bands = {tuple(b["band_rad"]): b for b in env["bands"]}
@@ -274,6 +279,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("effect", list(CASES))
 def test_synthetic_records_name_the_added_effect(effect):
     key, value, param, rtol = CASES[effect]

@@ -81,6 +81,7 @@ def test_full_portrait_and_glide_settling():
     assert {e["name"] for e in printed.equilibria if e["stable"]} == {"glide+", "glide-"}
 
 
+@pytest.mark.slow
 def test_cn_alpha_reduction_slightly_increases_the_amplitude(comparison):
     """Fig. 11: 25% lower C_N_alpha -> slightly larger cycle (measured +10.5% rotational,
     +10.6% full)."""
@@ -89,6 +90,7 @@ def test_cn_alpha_reduction_slightly_increases_the_amplitude(comparison):
         assert 0.0 < increase < 0.30
 
 
+@pytest.mark.slow
 def test_stable_configuration_reduces_the_amplitude_by_more_than_two(comparison):
     """Fig. 12: alpha_o = 0.1 rad -> amplitude reduced by a factor > 2 (measured ~3.0)."""
     for model in ("rotational", "full"):
@@ -97,6 +99,7 @@ def test_stable_configuration_reduces_the_amplitude_by_more_than_two(comparison)
     assert len(comparison.to_dict()["rows"]) == 6
 
 
+@pytest.mark.slow
 def test_bad_input_and_plot(rotational, comparison):
     with pytest.raises(ValueError, match="initial_conditions"):
         phase_portrait(P, initial_conditions=[[0.1, 0.0, 0.0]])

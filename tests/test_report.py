@@ -84,6 +84,7 @@ def page(built):
 
 
 # ----------------------------------------------------------------------------- outputs
+@pytest.mark.slow
 def test_every_figure_written_as_png_and_svg(built):
     out, first, _ = built
     assert sorted(first.figures) == sorted(FIGURES)
@@ -97,6 +98,7 @@ def test_every_figure_written_as_png_and_svg(built):
         assert text.lstrip().startswith("<?xml") and "<svg" in text and len(text) > 5000, name
 
 
+@pytest.mark.slow
 def test_every_table_written_as_csv(built):
     out, first, _ = built
     assert sorted(first.tables) == sorted(TABLES)
@@ -105,6 +107,7 @@ def test_every_table_written_as_csv(built):
         assert rows and all(any(v for v in r.values()) for r in rows), name
 
 
+@pytest.mark.slow
 def test_html_is_self_contained_and_pdf_has_pages(built, page):
     out, first, _ = built
     text, _ = page
@@ -124,6 +127,7 @@ def test_html_is_self_contained_and_pdf_has_pages(built, page):
     assert set(numbers["sections"]) >= {"model", "identification", "diagnosis"}
 
 
+@pytest.mark.slow
 def test_sections_in_the_papers_order(page):
     text, _ = page
     headings = re.findall(r"<h2 [^>]*>([^<]+)</h2>", text)
@@ -146,10 +150,11 @@ def test_sections_in_the_papers_order(page):
 
 
 # ----------------------------------------------------------------------------- numbers
-def test_table2_equals_identify(built, page):
+@pytest.mark.slow
+def test_table2_equals_identify(built, page, cdt311_flight):
     out, _, _ = built
     _, tables = page
-    est = pendctl.identify(pendctl.synthetic_flight("cdt311"), P)
+    est = pendctl.identify(cdt311_flight, P)
     rows = {r["parameter"]: r for r in _csv_rows(out / "tables" / "table2_estimates.csv")}
     html_rows = {
         r[0]: dict(zip(tables["table2_estimates"][0], r, strict=True))
@@ -171,6 +176,7 @@ def test_table2_equals_identify(built, page):
         assert sc > s > 0.0
 
 
+@pytest.mark.slow
 def test_limit_cycle_table_equals_the_analysis_api(built):
     out, _, _ = built
     from pendctl.analysis import find_limit_cycle, parachute_describing_function
@@ -199,6 +205,7 @@ def test_limit_cycle_table_equals_the_analysis_api(built):
     assert err == pytest.approx(100 * (df.amplitude_rad - full) / full, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_eq19_and_table1_equal_the_derivation(built, page):
     out, _, _ = built
     from pendctl.derivation import eq19_coefficients_numeric
@@ -219,6 +226,7 @@ def test_eq19_and_table1_equal_the_derivation(built, page):
     assert t1["canopy lever arm L − R_L"] == pytest.approx(121.0)
 
 
+@pytest.mark.slow
 def test_diagnosis_verdicts(built):
     out, first, _ = built
     rows = _csv_rows(out / "tables" / "diagnosis_verdicts.csv")
@@ -231,6 +239,7 @@ def test_diagnosis_verdicts(built):
 
 
 # ----------------------------------------------------------------------------- cache
+@pytest.mark.slow
 def test_rerun_comes_from_the_cache(built):
     out, first, second = built
     assert not any(first.cached.values())
@@ -295,6 +304,7 @@ def test_report_document_round_trip(tmp_path):
         rep.table([{"a": 1}], "demo_layout", "bad", layout="columns")
 
 
+@pytest.mark.slow
 def test_mathtext_rewrites_and_errata_render():
     assert to_mathtext(r"\underbrace{a + b}_{\text{linear}} + c") == "a + b + c"
     assert to_mathtext(r"\left[\begin{matrix}0 & 0\end{matrix}\right]") == r"\left[0,\ 0\right]"

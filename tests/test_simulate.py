@@ -18,6 +18,7 @@ def limit_cycles():
     return {m: simulate(P, model=m, duration=900.0, theta0=0.05) for m in ("rotational", "full")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["rotational", "full"])
 def test_limit_cycle_matches_independent_formulation(limit_cycles, model):
     run = limit_cycles[model]
@@ -87,6 +88,7 @@ def test_galilean_invariance_in_uniform_wind():
     np.testing.assert_allclose(windy.v_lat_air_fps, still.v_lat_air_fps, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_time_varying_wind_against_reference():
     t_w = np.arange(0, 201.0, 1.0)
     wx = 10 * np.sin(2 * np.pi * t_w / 60)

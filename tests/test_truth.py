@@ -59,6 +59,7 @@ def test_no_effect_reproduces_the_baseline_simulator(gusty):
     assert run.altitude_ft[0] - run.altitude_ft[-1] == pytest.approx(-ref.z_ft[0] + ref.z_ft[-1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ALL_EFFECTS)
 def test_magnitude_zero_is_no_effect_and_the_scale_is_continuous(gusty, name):
     wind, perp, start = gusty
@@ -111,6 +112,7 @@ def _period_s(run):
     return oscillation_period(run.time_s, run.truth["theta_true_rad"], 100.0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("magnitude", [0.5, 1.0])
 @pytest.mark.parametrize("name", ("none",) + ALL_EFFECTS)
 def test_the_pendulum_limit_cycle_survives(cycles, name, magnitude):
@@ -123,6 +125,7 @@ def test_the_pendulum_limit_cycle_survives(cycles, name, magnitude):
     assert 20.0 < late.mean() < 60.0 and np.all(np.diff(run.altitude_ft) < 0.0)
 
 
+@pytest.mark.slow
 def test_mid_magnitudes_change_the_record_visibly(cycles):
     base = cycles["none", 0.0]
     for name in ALL_EFFECTS:
@@ -136,24 +139,28 @@ def test_mid_magnitudes_change_the_record_visibly(cycles):
         assert d_theta < math.radians(35.0) and d_down < 10.0, name
 
 
+@pytest.mark.slow
 def test_capsule_drag_lowers_the_amplitude(cycles):
     amplitudes = [_amplitude_deg(cycles[k]) for k in (("none", 0.0), ("capsule_drag", 0.5))]
     assert amplitudes[1] < amplitudes[0] - 0.5
     assert _amplitude_deg(cycles["capsule_drag", 1.0]) < amplitudes[1]
 
 
+@pytest.mark.slow
 def test_apparent_mass_slows_the_swing(cycles):
     periods = [_period_s(cycles[k]) for k in (("none", 0.0), ("apparent_mass", 0.5))]
     periods.append(_period_s(cycles["apparent_mass", 1.0]))
     assert periods[0] < periods[1] < periods[2]
 
 
+@pytest.mark.slow
 def test_a_weaker_database_cn_swings_wider(cycles):
     # Fig. 11: less restoring force at large alpha, larger limit cycle.
     assert _amplitude_deg(cycles["cn_shape", 0.5]) > _amplitude_deg(cycles["none", 0.0]) + 2.0
 
 
 # ------------------------------------------------------------------ effect physics
+@pytest.mark.slow
 def test_stiff_riser_converges_to_the_rigid_model():
     start = np.array([0.0, 0.0, 3.0, P.V_ss_fps, math.radians(15.0), 0.02])
     rigid = simulate_truth(P, None, None, start, 60.0)
@@ -263,6 +270,7 @@ def _anti_correlation_lag_s(a, b, dt, max_lag):
     return (lags[k] + 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2)) * dt
 
 
+@pytest.mark.slow
 def test_sensor_delay_shifts_the_theta_vlat_cross_correlation():
     # V_lat,air = |u - W_x| peaks when the line passes the vertical: theta^2 and V_lat
     # are anti-correlated, and delaying theta moves that extreme by the delay.
@@ -360,6 +368,7 @@ def test_canopy_breathing_is_a_line_off_the_swing_harmonics():
     assert spectrum[band].max() > 3.0 * np.median(spectrum[(freq > 0.1) & (freq < 0.5)])
 
 
+@pytest.mark.slow
 def test_out_of_plane_transverse_mode_and_yawing_plane():
     swing = simulate_truth(
         P, {"out_of_plane": {"transverse_swing_deg": 5.0, "yaw_deg": 0.0}}, None, _still(), 300.0
@@ -422,6 +431,7 @@ def cases():
     }
 
 
+@pytest.mark.slow
 def test_cases_hide_the_answer_behind_identical_columns(cases):
     for name, case in cases.items():
         assert case.answer == (name, 0.0 if name == "none" else 0.7)
@@ -436,6 +446,7 @@ def test_cases_hide_the_answer_behind_identical_columns(cases):
         assert case.train.dt_s == pytest.approx(0.1)
 
 
+@pytest.mark.slow
 def test_cases_share_the_vehicle_and_effect_but_not_the_flight(cases):
     case = cases["sensor_bias"]
     ratio = case.params.aero_vector() / P.aero_vector()
@@ -451,6 +462,7 @@ def test_cases_share_the_vehicle_and_effect_but_not_the_flight(cases):
         assert 12000.0 <= flight.altitude_ft[0] <= 25000.0
 
 
+@pytest.mark.slow
 def test_cases_are_reproducible_by_seed(cases):
     again = make_case("vertical_wind", 0.7, seed=21, duration_s=60.0, holdout_duration_s=45.0)
     ref = cases["vertical_wind"]
@@ -465,6 +477,7 @@ def test_cases_are_reproducible_by_seed(cases):
     assert zero.answer == ("aero_lag", 0.0) and zero.settings == {}
 
 
+@pytest.mark.slow
 def test_case_flights_pass_the_strict_reader(cases, tmp_path):
     flight = cases["riser_elasticity"].train
     back = read_flight(write_flight(flight, tmp_path / "sealed.csv"))

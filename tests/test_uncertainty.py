@@ -117,6 +117,7 @@ def test_correlation_matrix():
     np.testing.assert_allclose(correlation_matrix(C), [[1.0, 0.6], [0.6, 1.0]])
 
 
+@pytest.mark.slow
 def test_colored_covariance_of_white_residuals_on_a_large_record():
     # Its wall time is measured in benchmarks/bench_covariance.py.
     rng = np.random.default_rng(4)
@@ -180,6 +181,7 @@ def _monte_carlo(model_batch, truth, ar_coefficient, p_start):
 # Binomial sd of a 95 % coverage over 200 runs: 0.015. Bands below are ~4 sd wide.
 
 
+@pytest.mark.slow
 def test_coverage_broadband_white_noise():
     mc = _monte_carlo(_lag_batch, TRUTH, 0.0, [1.0, 1.0])
     # Measured: CR 0.960 / 0.955, auto window 0.960 / 0.950, all lags 0.965 / 0.955.
@@ -190,6 +192,7 @@ def test_coverage_broadband_white_noise():
     np.testing.assert_allclose(mc["se_cr"], mc["scatter"], rtol=0.15)
 
 
+@pytest.mark.slow
 def test_coverage_broadband_colored_noise():
     mc = _monte_carlo(_lag_batch, TRUTH, 0.9, [1.0, 1.0])
     # Measured: CR 0.43 / 0.515 (the bound is ~3.4x too small); auto window
@@ -211,6 +214,7 @@ def _sinusoid_batch(P):
     return (P @ _NB_REGRESSORS)[:, :, None]
 
 
+@pytest.mark.slow
 def test_coverage_narrowband_sensitivities():
     truth = np.array([0.3, -0.2])
     white = _monte_carlo(_sinusoid_batch, truth, 0.0, [0.0, 0.0])
