@@ -8,7 +8,7 @@ References used as expected values (none is produced by the code under test):
 - synthetic records from an independent truth integrator (DOP853 with the exact
   ``sign(theta_dot)`` friction, switched at each rest by an event, and the delay taken
   from the dense output), with known effects;
-- the MultiArm-Pendulum README (/work/shared/data/multiarm-single-pendulum), whose
+- the MultiArm-Pendulum README (tests/data/multiarm-single-pendulum), whose
   figures were measured with other code: per-piece rms of the published model, turning
   points, the band table, the period-law omega0, per-piece envelope fits.
 """
