@@ -18,8 +18,11 @@ DATA_DIR = Path(__file__).resolve().parent / "data"
 SLOW_DOCTESTS = {
     "pendctl.analysis.lyapunov.certify_annulus",
     "pendctl.analysis.lyapunov.lyapunov_analysis",
+    "pendctl.certify.certificates",
+    "pendctl.certify.certificates.certify_annulus",
     "pendctl.identification.parachute",
     "pendctl.identification.parachute.identify",
+    "pendctl.model.integrator",
 }
 
 

@@ -234,6 +234,7 @@ def test_printed_sign_reports_no_cycle_and_explains(printed):
     assert "limit cycle (rotational)" in notes and "limit cycle (full)" in notes
 
 
+@pytest.mark.slow
 def test_a_failing_section_reports_none_and_a_note():
     # CN_alpha = 2 makes k1 < 0: no frequency box for the DF, no complex pair for the Hopf point
     p = P.replace(CN_alpha=2.0)

@@ -134,6 +134,7 @@ def test_normal_force_lag_candidate_reduces_to_the_baseline():
     assert max(starts) < 0.02 * diffs[0]
 
 
+@pytest.mark.slow
 def test_added_mass_candidate_matches_the_truth_simulator():
     """The candidate's normal added mass against the truth simulator's (an independent
     formulation: complex-number kinematics, integrated by DOP853) with its axial added
