@@ -6,7 +6,6 @@ limit, non-finite model outputs, initial-state parameters).
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import matplotlib
 import numpy as np
@@ -23,8 +22,6 @@ from pendctl.identification import (
 
 matplotlib.use("Agg")
 
-SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
-TWIN_OTTER_NPZ = SHARED_DATA / "sidpac-twin-otter-lateral" / "twin_otter_lateral.npz"
 
 # "Joint fixed point" of p and R from the data README (ML estimate with unknown diagonal
 # R, computed there with independent code; 7 significant digits).
@@ -44,10 +41,8 @@ JOINT_FIXED_POINT_R = np.array(
 
 
 @pytest.fixture(scope="module")
-def twin_otter():
-    if not TWIN_OTTER_NPZ.exists():
-        pytest.skip(f"shared data folder absent: {TWIN_OTTER_NPZ} not found")
-    with np.load(TWIN_OTTER_NPZ) as data:
+def twin_otter(data_path):
+    with np.load(data_path("sidpac-twin-otter-lateral", "twin_otter_lateral.npz")) as data:
         d = {k: data[k] for k in data.files}
     return d, _twin_otter_model(d)
 
@@ -134,6 +129,7 @@ def test_twin_otter_cramer_rao_bound_at_published_estimate(twin_otter):
     assert rel < 1e-10
 
 
+@pytest.mark.slow
 def test_twin_otter_sidpac_schedule_reproduces_published_estimates(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate, schedule="sidpac").fit(d["z"], time_s=d["t"])
@@ -155,6 +151,7 @@ def test_twin_otter_sidpac_schedule_reproduces_published_estimates(twin_otter):
     assert fit.cost == pytest.approx(0.5 * d["z"].size, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_twin_otter_default_schedule_reaches_joint_fixed_point(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate).fit(d["z"], time_s=d["t"])
@@ -177,6 +174,7 @@ def test_twin_otter_default_schedule_reaches_joint_fixed_point(twin_otter):
     assert np.max(np.abs(fit.gradient * fit.stderr)) < 1e-3
 
 
+@pytest.mark.slow
 def test_twin_otter_iteration_limit_reported(twin_otter):
     d, simulate = twin_otter
     fit = _estimator(d, simulate, max_iterations=2).fit(d["z"])
@@ -188,6 +186,7 @@ def test_twin_otter_iteration_limit_reported(twin_otter):
     assert not fit.converged and fit.iterations == 10 and "iteration limit" in fit.message
 
 
+@pytest.mark.slow
 def test_twin_otter_result_presentation(twin_otter):
     d, simulate = twin_otter
     est = _estimator(d, simulate, max_iterations=3)

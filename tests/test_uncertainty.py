@@ -4,8 +4,6 @@ of interval coverage under white and AR(1) output noise.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from scipy.signal import lfilter
@@ -119,15 +117,13 @@ def test_correlation_matrix():
     np.testing.assert_allclose(correlation_matrix(C), [[1.0, 0.6], [0.6, 1.0]])
 
 
-def test_colored_covariance_is_fast_for_large_records():
+@pytest.mark.slow
+def test_colored_covariance_of_white_residuals_on_a_large_record():
+    # Its wall time is measured in benchmarks/bench_covariance.py.
     rng = np.random.default_rng(4)
     S = rng.normal(size=(10_000, 5, 20))
     v = rng.normal(size=(10_000, 5))
-    colored_residual_covariance(S[:100], v[:100], np.ones(5))  # warm up the FFT plans
-    start = time.perf_counter()
     cov = colored_residual_covariance(S, v, np.ones(5))
-    elapsed = time.perf_counter() - start
-    assert elapsed < 1.0  # measured 0.15 s (N = 10^4, n_y = 5, n_p = 20)
     # White residuals and broadband sensitivities: corrected ~ Cramer-Rao.
     cr, _ = pseudo_inverse(information_matrix(S, np.ones(5)))
     ratio = np.sqrt(np.diag(cov) / np.diag(cr))
@@ -185,6 +181,7 @@ def _monte_carlo(model_batch, truth, ar_coefficient, p_start):
 # Binomial sd of a 95 % coverage over 200 runs: 0.015. Bands below are ~4 sd wide.
 
 
+@pytest.mark.slow
 def test_coverage_broadband_white_noise():
     mc = _monte_carlo(_lag_batch, TRUTH, 0.0, [1.0, 1.0])
     # Measured: CR 0.960 / 0.955, auto window 0.960 / 0.950, all lags 0.965 / 0.955.
@@ -195,6 +192,7 @@ def test_coverage_broadband_white_noise():
     np.testing.assert_allclose(mc["se_cr"], mc["scatter"], rtol=0.15)
 
 
+@pytest.mark.slow
 def test_coverage_broadband_colored_noise():
     mc = _monte_carlo(_lag_batch, TRUTH, 0.9, [1.0, 1.0])
     # Measured: CR 0.43 / 0.515 (the bound is ~3.4x too small); auto window
@@ -216,6 +214,7 @@ def _sinusoid_batch(P):
     return (P @ _NB_REGRESSORS)[:, :, None]
 
 
+@pytest.mark.slow
 def test_coverage_narrowband_sensitivities():
     truth = np.array([0.3, -0.2])
     white = _monte_carlo(_sinusoid_batch, truth, 0.0, [0.0, 0.0])
