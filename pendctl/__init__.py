@@ -2,7 +2,7 @@
 motion (planar dumbbell model, output-error identification, describing function, limit
 cycles, Lyapunov, sim-to-real gap diagnosis).
 
-The console entry points (shared/spec/cli.md):
+The console entry points (docs/cli.md):
 
 >>> import pendctl
 >>> params = pendctl.preset("cdt311")

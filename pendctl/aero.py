@@ -1,6 +1,6 @@
 """Aerodynamic coefficients of one canopy: C_A (Eq. 5), C_N (Eq. 6) and the unsteady term.
 
-Sign of the unsteady term (conventions.md): the total normal-force coefficient is
+Sign of the unsteady term (docs/conventions.md): the total normal-force coefficient is
 
     C_N,total = C_N(alpha) - s * C_Nadot * theta_dot,
 

@@ -284,7 +284,7 @@ def _flight_from_args(args):
 
 
 def _cmd_identify(args) -> int:
-    """``pendctl identify``: fit report to stderr, the cli.md JSON to ``--json``.
+    """``pendctl identify``: fit report to stderr, the docs/cli.md JSON to ``--json``.
 
     Exit status 0 also when the fit does not converge: the JSON then says
     ``"converged": false`` and a warning goes to stderr (non-convergence is a result

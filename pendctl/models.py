@@ -1,6 +1,6 @@
 """The two models: the full planar 3-DOF dumbbell and the rotational-only model of Eq. 14.
 
-Full model (conventions.md): states ``x_ft, z_ft`` (CM position, z down), ``u_fps, w_fps``
+Full model (docs/conventions.md): states ``x_ft, z_ft`` (CM position, z down), ``u_fps, w_fps``
 (CM inertial velocity along n1, n3), ``theta_rad, theta_dot_rad_s``; inputs the in-plane
 horizontal wind W_x (+n1) and the vertical wind W_z (+down). Eq. 1 moves the CM, Eq. 2
 turns the body, and the canopy's air-relative velocity sets q, alpha and the forces.

@@ -47,9 +47,9 @@ __all__ = [
     "save_toml",
 ]
 
-#: Gravitational acceleration, ft/s^2 (conventions.md).
+#: Gravitational acceleration, ft/s^2 (docs/conventions.md).
 G_FTPS2 = 32.174
-#: Sea-level standard density, slug/ft^3 (conventions.md).
+#: Sea-level standard density, slug/ft^3 (docs/conventions.md).
 RHO0_SLUG_FT3 = 0.0023769
 
 #: Table 2: the parameters the output-error method estimates (Eq. 7 order).
@@ -226,7 +226,7 @@ class Parameters:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict:
-        """Plain dict of the physical parameters (names as in cli.md)."""
+        """Plain dict of the physical parameters (names as in docs/cli.md)."""
         return {key: getattr(self, key) for key in PARAM_NAMES}
 
     @classmethod

@@ -418,7 +418,7 @@ class SimulationResult:
         return oscillation_period(self.time_s, self.theta_rad, t_start_s=self.time_s[-1] / 2)
 
     def flight_columns(self) -> dict:
-        """Columns of the flight-data CSV (flight-data.md), noisy where a seed was given."""
+        """Columns of the flight-data CSV (docs/flight-data.md), noisy where a seed was given."""
         cols = {"time_s": self.time_s}
         for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
             cols[key] = self.measured.get(key, self.outputs[key])

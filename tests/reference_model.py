@@ -1,6 +1,6 @@
 """An independent, deliberately plain formulation of the pinned conventions, for tests only.
 
-Written from conventions.md with frame vectors (b1, b3) and force vectors rather than the
+Written from docs/conventions.md with frame vectors (b1, b3) and force vectors rather than the
 scalar expressions of pendctl's kernels, integrated with scipy's DOP853.
 """
 
@@ -61,9 +61,9 @@ def integrate(fun, s0, duration, dt, rtol=1e-11, atol=1e-12, **kw):
     return t, r.y.T
 
 
-def amplitude_and_period(t, theta, t_start):
-    """cli.md: half peak-to-peak over whole periods; period from upward zero crossings."""
-    m = t >= t_start
+def amplitude_and_period(t, theta, t_start_s):
+    """docs/cli.md: half peak-to-peak over whole periods; period from upward zero crossings."""
+    m = t >= t_start_s
     tt, y = t[m], theta[m]
     i = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
     tc = tt[i] - y[i] * (tt[i + 1] - tt[i]) / (y[i + 1] - y[i])

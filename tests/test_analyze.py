@@ -1,4 +1,4 @@
-"""pendctl.analyze: the cli.md JSON, its numbers against independent computations, the printed
+"""pendctl.analyze: the docs/cli.md JSON, its numbers against independent computations, the printed
 Eq. 11 sign, the paper's qualitative claims and the DF-versus-full gap."""
 
 import json

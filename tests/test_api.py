@@ -69,6 +69,7 @@ def test_a_preset_name_or_toml_file_stands_for_a_parameter_set(tmp_path):
         simulate("cdt31")
 
 
+@pytest.mark.slow
 def test_identify_reads_a_flight_file_given_by_path(tmp_path):
     flight = pendctl.synthetic_flight("cdt311", duration_s=60.0)
     path = tmp_path / "flight.csv"

@@ -1,4 +1,4 @@
-"""``pendctl diagnose`` and ``pendctl gapbench``: JSON contract (cli.md), the prior
+"""``pendctl diagnose`` and ``pendctl gapbench``: JSON contract (docs/cli.md), the prior
 options, and bad input (exit 2, one line, nothing written)."""
 
 import json

@@ -1,4 +1,4 @@
-"""``pendctl identify`` and ``pendctl predict``: JSON contract (cli.md) and bad input.
+"""``pendctl identify`` and ``pendctl predict``: JSON contract (docs/cli.md) and bad input.
 
 Flights are the synthetic stand-ins written with :func:`pendctl.write_flight`; the CLI
 runs in-process through :func:`pendctl.cli.main`.

@@ -60,7 +60,7 @@ def test_json_contract_keys(capsule_result):
     assert {"effect", "confidence", "gap_before", "gap_after", "shrink_holdout_pct"} <= set(
         d["verdict"]
     )
-    # shrink_holdout_pct = 100 (1 - gap_after / gap_before), as cli.md defines it.
+    # shrink_holdout_pct = 100 (1 - gap_after / gap_before), as docs/cli.md defines it.
     v = d["verdict"]
     assert v["shrink_holdout_pct"] == pytest.approx(100 * (1 - v["gap_after"] / v["gap_before"]))
 

@@ -38,9 +38,9 @@ def long_runs():
     }
 
 
-def _measured_amplitude_period(t, theta, t_start):
-    """cli.md: half peak-to-peak over whole periods, period from upward zero crossings."""
-    m = t >= t_start
+def _measured_amplitude_period(t, theta, t_start_s):
+    """docs/cli.md: half peak-to-peak over whole periods, period from upward zero crossings."""
+    m = t >= t_start_s
     tt, y = t[m], theta[m]
     i = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
     tc = tt[i] - y[i] * (tt[i + 1] - tt[i]) / (y[i + 1] - y[i])

@@ -79,7 +79,8 @@ def test_augmented_model_every_candidate_term():
     U[:, 0], U[:, 1] = 2 * np.sin(0.3 * wt), 0.3 * np.cos(0.2 * wt)
     aux = (0.0, 1.0, *(np.empty(0),) * 6)
     S0 = A.start_lag_states(S0, Q, U, aux)
-    _same(integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 800, 2), "aug")
+    Y = integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 800, 2, runner=A.run_augmented)
+    _same(Y, "aug")
 
 
 def test_augmented_model_with_no_extras_is_the_full_model(params):
@@ -100,3 +101,15 @@ def test_pendulum_model_forward_and_backward():
     _same(PK.simulate_batch(S0, Q, 0.002, 5, 500, 20), "pend_serial")
     _same(PK.simulate_batch(np.tile(S0, (3, 1)), np.tile(Q, (3, 1)), 0.002, 5, 500, 20),
           "pend_parallel")  # fmt: skip
+
+
+@pytest.mark.slow
+def test_an_ad_hoc_right_hand_side_runs_without_an_entry_point():
+    """integrate_batch compiles the generic batch for a right-hand side it is handed; the
+    augmented model that way equals its cached entry point bit for bit."""
+    Q, S0 = GOLDEN["aug_Q"][:2], GOLDEN["aug_S0"][:2]
+    U = np.zeros((2, 2, 1))
+    aux = (0.0, 1.0, *(np.empty(0),) * 6)
+    generic = integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 40, 2)
+    cached = integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 40, 2, runner=A.run_augmented)
+    np.testing.assert_array_equal(generic, cached)

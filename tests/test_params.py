@@ -89,6 +89,6 @@ def test_aero_vector_round_trip():
 
 
 def test_console_entry_points_of_the_contract():
-    """cli.md's Python entry points are top-level names of the package."""
+    """docs/cli.md's Python entry points are top-level names of the package."""
     for name in ("preset", "simulate", "read_flight", "identify", "analyze", "diagnose"):
         assert callable(getattr(pendctl, name)), name

@@ -208,7 +208,7 @@ def test_multiarm_localisation_agrees_with_readme(multiarm):
     assert env["regimes"]["small"]["law"] == "coulomb-like"
     assert env["regimes"]["middle"]["law"] == "viscous"
     assert env["regimes"]["small"]["amplitude_range_rad"][1] == pytest.approx(0.56, abs=0.01)
-    # The cli.md diagnose keys.
+    # The docs/cli.md diagnose keys.
     d = multiarm.to_dict()
     assert {"gap_train", "gap_holdout"} <= set(d["baseline"])
     assert {"channels", "time_windows", "frequency", "phase_plane"} <= set(d["localisation"])

@@ -272,7 +272,7 @@ class LyapunovAnalysis:
         )
 
     def to_dict(self) -> dict:
-        """The ``lyapunov`` block of the analyze JSON (cli.md keys first), floats and lists."""
+        """The ``lyapunov`` block of the analyze JSON (docs/cli.md keys first), floats and lists."""
         d = {
             "paper_claim_holds": bool(self.paper_claim_holds),
             "vdot_negative_semidefinite": self.vdot_negative_semidefinite,

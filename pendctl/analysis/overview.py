@@ -2,7 +2,7 @@
 
 :func:`analyze` runs the analyses of Sec. IV of the paper and of this package side by side
 and returns an :class:`AnalysisResult` whose :meth:`~AnalysisResult.to_dict` is the JSON of
-``pendctl analyze`` (shared/spec/cli.md):
+``pendctl analyze`` (docs/cli.md):
 
 * ``describing_function``: the numeric N(A, omega) of Eqs. 15-18 on the nonlinear part of
   Eq. 14 with the full sin(theta), its matched-frequency root of 1 + G N = 0 graded by Loeb's
@@ -78,7 +78,7 @@ from .spectrum import ThetaSpectrum, theta_spectrum
 
 __all__ = ["SECTIONS", "AnalysisResult", "analyze"]
 
-#: Sections :func:`analyze` can run (its ``include``); the first six are cli.md's blocks.
+#: Sections :func:`analyze` can run (its ``include``); the first six are docs/cli.md's blocks.
 SECTIONS = (
     "describing_function",
     "limit_cycle",
@@ -315,9 +315,9 @@ class AnalysisResult:
         return out
 
     def to_dict(self) -> dict:
-        """The ``pendctl analyze`` JSON (cli.md keys, plus extra keys), JSON-safe.
+        """The ``pendctl analyze`` JSON (docs/cli.md keys, plus extra keys), JSON-safe.
 
-        Every cli.md key is present whatever was computed; missing numbers are None (never
+        Every docs/cli.md key is present whatever was computed; missing numbers are None (never
         NaN), a missing cycle has ``floquet_multipliers = []``.
         """
         lc = {}

@@ -3,7 +3,7 @@
 A *family* (:class:`~.family.ModelFamily`) supplies a baseline model for a list of records (each
 with its own initial state) and a library of candidate effects, each an augmentation of
 the baseline with a few parameters. The engine does the rest, the same way for every
-family (the parachute of effects.md, the laboratory pendulum, ...):
+family (the parachute of docs/effects.md, the laboratory pendulum, ...):
 
 1. **Baseline**: the baseline is re-identified on the training records by output error
    (:class:`~pendctl.identification.OutputErrorEstimator`) and scored on the holdout records

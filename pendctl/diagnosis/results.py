@@ -78,7 +78,7 @@ class DiagnosisResult:
     notes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        """The cli.md ``diagnose`` JSON."""
+        """The docs/cli.md ``diagnose`` JSON."""
         return {
             "family": self.family,
             "baseline": self.baseline,

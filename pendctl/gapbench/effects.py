@@ -25,7 +25,7 @@ __all__ = [
     "resolve_effects",
 ]
 
-#: Effects the diagnosis has a candidate augmentation for (effects.md).
+#: Effects the diagnosis has a candidate augmentation for (docs/effects.md).
 LIBRARY_EFFECTS = (
     "vertical_wind",
     "density_altitude",
@@ -68,7 +68,7 @@ class EffectSpec:
     Attributes
     ----------
     name : str
-        Identifier (``effects.md``).
+        Identifier (``docs/effects.md``).
     summary : str
         The truth form in one line.
     quantity, unit : str

@@ -1,9 +1,9 @@
 """Truth simulator: the higher-fidelity model behind the sealed test flights of the diagnosis.
 
-The diagnosis (``effects.md``) is scored on flights whose answer it cannot see. They come
+The diagnosis (``docs/effects.md``) is scored on flights whose answer it cannot see. They come
 from this module, which is written apart from the baseline simulator on purpose, so that
 the diagnosis cannot recognise the equations of its own model: its own right-hand side,
-taken from ``conventions.md`` in vector form, integrated by scipy's DOP853 (rtol 1e-9)
+taken from ``docs/conventions.md`` in vector form, integrated by scipy's DOP853 (rtol 1e-9)
 piece by piece between the wind samples, where the linearly interpolated wind has kinks
 that an error-controlled integrator should not have to step over. With no effect switched
 on it reproduces :func:`pendctl.simulation.simulate` (``model="full"``) to a few 1e-9 rad.

@@ -185,7 +185,7 @@ def predict(
         The parameters to predict with; a dict may be the ``identify`` JSON or
         ``{name: value}``.
     estimate_initial_state : bool
-        Fit only the flight's own initial state (default, as effects.md scores holdouts),
+        Fit only the flight's own initial state (default, as docs/effects.md scores holdouts),
         or take it from the first samples.
     horizon_periods : float or None
         Growing-horizon fit of the initial state, as in :func:`identify`.
@@ -195,7 +195,7 @@ def predict(
     Returns
     -------
     PredictionResult
-        Its ``fit`` is the cli.md ``fit`` block for this flight.
+        Its ``fit`` is the docs/cli.md ``fit`` block for this flight.
     """
     params = prediction_parameters(flight, estimates)
     if estimate_initial_state:

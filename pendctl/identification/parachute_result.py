@@ -35,7 +35,7 @@ def transient_end_s(time_s) -> float:
     """Start of the amplitude/frequency comparison: 30 s in, or a quarter of a short record.
 
     The paper's model and flight differ in the first 15 s or so (Fig. 4); the amplitude of
-    cli.md is taken "after the transient".
+    docs/cli.md is taken "after the transient".
     """
     t = np.asarray(time_s)
     return float(t[0] + min(30.0, 0.25 * (t[-1] - t[0])))
@@ -47,7 +47,7 @@ def outputs_dict(y) -> dict:
 
 
 def fit_block(model: FlightModel, y) -> dict:
-    """The cli.md ``fit`` block of outputs ``y`` against ``model``'s flight, after the transient."""
+    """The ``fit`` block (docs/cli.md) of ``y`` against ``model``'s flight, after the transient."""
     return fit_metrics(
         model.time_s,
         outputs_dict(model.z),
@@ -69,7 +69,7 @@ class IdentificationResult:
     result : OutputErrorResult
         The generic estimator's result (covariances, correlations, history...).
     fit : dict
-        Per-channel rms, theta amplitude and frequency errors (the cli.md ``fit`` block).
+        Per-channel rms, theta amplitude and frequency errors (the docs/cli.md ``fit`` block).
     simulated : dict
         Model outputs on the flight's time grid at the estimate.
     flight : FlightData
@@ -134,7 +134,7 @@ class IdentificationResult:
         return f"IdentificationResult({self.flight.name}: {body}; converged={self.converged})"
 
     def to_dict(self) -> dict:
-        """The cli.md ``identify`` JSON: parameters, converged, iterations, cost, fit."""
+        """The docs/cli.md ``identify`` JSON: parameters, converged, iterations, cost, fit."""
 
         def num(x):
             return to_json(float(x), nonfinite="null")
@@ -188,7 +188,7 @@ class PredictionResult:
     result: OutputErrorResult | None
 
     def to_dict(self) -> dict:
-        """The cli.md ``predict`` JSON: the ``fit`` block, plus the fitted initial state."""
+        """The docs/cli.md ``predict`` JSON: the ``fit`` block, plus the fitted initial state."""
         out = {
             "fit": _json_fit(self.fit),
             "flight": self.flight.name,

@@ -394,7 +394,7 @@ class AeroDispersion:
     def from_identify_json(cls, path, bounds=None) -> AeroDispersion:
         """Estimates and ``stderr_colored`` of a ``pendctl identify --json`` file.
 
-        The cli.md ``identify`` JSON holds no correlations, so the draws are
+        The docs/cli.md ``identify`` JSON holds no correlations, so the draws are
         uncorrelated; :meth:`from_identification` keeps them.
         """
         path = Path(path)

@@ -179,7 +179,7 @@ class MonteCarloResult:
         state (the columns of ``results.parquet``).
     runs, seed : int
     engine : dict
-        ``{"kind": ..., "workers": ...}`` as in cli.md.
+        ``{"kind": ..., "workers": ...}`` as in docs/cli.md.
     dispersions : Dispersions
         The inputs and the (illustrative) limits.
     params : Parameters
@@ -239,7 +239,7 @@ class MonteCarloResult:
     def exceedance(self, method: str = "wilson", confidence: float = 0.95) -> dict:
         """``limit name -> {limit, probability, ci95, count, trials, counting_not_landed}``.
 
-        ``probability`` and ``ci95`` (the cli.md keys) are over the landed runs;
+        ``probability`` and ``ci95`` (the docs/cli.md keys) are over the landed runs;
         ``counting_not_landed`` gives the same with every run that did not land (its state
         left the model's domain, see ``status``) counted as an exceedance, the
         conservative reading. ``method`` is ``"wilson"`` or ``"clopper-pearson"``.
@@ -309,7 +309,7 @@ class MonteCarloResult:
         return out
 
     def to_dict(self) -> dict:
-        """The cli.md ``montecarlo`` JSON, plus details (all JSON-ready)."""
+        """The docs/cli.md ``montecarlo`` JSON, plus details (all JSON-ready)."""
         table = self.table
         n = len(table)
         redraws = table["aero_redraws"].to_numpy() if n else np.zeros(0)

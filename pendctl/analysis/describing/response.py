@@ -117,7 +117,7 @@ class DescribingFunctionResponse:
         return len(self.solutions)
 
     def to_dict(self) -> dict:
-        """The ``describing_function`` block of the ``pendctl analyze`` JSON (cli.md)."""
+        """The ``describing_function`` block of the ``pendctl analyze`` JSON (docs/cli.md)."""
         out = {
             "amplitude_rad": self.amplitude_rad,
             "omega_rad_s": self.omega_rad_s,

@@ -84,7 +84,7 @@ def localise(
     -------
     dict
         ``channels``, ``time_windows``, ``frequency``, ``phase_plane`` and
-        ``significant`` (any flagged bin), in the cli.md layout.
+        ``significant`` (any flagged bin), in the docs/cli.md layout.
     """
     rng = np.random.default_rng(seed)
     t = np.asarray(time_s, dtype=float)

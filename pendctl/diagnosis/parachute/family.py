@@ -1,8 +1,8 @@
-"""The parachute family of the gap diagnosis: baseline model and the effects.md library.
+"""The parachute family of the gap diagnosis: baseline model and the docs/effects.md library.
 
 The baseline is the full planar model of :mod:`pendctl.models` (Table 1 fixed; the five
 aerodynamic parameters shared by all records; each record's initial state estimated).
-Each candidate of effects.md adds a few parameters to it, all simulated by the one
+Each candidate of docs/effects.md adds a few parameters to it, all simulated by the one
 augmented model of :mod:`pendctl.model.augmented` (library in
 :mod:`.candidates`, prior knowledge in :mod:`.prior`):
 
@@ -25,7 +25,7 @@ effect                    candidate form                                        
 An unmeasured vertical wind drives the dynamics but not the record: V_n3,air in a flight
 file is the CM velocity less the *best-estimated* wind (none in the Down direction, the
 paper's complaint), so the candidate's W_z enters the physics only, and its signature is
-the slow structure it leaves in V_n3,air (effects.md).
+the slow structure it leaves in V_n3,air (docs/effects.md).
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ class _RecordSetup:
 
 
 class ParachuteFamily(ModelFamily):
-    """Baseline full planar model and the effects.md candidates (see the module notes).
+    """Baseline full planar model and the docs/effects.md candidates (see the module notes).
 
     Parameters
     ----------
