@@ -77,7 +77,7 @@ N_Q = N_P + 12
 N_AUG = 9  # x, z, u, w, theta, theta_dot, cn_lag, e_ft, e_dot_fps
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def aug_deriv(t, s, p, u, aux, out):
     """The baseline full model plus every candidate term; writes ds/dt into ``out``."""
     th = s[4]

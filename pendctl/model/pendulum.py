@@ -40,7 +40,7 @@ Q_OMEGA0, Q_C, Q_MU, Q_Q, Q_K3, Q_EPS = 0, 1, 2, 3, 4, 5
 N_Q = 6
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def pendulum_deriv(t, s, q, u, aux, out):
     """d(theta, theta_dot)/dt for the parameter row ``q``; writes into ``out``."""
     th = s[0]

@@ -89,7 +89,7 @@ def canopy_flow(t, s, p, u, aux):
     return cth, sth, wx, wz, vx, vz
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def full_deriv(t, s, p, u, aux, out):
     """Eqs. 1-2 with the aerodynamics of docs/conventions.md; writes ds/dt into ``out``."""
     th = s[4]
@@ -113,7 +113,7 @@ def full_deriv(t, s, p, u, aux, out):
     out[5] = swing_acceleration(p[P_MC] * p[P_G] - p[P_WC], sth, f_normal, p[P_MC] * p[P_L])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def rot_deriv(t, s, p, u, aux, out):
     """Eq. 11 with the pinned sign: V held at steady descent, alpha from Eq. 13."""
     th = s[0]
