@@ -59,8 +59,10 @@ _A = np.array(
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
 
-#: Batches smaller than this run on one thread (thread start-up costs more than the work).
-PARALLEL_MIN_BATCH = 8
+#: Batches smaller than this run in the plain loop instead of the prange loop. By default
+#: every batch takes the prange loop (also a single trajectory: its outlined loop body
+#: compiles to faster code than the inline one).
+PARALLEL_MIN_BATCH = 1
 
 
 @nb.njit(cache=True)
@@ -142,7 +144,9 @@ def run_batch(rhs, S0, P, U, aux, h, nsteps, every, parallel):
     return Y
 
 
-def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every, *, runner=None):
+def integrate_batch(
+    rhs, S0, P, U, aux, h, nsteps, every, *, runner=None, parallel_min_batch=PARALLEL_MIN_BATCH
+):
     """Integrate a batch of trajectories of the model ``rhs``.
 
     Parameters
@@ -164,6 +168,9 @@ def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every, *, runner=None):
     runner : numba dispatcher, optional
         The model's cached entry point (see :func:`run_batch`); without it the batch is
         compiled for ``rhs`` in this process.
+    parallel_min_batch : int
+        Smallest batch integrated on several threads (a model whose trajectories are
+        short may want more, so that thread start-up does not cost more than the work).
 
     Returns
     -------
@@ -176,6 +183,6 @@ def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every, *, runner=None):
         raise ValueError(
             f"batch sizes differ: S0 {S0.shape[0]}, P {P.shape[0]}, U {U.shape[0]} rows"
         )
-    parallel = S0.shape[0] >= PARALLEL_MIN_BATCH
+    parallel = S0.shape[0] >= parallel_min_batch
     args = (S0, P, U, aux, float(h), int(nsteps), int(every), parallel)
     return runner(*args) if runner is not None else run_batch(rhs, *args)

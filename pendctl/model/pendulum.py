@@ -88,11 +88,14 @@ def simulate_batch(S0, Q, h, n_sub, n_forward, n_back):
     n_sub, n_forward, n_back = int(n_sub), int(n_forward), int(n_back)
     Y = np.empty((B, n_back + n_forward, 2))
     aux = (0.0,)  # the pendulum reads no shared tables
+    # Its trajectories are a few thousand cheap steps: below 8 rows, starting the
+    # threads costs more than the work.
 
     def run(step, nsteps):
         return integrate_batch(
-            pendulum_deriv, S0, Q, U, aux, step, nsteps, n_sub, runner=run_pendulum
-        )
+            pendulum_deriv, S0, Q, U, aux, step, nsteps, n_sub, runner=run_pendulum,
+            parallel_min_batch=8,
+        )  # fmt: skip
 
     Y[:, n_back:] = run(h, (n_forward - 1) * n_sub)
     if n_back > 0:
