@@ -11,32 +11,44 @@ The console entry points (docs/cli.md):
 0.3
 """
 
-from .analysis import analyze
-from .diagnosis.api import diagnose
-from .flightdata import FlightData, FlightDataError, read_flight, write_flight
-from .identification.parachute import identify, predict
-from .params import ParameterError, Parameters, load_toml, preset, save_toml
-from .simulation import Wind, simulate, simulate_batch
-from .synthetic import synthetic_flight
+import importlib
 
 __version__ = "0.1.0"
-__all__ = [
-    "Parameters",
-    "ParameterError",
-    "preset",
-    "load_toml",
-    "save_toml",
-    "simulate",
-    "simulate_batch",
-    "Wind",
-    "FlightData",
-    "FlightDataError",
-    "read_flight",
-    "write_flight",
-    "synthetic_flight",
-    "identify",
-    "predict",
-    "analyze",
-    "diagnose",
-    "__version__",
-]
+
+# Public name -> defining module. Loaded on first use (PEP 562), so that `import pendctl`
+# and the command line load only what a command needs (numba, scipy and python-control
+# take seconds to import).
+_EXPORTS = {
+    "Parameters": ".params",
+    "ParameterError": ".params",
+    "preset": ".params",
+    "load_toml": ".params",
+    "save_toml": ".params",
+    "simulate": ".simulation",
+    "simulate_batch": ".simulation",
+    "Wind": ".simulation",
+    "FlightData": ".flightdata",
+    "FlightDataError": ".flightdata",
+    "read_flight": ".flightdata",
+    "write_flight": ".flightdata",
+    "synthetic_flight": ".synthetic",
+    "identify": ".identification.parachute",
+    "predict": ".identification.parachute",
+    "analyze": ".analysis",
+    "diagnose": ".diagnosis.api",
+}
+__all__ = [*_EXPORTS, "__version__"]
+
+
+def __getattr__(name):
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'pendctl' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *_EXPORTS})
