@@ -106,10 +106,14 @@ def test_pendulum_model_forward_and_backward():
 @pytest.mark.slow
 def test_an_ad_hoc_right_hand_side_runs_without_an_entry_point():
     """integrate_batch compiles the generic batch for a right-hand side it is handed; the
-    augmented model that way equals its cached entry point bit for bit."""
-    Q, S0 = GOLDEN["aug_Q"][:2], GOLDEN["aug_S0"][:2]
-    U = np.zeros((2, 2, 1))
-    aux = (0.0, 1.0, *(np.empty(0),) * 6)
-    generic = integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 40, 2)
-    cached = integrate_batch(A.aug_deriv, S0, Q, U, aux, 0.05, 40, 2, runner=A.run_augmented)
-    np.testing.assert_array_equal(generic, cached)
+    pendulum model that way equals its cached entry point bit for bit, on one thread and on
+    several (the smallest model keeps the compilation short)."""
+    Q, S0 = GOLDEN["pend_Q"], GOLDEN["pend_S0"]
+    U = np.empty((S0.shape[0], 0, 0))
+    for min_batch in (1, 8):
+        kw = {"parallel_min_batch": min_batch}
+        generic = integrate_batch(PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20, **kw)
+        cached = integrate_batch(
+            PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20, runner=PK.run_pendulum, **kw
+        )
+        np.testing.assert_array_equal(generic, cached)
