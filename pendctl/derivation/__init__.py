@@ -23,6 +23,8 @@ latex
     LaTeX of the derived equations in the paper's layout.
 errata
     The errata table, printed against derived (``docs/errata.md``).
+spatial
+    Kane's equations of the dumbbell free in 3-D (``docs/spatial.md``).
 
 Two lever arms (deliberately different)
 ---------------------------------------

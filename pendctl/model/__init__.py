@@ -10,6 +10,7 @@ module                 job
 ``augmented``          the full model with every candidate effect of the diagnosis
 ``pendulum``           the laboratory pendulum with its candidate damping terms
 ``outputs``            the measured channels of a flight from the full model's states
+``spatial``            the dumbbell free in 3-D (docs/spatial.md)
 =====================  ==================================================================
 
 Every right-hand side has the signature ``rhs(t, s, p, u, aux, out)``
