@@ -1,8 +1,8 @@
 """The 3-D dumbbell (pendctl.model.spatial) against the planar model, Kane's equations and
 the conservation laws of its conservative limits.
 
-The compiled kernel takes a cold numba cache about half a minute to compile (once per
-run, shared by these tests through the ``kernel`` fixture), so the tests that run it are
+With a cold numba cache the kernel takes about half a minute to compile (once per run,
+shared by these tests through the ``kernel`` fixture), so the tests that run it are
 marked slow.
 """
 
@@ -24,12 +24,12 @@ def cdt311():
 
 @pytest.fixture(scope="module")
 def kernel():
-    """Compile the batch entry point first: the right-hand side called from Python then
-    reuses the overload it compiled (same argument types)."""
+    """Compile the batch entry point and the right-hand side once for the module."""
     p = pack_params(preset("cdt311"))
     s = np.zeros(10)
     s[5] = 80.0
     SP.run_spatial(s[None], p[None], np.empty((1, 0, 0)), SP.spatial_aux(), 0.1, 2, 1, True)
+    SP.spatial_deriv(0.0, s, p, np.empty((0, 0)), SP.spatial_aux(), np.empty(10))
     return SP
 
 

@@ -16,8 +16,8 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def cycle(cdt311_params):
-    return A.embedded_planar_cycle(cdt311_params)
+def cycle(cdt311_params, cdt311_limit_cycles):
+    return A.embedded_planar_cycle(cdt311_params, planar=cdt311_limit_cycles["full"])
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,8 @@ def flight(cdt311_params, cycle):
 
 def test_in_plane_block_is_the_planar_model(cycle):
     """The 3-D field's in-plane multipliers are those of the planar model's own field
-    (``find_limit_cycle(params, "full")``, which the embedded cycle started from)."""
+    (``find_limit_cycle(params, "full")`` of the shared fixture, which the embedded cycle
+    started from)."""
     planar = cycle.planar
     assert planar.model == "full"
     np.testing.assert_allclose(cycle.period_s, planar.period_s, rtol=1e-9)

@@ -89,8 +89,11 @@ _TINY = 1e-300
 
 # The formulas below are written with arithmetic, np.sqrt and np.arctan only, so that
 # they compile into the kernel and also evaluate on numpy arrays, complex ones included
-# (the complex-step Jacobians of pendctl.analysis.spatial).
-@register_jitable(inline="always")
+# (the complex-step Jacobians of pendctl.analysis.spatial). They are not marked
+# inline="always": the right-hand side is inlined into its parallel entry point, and the
+# parallel compiler's array analysis mistakes their (nested) tuples of floats for array
+# shapes once they are inlined too. As calls they cost nothing measurable.
+@register_jitable
 def link_direction(cos_theta, sin_theta, cos_phi, sin_phi):
     """b1 in (n1, n2, n3) and the unit tangents e_theta = db1/dtheta, e_phi.
 
@@ -102,7 +105,7 @@ def link_direction(cos_theta, sin_theta, cos_phi, sin_phi):
     return b1, e_theta, e_phi
 
 
-@register_jitable(inline="always")
+@register_jitable
 def link_rate(e_theta, e_phi, cos_theta, theta_dot, phi_dot):
     """db1/dt = theta_dot e_theta + phi_dot cos(theta) e_phi (components in n)."""
     r = phi_dot * cos_theta
@@ -113,7 +116,7 @@ def link_rate(e_theta, e_phi, cos_theta, theta_dot, phi_dot):
     )
 
 
-@register_jitable(inline="always")
+@register_jitable
 def total_angle_of_attack(v, b1):
     """Total angle of attack and the flow normal to the link.
 
@@ -143,7 +146,7 @@ def total_angle_of_attack(v, b1):
     return alpha_t, v_perp, v_perp_norm, airspeed
 
 
-@register_jitable(inline="always")
+@register_jitable
 def canopy_force(nqs, ca, cn, cnad, sign, b1, v_perp, v_perp_norm, b1_dot):
     """Aerodynamic force on the canopy cluster in n, lbf.
 
@@ -161,7 +164,7 @@ def canopy_force(nqs, ca, cn, cnad, sign, b1, v_perp, v_perp_norm, b1_dot):
     )
 
 
-@register_jitable(inline="always")
+@register_jitable
 def link_accelerations(force, e_theta, e_phi, gravity_moment, inertia, theta, phi_rates):
     """(theta_ddot, phi_ddot) from b1 x d2b1/dt2 = b1 x G, G = ((m_C g - W_C) n3 - F)/(m_C L).
 
@@ -209,9 +212,7 @@ def _wind(t, altitude_ft, u, aux):
     )
 
 
-# Not inlined into the entry point (unlike the planar models): the parallel compiler's
-# array analysis mistakes the tuples of floats below for array shapes.
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def spatial_deriv(t, s, p, u, aux, out):
     """ds/dt of the 3-D dumbbell (module docstring); writes into ``out``."""
     cth, sth = math.cos(s[6]), math.sin(s[6])
