@@ -59,16 +59,29 @@ PLANAR_IDX = [0, 2, 3, 5, 6, 8]
 OUT_IDX = [1, 4, 7, 9]
 
 
+def _tables_and_density():
+    """Database-like aerodynamic tables and a density profile, the same for both models."""
+    alpha = np.linspace(-1.0, 1.0, 41)
+    tables = (alpha, 0.3 * np.sin(3 * alpha) - 0.1 * alpha, 0.8 + 0.1 * alpha**2,
+              1.2 + 0.3 * alpha**2)  # fmt: skip
+    altitude = np.linspace(0.0, 20000.0, 21)
+    return tables, (altitude, 0.0023769 * np.exp(-altitude / 30000.0))
+
+
 @pytest.mark.slow
-def test_planar_states_give_the_planar_full_rhs(kernel, cdt311):
+@pytest.mark.parametrize("tabulated", [False, True])
+def test_planar_states_give_the_planar_full_rhs(kernel, cdt311, tabulated):
     rng = np.random.default_rng(17)
     p = pack_params(cdt311, altitude0_ft=8000.0)
+    tables, density = _tables_and_density() if tabulated else (None, None)
+    aux_p = PL.planar_aux(density=density, aero_tables=tables)
+    aux_s = SP.spatial_aux(density=density, aero_tables=tables)
     for _ in range(20):
         s = _random_planar_state(rng)
         wx, wz = rng.normal(0, 8, size=2)
         out_p = np.empty(6)
-        PL.full_deriv(0.0, s, p, np.array([[wx], [wz]]), PL.planar_aux(), out_p)
-        out_s = _deriv(_embed(s), p, np.array([[wx], [0.0], [wz]]), SP.spatial_aux())
+        PL.full_deriv(0.0, s, p, np.array([[wx], [wz]]), aux_p, out_p)
+        out_s = _deriv(_embed(s), p, np.array([[wx], [0.0], [wz]]), aux_s)
         np.testing.assert_allclose(out_s[PLANAR_IDX], out_p, rtol=1e-12, atol=1e-12)
         assert np.all(out_s[OUT_IDX] == 0.0)
 

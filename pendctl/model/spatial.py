@@ -92,7 +92,7 @@ _TINY = 1e-300
 # (the complex-step Jacobians of pendctl.analysis.spatial). They are not marked
 # inline="always": the right-hand side is inlined into its parallel entry point, and the
 # parallel compiler's array analysis mistakes their (nested) tuples of floats for array
-# shapes once they are inlined too. As calls they cost nothing measurable.
+# shapes once they are inlined too.
 @register_jitable
 def link_direction(cos_theta, sin_theta, cos_phi, sin_phi):
     """b1 in (n1, n2, n3) and the unit tangents e_theta = db1/dtheta, e_phi.
