@@ -191,8 +191,22 @@ def test_axial_force_only_keeps_the_vertical_spin_in_a_veering_wind(kernel, cdt3
     assert np.ptp(Y[:, 4]) > 5.0  # the veering wind does push the cluster sideways
 
 
+def test_shear_veer_profile_turns_and_grows():
+    alt, wx, wy, wz = SP.shear_veer_profile(
+        np.linspace(1000.0, 3000.0, 5), 20.0, np.pi / 4, shear_fps_per_ft=-0.005,
+        veer_rad_per_ft=np.pi / 4000, reference_altitude_ft=1000.0, vertical_fps=-1.0,
+    )  # fmt: skip
+    np.testing.assert_allclose(np.hypot(wx, wy), 20.0 - 0.005 * (alt - 1000.0), rtol=1e-14)
+    np.testing.assert_allclose(np.arctan2(wy, wx), np.pi / 4 + (alt - 1000.0) * np.pi / 4000)
+    assert np.all(wz == -1.0)
+    with pytest.raises(ValueError, match="veer_rad_per_ft: must be finite"):
+        SP.shear_veer_profile([0.0, 1.0], 1.0, 0.0, veer_rad_per_ft=float("nan"))
+
+
 def test_spatial_aux_checks_the_profile():
     with pytest.raises(ValueError, match="wind_profile: altitude_ft must increase"):
         SP.spatial_aux(wind_profile=([0.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.0]))
+    with pytest.raises(ValueError, match="wind_profile: values must be finite"):
+        SP.spatial_aux(wind_profile=([0.0, 1.0], [1.0, np.nan], [0.0, 0.0], [0.0, 0.0]))
     with pytest.raises(ValueError, match="wind_profile: expected four"):
         SP.spatial_aux(wind_profile=([0.0, 1.0], [1.0], [0.0, 0.0], [0.0, 0.0]))

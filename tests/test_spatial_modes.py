@@ -33,7 +33,7 @@ def test_in_plane_block_is_the_planar_model(cycle):
     (``find_limit_cycle(params, "full")`` of the shared fixture, which the embedded cycle
     started from)."""
     planar = cycle.planar
-    assert planar.model == "full"
+    assert planar.model == "full" and cycle.converged and cycle.residual < 1e-8
     np.testing.assert_allclose(cycle.period_s, planar.period_s, rtol=1e-9)
     np.testing.assert_allclose(
         np.sort(np.abs(cycle.in_plane_multipliers)),
@@ -60,7 +60,7 @@ def test_coning_is_where_the_flight_settles(cdt311_params, flight):
     """Solved from a rough guess, the relative equilibrium is the flight's final cone, and
     the flight's approach to it decays at the coning's leading Floquet multiplier."""
     co = A.coning_solution(cdt311_params, guess=[0.3, 0.45, 0.0, 3.0, 31.0])
-    assert co.residual < 1e-10 and co.stable
+    assert co.residual < 1e-10 and co.stable and co.converged
     assert abs(co.cone_angle_rad - flight.final_cone_angle_rad) < 1e-7
     omega_sin2 = co.rotation_rate_rad_s * np.sin(co.cone_angle_rad) ** 2
     assert abs(omega_sin2 - flight.final_spin_rad_s) < 1e-8
@@ -79,6 +79,8 @@ def test_coning_is_where_the_flight_settles(cdt311_params, flight):
     assert abs(slope / np.log(abs(co.floquet_multipliers[1])) - 1.0) < 0.05
 
 
-def test_bad_guess(cdt311_params):
+def test_bad_input(cdt311_params, cycle):
+    with pytest.raises(ValueError, match="phi_dot0_rad_s: must be > 0"):
+        A.transverse_growth_from_simulation(cdt311_params, cycle, phi_dot0_rad_s=0.0)
     with pytest.raises(ValueError, match="guess: expected five"):
         A.coning_solution(cdt311_params, guess=[0.3, 0.4])

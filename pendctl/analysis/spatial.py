@@ -39,6 +39,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..aero import unsteady_sign
+from ..core.validation import require_finite, require_positive
 from ..model.formulas import axial_coefficient_cubic, normal_coefficient_cubic
 from ..model.spatial import (
     SPATIAL_STATES,
@@ -175,6 +176,8 @@ class EmbeddedCycle:
     monodromy : ndarray (7, 7)
     residual : float
         Shooting residual max |phi_T(x0) - x0|.
+    converged : bool
+        Whether the shooting met its tolerance.
     planar : LimitCycle
         The planar full-model cycle it was started from.
     """
@@ -189,6 +192,7 @@ class EmbeddedCycle:
     transversely_stable: bool
     monodromy: np.ndarray = field(repr=False)
     residual: float = 0.0
+    converged: bool = True
     planar: LimitCycle = field(repr=False, default=None)
 
     def __repr__(self):
@@ -211,6 +215,7 @@ class EmbeddedCycle:
             "transverse_multiplier_modulus": float(abs(self.transverse_multiplier)),
             "transversely_stable": self.transversely_stable,
             "residual": self.residual,
+            "converged": self.converged,
         }
 
 
@@ -254,6 +259,7 @@ def embedded_planar_cycle(
         transversely_stable=bool(np.all(np.abs(out[1:]) < 1.0)),
         monodromy=M,
         residual=res.residual,
+        converged=res.converged,
         planar=planar,
     )
 
@@ -284,7 +290,11 @@ class Coning:
     stable : bool
         All non-trivial multipliers inside the unit circle.
     residual : float
-        Max |residual| of the relative-equilibrium conditions (1/s^2, ft/s^2 scaled).
+        Max |residual| of the relative-equilibrium conditions, the accelerations in g and
+        the angular ones in rad/s^2.
+    converged : bool
+        Whether the shooting of the periodic orbit (which gives the multipliers) met its
+        tolerance.
     initial_state : ndarray (7,)
         The reduced state at azimuth zero.
     """
@@ -298,6 +308,7 @@ class Coning:
     floquet_multipliers: np.ndarray
     stable: bool
     residual: float
+    converged: bool
     initial_state: np.ndarray = field(repr=False)
 
     def __repr__(self):
@@ -320,6 +331,7 @@ class Coning:
             ],
             "stable": self.stable,
             "residual": self.residual,
+            "converged": self.converged,
         }
 
 
@@ -423,6 +435,7 @@ def coning_solution(
         floquet_multipliers=orbit.floquet_multipliers,
         stable=orbit.stable,
         residual=residual,
+        converged=orbit.converged,
         initial_state=x0,
     )
 
@@ -477,6 +490,14 @@ def transverse_growth_from_simulation(
     other modes).
     """
     _check_params(params)
+    if not isinstance(cycle, EmbeddedCycle):
+        raise ValueError(f"cycle: expected an EmbeddedCycle, got {type(cycle).__name__}")
+    phi_dot0_rad_s = require_positive(
+        "phi_dot0_rad_s", require_finite("phi_dot0_rad_s", phi_dot0_rad_s)
+    )
+    duration_s = require_positive("duration_s", require_finite("duration_s", duration_s))
+    dt_s = require_positive("dt_s", require_finite("dt_s", dt_s))
+    small_rad_s = require_positive("small_rad_s", require_finite("small_rad_s", small_rad_s))
     p = pack_params(params, eq11_sign=eq11_sign)
     s0 = np.zeros(10)
     s0[3:] = cycle.initial_state

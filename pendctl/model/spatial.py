@@ -45,6 +45,7 @@ import numba as nb
 import numpy as np
 from numba.extending import register_jitable
 
+from ..core.validation import require_finite, require_finite_array
 from .formulas import swing_acceleration, uniform_table_value
 from .integrator import PRANGE_ONLY, run_batch
 from .planar import (
@@ -73,6 +74,7 @@ __all__ = [
     "link_accelerations",
     "spatial_deriv",
     "spatial_aux",
+    "shear_veer_profile",
     "wind_profile_at",
     "run_spatial",
 ]
@@ -261,12 +263,57 @@ def spatial_aux(wind_t0_s=0.0, wind_dt_s=1.0, density=None, aero_tables=None, wi
     base = planar_aux(wind_t0_s, wind_dt_s, density, aero_tables)
     if wind_profile is None:
         return (*base, _EMPTY, _EMPTY, _EMPTY, _EMPTY)
-    arrays = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in wind_profile)
+    arrays = tuple(
+        np.ascontiguousarray(require_finite_array("wind_profile", a), dtype=np.float64)
+        for a in wind_profile
+    )
     if len(arrays) != 4 or len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
         raise ValueError("wind_profile: expected four 1-D arrays of one length")
     if arrays[0].size > 1 and np.any(np.diff(arrays[0]) <= 0.0):
         raise ValueError("wind_profile: altitude_ft must increase strictly")
     return (*base, *arrays)
+
+
+def shear_veer_profile(
+    altitude_ft,
+    speed_fps,
+    direction_rad,
+    shear_fps_per_ft=0.0,
+    veer_rad_per_ft=0.0,
+    reference_altitude_ft=0.0,
+    vertical_fps=0.0,
+):
+    """A wind profile whose speed and direction change linearly with altitude.
+
+    Speed ``speed_fps + shear_fps_per_ft (h - h_ref)`` (shear) towards the direction
+    ``direction_rad + veer_rad_per_ft (h - h_ref)`` (veer), measured from n1 towards n2:
+    W_x = speed cos(direction), W_y = speed sin(direction); W_z = ``vertical_fps`` (down).
+
+    Returns
+    -------
+    tuple of 4 ndarray
+        ``(altitude_ft, W_x_fps, W_y_fps, W_z_fps)`` for :func:`spatial_aux`.
+
+    Examples
+    --------
+    >>> alt, wx, wy, wz = shear_veer_profile([0.0, 1000.0], 10.0, 0.0, 0.01, np.pi / 2000)
+    >>> np.round(wx, 9).tolist(), np.round(wy, 9).tolist()
+    ([10.0, 0.0], [0.0, 20.0])
+    """
+    alt = require_finite_array("altitude_ft", altitude_ft).ravel()
+    if alt.size > 1 and np.any(np.diff(alt) <= 0.0):
+        raise ValueError("altitude_ft: must increase strictly")
+    dh = alt - require_finite("reference_altitude_ft", reference_altitude_ft)
+    speed = (
+        require_finite("speed_fps", speed_fps)
+        + require_finite("shear_fps_per_ft", shear_fps_per_ft) * dh
+    )
+    direction = (
+        require_finite("direction_rad", direction_rad)
+        + require_finite("veer_rad_per_ft", veer_rad_per_ft) * dh
+    )
+    wz = np.full_like(alt, require_finite("vertical_fps", vertical_fps))
+    return alt, speed * np.cos(direction), speed * np.sin(direction), wz
 
 
 @nb.njit(cache=True, parallel=PRANGE_ONLY)
