@@ -282,7 +282,12 @@ def test_dask_local_and_distributed_are_bit_identical_to_sequential(
         for col in sequential.table.columns:
             np.testing.assert_array_equal(other.table[col], sequential.table[col], err_msg=col)
         assert other.to_dict()["exceedance"] == sequential.to_dict()["exceedance"]
-    assert (sequential.table["status"] == "landed").all()
+    # Every run lands but those from the tail of Table 2 (small CN_alpha with a large
+    # alpha_o) that leave the model's domain (docs/montecarlo.md).
+    t = sequential.table
+    out = t[t["status"] != "landed"]
+    assert set(out["status"]) <= {"left_validity"} and len(out) <= 0.02 * RUNS
+    assert (out["CN_alpha"] < 0.3).all() and (out["alpha_o"] > 0.35).all()
     np.testing.assert_array_equal(sequential.table["run_index"], np.arange(RUNS))
 
 
@@ -387,12 +392,14 @@ def test_runs_that_do_not_land_are_retried_and_reported(tmp_path):
     assert (t["status"] == "landed").all()
     assert (t["max_step_s"] < 0.1).any() and set(t["max_step_s"]) <= {0.1, 0.025, 0.00625}
     assert (t.loc[t["max_step_s"] < 0.1, "attempts"] > 1).all()
-    # Runaway: C_A(alpha) turns negative and the cubic C_N grows as alpha^3; the swing
-    # diverges within 20 s whatever the step. Reported, and counted conservatively.
+    # Runaway: C_A(alpha) turns negative and the cubic C_N grows as alpha^3; the run
+    # leaves the model's domain within 30 s whatever the step. Reported, and counted
+    # conservatively.
     runaway = {"CA0": 0.72, "CA_alpha": -0.45, "alpha_o": 0.456, "CN_alpha": 0.23}
     d = Dispersions(aero=AeroDispersion(std={}, mean=runaway | {"CN_alphadot": 1.85}), inputs=base)
     mc = run_montecarlo(2, d, seed=2, engine="sequential", out_dir=tmp_path / "b")
-    assert (mc.table["status"] == "diverged").all() and (mc.table["diverged_at_s"] < 30).all()
+    assert (mc.table["status"] == "left_validity").all() and (mc.table["diverged_at_s"] < 30).all()
+    assert set(mc.table["validity_limit"]) <= {"angle_of_attack", "axial_force"}
     out = mc.to_dict()
     assert out["runs_diverged"] == 2 and out["runs_landed"] == 0
     block = out["exceedance"]["swing_angle_deg"]

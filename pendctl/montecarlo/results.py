@@ -1,10 +1,15 @@
 """Touchdown statistics of a Monte Carlo study: exceedance, intervals, sensitivities, plots.
 
-Exceedance of a limit is the event "touchdown value > limit"; its probability is the
-fraction of landed runs with the event, and its 95 % interval is Wilson's score interval
-(default) or the Clopper-Pearson exact interval. Both keep their coverage near the
-nominal level for the small probabilities a touchdown study is after, where the normal
-approximation fails (Newcombe 1998).
+Every run falls in one class (:data:`RUN_CLASSES`, decided by the runner where the run
+is integrated): ``landed``, ``left_validity`` (a limit of the model's domain crossed
+before the ground), ``integration_failure`` or ``timeout``. Statistics are over the
+landed runs, with their count. Exceedance of a limit is the event "touchdown value >
+limit"; its probability is the fraction of landed runs with the event, and its 95 %
+interval is Wilson's score interval (default) or the Clopper-Pearson exact interval, both
+from :func:`scipy.stats.binomtest`. Both keep their coverage near the nominal level for
+the small probabilities a touchdown study is after, where the normal approximation fails
+(Newcombe 1998). The conservative bound counts every run that did not land as
+exceeding.
 
 Sensitivity of each limit to each dispersed input, two ways:
 
@@ -30,17 +35,47 @@ import numpy as np
 from .dispersions import TOUCHDOWN_METRICS, Dispersions
 
 __all__ = [
+    "RUN_CLASSES",
+    "proportion_interval",
     "wilson_interval",
     "clopper_pearson_interval",
     "logistic_sensitivity",
     "MonteCarloResult",
 ]
 
-_Z95 = 1.959963984540054
+#: The ``method`` names of the intervals and scipy's for them.
+_CI_METHODS = {"wilson": "wilson", "clopper-pearson": "exact"}
+#: Run classes (the ``status`` column), landed first.
+RUN_CLASSES = ("landed", "left_validity", "integration_failure", "timeout")
+
+
+def proportion_interval(
+    successes: int, trials: int, confidence: float = 0.95, method: str = "wilson"
+):
+    """Confidence interval of a binomial proportion, from :func:`scipy.stats.binomtest`.
+
+    ``method`` is ``"wilson"`` (the score interval) or ``"clopper-pearson"`` (the exact
+    one); with no trials the interval is [0, 1].
+
+    Examples
+    --------
+    >>> lo, hi = proportion_interval(81, 263)
+    >>> round(lo, 4), round(hi, 4)
+    (0.2553, 0.3662)
+    """
+    from scipy.stats import binomtest
+
+    if method not in _CI_METHODS:
+        raise ValueError(f"method: expected 'wilson' or 'clopper-pearson', got {method!r}")
+    k, n = _check_counts(successes, trials)
+    if n == 0:
+        return (0.0, 1.0)
+    ci = binomtest(k, n).proportion_ci(_check_conf(confidence), method=_CI_METHODS[method])
+    return (float(ci.low), float(ci.high))
 
 
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95):
-    """Wilson score interval for a binomial proportion.
+    """Wilson score interval (:func:`proportion_interval` with ``method="wilson"``).
 
     Examples
     --------
@@ -48,24 +83,11 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95):
     >>> round(lo, 4), round(hi, 4)
     (0.2553, 0.3662)
     """
-    k, n = _check_counts(successes, trials)
-    if n == 0:
-        return (0.0, 1.0)
-    from scipy.special import ndtri
-
-    z = _Z95 if confidence == 0.95 else float(ndtri(0.5 + 0.5 * _check_conf(confidence)))
-    p = k / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    # At k = 0 (k = n) the bound is 0 (1) exactly; rounding would leave ~1e-17.
-    lo = 0.0 if k == 0 else max(0.0, centre - half)
-    hi = 1.0 if k == n else min(1.0, centre + half)
-    return (lo, hi)
+    return proportion_interval(successes, trials, confidence, "wilson")
 
 
 def clopper_pearson_interval(successes: int, trials: int, confidence: float = 0.95):
-    """Clopper-Pearson ("exact") interval from the beta quantiles.
+    """Clopper-Pearson interval (:func:`proportion_interval`, ``method="clopper-pearson"``).
 
     Examples
     --------
@@ -73,15 +95,7 @@ def clopper_pearson_interval(successes: int, trials: int, confidence: float = 0.
     >>> lo, round(hi, 4)
     (0.0, 0.1684)
     """
-    from scipy.stats import beta
-
-    k, n = _check_counts(successes, trials)
-    if n == 0:
-        return (0.0, 1.0)
-    alpha = 1.0 - _check_conf(confidence)
-    lo = 0.0 if k == 0 else float(beta.ppf(alpha / 2, k, n - k + 1))
-    hi = 1.0 if k == n else float(beta.ppf(1 - alpha / 2, k + 1, n - k))
-    return (lo, hi)
+    return proportion_interval(successes, trials, confidence, "clopper-pearson")
 
 
 def _check_counts(k, n):
@@ -147,16 +161,30 @@ def logistic_sensitivity(X, y, penalty: float = 1.0, iterations: int = 50):
 
 
 def _interval(method):
-    if method not in ("wilson", "clopper-pearson"):
+    if method not in _CI_METHODS:
         raise ValueError(f"method: expected 'wilson' or 'clopper-pearson', got {method!r}")
-    return wilson_interval if method == "wilson" else clopper_pearson_interval
+    return lambda k, n, confidence: proportion_interval(k, n, confidence, method)
+
+
+def _percentile_ranks(values) -> np.ndarray:
+    """Percentile rank (0-100) of each value among ``values`` (ties share their mean rank)."""
+    from scipy.stats import rankdata
+
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return np.full(v.size, 50.0)
+    return 100.0 * (rankdata(v) - 0.5) / v.size
 
 
 def _summary(values) -> dict:
     v = np.asarray(values, dtype=float)
     if v.size == 0:
-        return {k: None for k in ("p50", "p99", "max", "mean", "std", "p1", "p5", "p95")}
+        out = {k: None for k in ("p50", "p99", "max", "mean", "std", "p1", "p5", "p95")}
+        return out | {"count": 0}
+    if not np.all(np.isfinite(v)):  # the runner never lands a non-finite state
+        raise ValueError("touchdown: a landed run carries a non-finite value")
     return {
+        "count": int(v.size),
         "p50": float(np.percentile(v, 50)),
         "p99": float(np.percentile(v, 99)),
         "max": float(v.max()),
@@ -212,12 +240,16 @@ class MonteCarloResult:
     # ------------------------------------------------------------------ views
     @property
     def landed(self):
-        """Rows of the runs that reached the ground."""
+        """Rows of the runs that landed (touched down inside the model's domain)."""
+        if "reached_ground" not in self.table:
+            return self.table
         return self.table[self.table["reached_ground"].to_numpy(bool)]
 
     @property
     def not_landed(self):
-        """Rows of the runs that did not land: diverged (left the model's domain) or timed out."""
+        """Rows of the runs that did not land: left the model's validity, failed, timed out."""
+        if "reached_ground" not in self.table:
+            return self.table
         return self.table[~self.table["reached_ground"].to_numpy(bool)]
 
     @property
@@ -225,7 +257,7 @@ class MonteCarloResult:
         return dict(self.dispersions.limits)
 
     def touchdown_summary(self) -> dict:
-        """``metric -> {p50, p99, max, mean, std, p1, p5, p95}`` over the landed runs."""
+        """``metric -> {count, p50, p99, max, mean, std, p1, p5, p95}`` over the landed runs."""
         landed = self.landed
         keys = TOUCHDOWN_METRICS + ("touchdown_time_s",)
         return {k: _summary(landed[k].to_numpy()) for k in keys}
@@ -263,9 +295,12 @@ class MonteCarloResult:
         return out
 
     def exceedance_any(self, method: str = "wilson", confidence: float = 0.95) -> dict:
-        """Probability that at least one limit is exceeded, with its interval."""
+        """Probability that at least one limit is exceeded, with its interval.
+
+        ``counting_not_landed`` counts every run that did not land as exceeding.
+        """
         interval = _interval(method)
-        n = len(self.landed)
+        n, f = len(self.landed), len(self.not_landed)
         if not self.limits:
             return {"probability": None, "ci95": [0.0, 1.0], "count": 0, "trials": n}
         any_ = np.any([self.exceeded(k) for k in self.limits], axis=0)
@@ -275,6 +310,10 @@ class MonteCarloResult:
             "ci95": list(interval(k, n, confidence)),
             "count": k,
             "trials": n,
+            "counting_not_landed": {
+                "probability": (k + f) / (n + f) if n + f else None,
+                "ci95": list(interval(k + f, n + f, confidence)),
+            },
         }
 
     def sensitivity_inputs(self) -> list:
@@ -308,6 +347,47 @@ class MonteCarloResult:
             }
         return out
 
+    def _count(self, status: str) -> int:
+        return int(np.count_nonzero(self.table["status"] == status)) if len(self.table) else 0
+
+    def run_classes(self) -> dict:
+        """``class -> {count, ...}`` for every class of :data:`RUN_CLASSES`.
+
+        Each class that is not ``landed`` and holds runs also gives ``limits`` (runs per
+        crossed limit of the model's domain, ``left_validity`` only), ``attempts`` (runs
+        per number of attempts: the retries made) and ``inputs``: for every dispersed
+        input its ``min`` and ``max`` over the class and ``percentile``, the mean
+        percentile rank of the class's values among all runs (50: typical; near 0 or
+        100: the class comes from a tail of that input).
+        """
+        table = self.table
+        status = table["status"].to_numpy() if len(table) else np.zeros(0, dtype=object)
+        inputs = [c for c in self.dispersions.dispersed if c in table]
+        ranks = {c: _percentile_ranks(table[c].to_numpy(float)) for c in inputs}
+        out = {}
+        for name in RUN_CLASSES:
+            sel = status == name
+            block = {"count": int(np.count_nonzero(sel))}
+            if name != "landed" and block["count"]:
+                rows = table[sel]
+                if name == "left_validity":
+                    block["limits"] = {
+                        str(k): int(v) for k, v in rows["validity_limit"].value_counts().items()
+                    }
+                block["attempts"] = {
+                    str(k): int(v) for k, v in rows["attempts"].value_counts().sort_index().items()
+                }
+                block["inputs"] = {
+                    c: {
+                        "min": float(rows[c].min()),
+                        "max": float(rows[c].max()),
+                        "percentile": float(ranks[c][sel].mean()),
+                    }
+                    for c in inputs
+                }
+            out[name] = block
+        return out
+
     def to_dict(self) -> dict:
         """The docs/cli.md ``montecarlo`` JSON, plus details (all JSON-ready)."""
         table = self.table
@@ -321,14 +401,16 @@ class MonteCarloResult:
             "exceedance": self.exceedance(),
             "exceedance_any": self.exceedance_any(),
             "ci_method": "wilson",
+            "ci_source": "scipy.stats.binomtest(...).proportion_ci",
             "limits_note": "illustrative limits: no public Orion touchdown limit is known",
             "sensitivity": self.sensitivity(),
             "results_path": None if self.results_path is None else str(self.results_path),
             "complete": bool(self.complete),
             "runs_present": int(len(table)),
             "runs_landed": int(len(self.landed)),
-            "runs_diverged": int(np.count_nonzero(table["status"] == "diverged")) if n else 0,
-            "runs_timeout": int(np.count_nonzero(table["status"] == "timeout")) if n else 0,
+            "runs_diverged": int(len(self.not_landed) - self._count("timeout")),
+            "runs_timeout": self._count("timeout"),
+            "runs_by_class": self.run_classes(),
             "aero_redraws": {
                 "runs_redrawn": int(np.count_nonzero(redraws)),
                 "total": int(redraws.sum()),

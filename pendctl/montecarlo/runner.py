@@ -48,8 +48,11 @@ import numpy as np
 
 from ..core.atomicio import atomic_open
 from ..core.jsonsafe import dump_json
-from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
+from ..model.formulas import axial_coefficient_cubic
+from ..model.outputs import canopy_angle_of_attack
+from ..model.planar import P_AO, P_CA0, P_CAA, P_H0, P_RHO, full_deriv, planar_aux
 from ..params import AERO_NAMES, Parameters, preset
+from ..simulation import THETA_LIMIT_RAD
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
 __all__ = [
@@ -67,6 +70,14 @@ ENGINES = ("dask-local", "dask-distributed", "sequential")
 MANIFEST = "manifest.json"
 RESULTS = "results.parquet"
 _FORMAT = 1
+#: The limits of the model's domain, in the order they are tested at a sample (the first
+#: that fails names the exit): a non-finite state, the swing beyond
+#: pendctl.simulation.THETA_LIMIT_RAD, the canopy's angle of attack beyond
+#: ALPHA_LIMIT_RAD, a compressive axial force (C_A <= 0: the risers would push).
+VALIDITY_LIMITS = ("non_finite", "swing_angle", "angle_of_attack", "axial_force")
+#: Beyond a quarter turn of angle of attack the air reaches the canopy from behind (the
+#: canopy inverts or collapses); the cubic C_N of Eq. 6 is extrapolated there as alpha^3.
+ALPHA_LIMIT_RAD = math.pi / 2
 #: Attempts at reaching the ground, each with twice the previous duration bound.
 _ATTEMPTS = 3
 _LAUNCH_LOCK = threading.Lock()
@@ -133,12 +144,14 @@ def simulate_runs(
     max_step_s: float = 0.1,
     group_size: int = 64,
 ):
-    """Integrate runs to the ground and return their touchdown state.
+    """Integrate runs to the ground, or to where they leave the model, and classify them.
 
     Runs are sorted by their duration bound and integrated in groups of ``group_size``
     through :meth:`pendctl.simulation.Simulator.run`, each group to its longest bound, so
     short descents do not pay for long ones. Memory is bounded by
-    ``group_size x duration / dt_s x 6`` floats.
+    ``group_size x duration / dt_s x 6`` floats. Every output sample is checked against
+    the model's domain (:func:`first_exit`); a run lands only if the capsule reaches
+    the ground before the first sample outside it.
 
     Parameters
     ----------
@@ -152,13 +165,16 @@ def simulate_runs(
     -------
     pandas.DataFrame
         One row per run (same order as ``runs``): ``status`` (``"landed"``,
-        ``"diverged"``: the state became non-finite before the ground, or ``"timeout"``:
-        still airborne at the bound), ``reached_ground``, ``touchdown_time_s``,
-        ``touchdown_theta_deg`` (signed), ``swing_angle_deg`` (magnitude),
-        ``swing_rate_deg_s`` (magnitude), ``horizontal_velocity_fps`` (signed, along n1),
-        ``horizontal_speed_fps``, ``vertical_speed_fps`` (down),
-        ``wind_plane_touchdown_fps``, ``max_swing_angle_deg`` (over the descent) and
-        ``diverged_at_s``.
+        ``"left_validity"``: a sample left the model's domain before the ground, with the
+        limit in ``validity_limit``; ``"integration_failure"``: the state became
+        non-finite with no limit crossed at an earlier sample; ``"timeout"``: still
+        airborne at the bound), ``validity_limit`` (one of :data:`VALIDITY_LIMITS`, or
+        ``""``), ``reached_ground``, ``touchdown_time_s``, ``touchdown_theta_deg``
+        (signed), ``swing_angle_deg`` (magnitude), ``swing_rate_deg_s`` (magnitude),
+        ``horizontal_velocity_fps`` (signed, along n1), ``horizontal_speed_fps``,
+        ``vertical_speed_fps`` (down), ``wind_plane_touchdown_fps``,
+        ``max_swing_angle_deg`` (over the samples inside the domain), ``diverged_at_s``
+        (time of the first sample outside the domain) and ``output_dt_s``.
     """
     import pandas as pd
 
@@ -182,6 +198,7 @@ def simulate_runs(
 
     out = {
         "status": np.full(n, "timeout", dtype=object),
+        "validity_limit": np.full(n, "", dtype=object),
         "reached_ground": np.zeros(n, dtype=bool),
         "touchdown_time_s": np.full(n, np.nan),
         "touchdown_theta_deg": np.full(n, np.nan),
@@ -193,6 +210,7 @@ def simulate_runs(
         "wind_plane_touchdown_fps": np.full(n, np.nan),
         "max_swing_angle_deg": np.full(n, np.nan),
         "diverged_at_s": np.full(n, np.nan),
+        "output_dt_s": np.full(n, float(dt_s)),
     }
     order = np.argsort(bound, kind="stable")
     for start in range(0, n, group_size):
@@ -215,23 +233,29 @@ def simulate_runs(
             Wx[r, : wx.size], Wx[r, wx.size :] = wx, wx[-1]
             Wz[r, : wz.size], Wz[r, wz.size :] = wz, wz[-1]
         Y = _launch(sim, P, runs.initial_states[group], Wx, Wz)
-        alt = capsule_altitude(h0[group][:, None], Y[:, :, 1], Y[:, :, 4], R_L)
+        with np.errstate(invalid="ignore", over="ignore"):
+            alt = capsule_altitude(h0[group][:, None], Y[:, :, 1], Y[:, :, 4], R_L)
         if np.any(alt[:, 0] <= 0):
             raise DispersionError("release.altitude_ft: a run starts with the capsule below 0")
-        # First sample at or below ground, and first non-finite sample (the state left
-        # the model's domain); each is the output length when it never happens.
+        # First sample at or below ground and first sample outside the domain; each is
+        # the output length when it never happens.
         T = alt.shape[1]
         below = alt <= 0.0
-        bad = ~np.all(np.isfinite(Y), axis=2)
         first_below = np.where(below.any(axis=1), np.argmax(below, axis=1), T)
-        first_bad = np.where(bad.any(axis=1), np.argmax(bad, axis=1), T)
-        landed = first_below < first_bad
-        diverged = ~landed & (first_bad < T)
-        end = np.minimum(first_below, first_bad)
-        swing = np.where(np.arange(T) < end[:, None], np.abs(Y[:, :, 4]), 0.0)
+        w_x = np.stack([np.interp(sim.time_s, grid.time_s, w) for w in Wx])
+        w_z = np.stack([np.interp(sim.time_s, grid.time_s, w) for w in Wz])
+        first_out, limit = first_exit(Y, P, w_x, w_z, params.R_C_ft)
+        landed = first_below < first_out
+        left = ~landed & (first_out < T)
+        end = np.minimum(first_below, first_out)
+        inside = np.arange(T) < end[:, None]
+        swing = np.where(inside, np.abs(np.where(inside, Y[:, :, 4], 0.0)), 0.0)
         out["max_swing_angle_deg"][group] = np.degrees(swing.max(axis=1))
-        out["status"][group[diverged]] = "diverged"
-        out["diverged_at_s"][group[diverged]] = first_bad[diverged] * dt_s
+        out["status"][group[left]] = np.where(
+            limit[left] == "non_finite", "integration_failure", "left_validity"
+        )
+        out["validity_limit"][group[left]] = limit[left]
+        out["diverged_at_s"][group[left]] = first_out[left] * dt_s
         rows = np.flatnonzero(landed)
         if rows.size == 0:
             continue
@@ -241,6 +265,14 @@ def simulate_runs(
             Y[rows, k - 1], Y[rows, k], (k - 1) * dt_s, dt_s, h0[i], R_L, P[rows], Wx[rows],
             Wz[rows], d_h, d_rho,
         )  # fmt: skip
+        # The interpolant between two samples inside the domain stays inside it but for
+        # rounding; a touchdown state outside is never reported as a landing.
+        bad = ~np.all(np.isfinite(S), axis=1) | (np.abs(S[:, 4]) >= THETA_LIMIT_RAD)
+        if bad.any():
+            out["status"][i[bad]] = "left_validity"
+            out["validity_limit"][i[bad]] = "swing_angle"
+            out["diverged_at_s"][i[bad]] = t[bad]
+            rows, i, t, S = rows[~bad], i[~bad], t[~bad], S[~bad]
         vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], R_L)
         out["status"][i] = "landed"
         out["reached_ground"][i] = True
@@ -254,6 +286,59 @@ def simulate_runs(
         for r, j, tj in zip(rows, i, t, strict=True):
             out["wind_plane_touchdown_fps"][j] = np.interp(tj, grid.time_s, Wx[r])
     return pd.DataFrame(out)
+
+
+def first_exit(states, P, wind_x_fps, wind_z_fps, R_C_ft):
+    """First output sample outside the model's domain, and the limit it crosses.
+
+    The domain (docs/montecarlo.md, "Runs that leave the model"): a finite state, the
+    swing inside :data:`pendctl.simulation.THETA_LIMIT_RAD`, the canopy's angle of
+    attack inside :data:`ALPHA_LIMIT_RAD` (the air reaches the canopy from its front)
+    and a positive axial coefficient C_A(alpha) (the risers in tension).
+
+    Parameters
+    ----------
+    states : ndarray (B, T, 6)
+        Full-model states at the output samples.
+    P : ndarray (B, n_params)
+        The runs' parameter rows (cubic aerodynamics).
+    wind_x_fps, wind_z_fps : ndarray (B, T)
+        Winds at the samples.
+    R_C_ft : float
+        Mass centre to canopy, ft.
+
+    Returns
+    -------
+    first : ndarray (B,) of int
+        Index of the first sample outside (T when every sample is inside).
+    limit : ndarray (B,) of str
+        The first of :data:`VALIDITY_LIMITS` that fails there (``""`` when none).
+    """
+    Y = np.asarray(states, dtype=float)
+    finite = np.all(np.isfinite(Y), axis=2)
+    Ys = np.where(finite[..., None], Y, 0.0)
+    th = Ys[..., 4]
+    alpha, _ = canopy_angle_of_attack(
+        Ys[..., 2], Ys[..., 3], th, Ys[..., 5], R_C_ft, wind_x_fps, wind_z_fps
+    )
+    ca = axial_coefficient_cubic(alpha, P[:, P_CA0, None], P[:, P_CAA, None], P[:, P_AO, None])
+    fails = np.stack(
+        [
+            ~finite,
+            np.abs(th) >= THETA_LIMIT_RAD,
+            np.abs(alpha) >= ALPHA_LIMIT_RAD,
+            ca <= 0.0,
+        ]
+    )
+    outside = fails.any(axis=0)
+    B, T = outside.shape
+    first = np.where(outside.any(axis=1), np.argmax(outside, axis=1), T)
+    limit = np.full(B, "", dtype=object)
+    hit = np.flatnonzero(first < T)
+    if hit.size:
+        which = np.argmax(fails[:, hit, first[hit]], axis=0)
+        limit[hit] = np.asarray(VALIDITY_LIMITS, dtype=object)[which]
+    return first, limit
 
 
 def _touchdown(S_a, S_b, t_a, dt, h0, R_L, P, Wx, Wz, d_h, d_rho):
@@ -336,6 +421,16 @@ class Study:
 def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = None):
     """Inputs and touchdown results of chunk ``k`` of a ``runs``-run study (one task).
 
+    Retries (each run's depend on its own outcome only): a run still airborne at its
+    bound gets twice the bound. A run that left the domain (or became non-finite) is
+    integrated again with a quarter of the step and the output on every step, until two
+    successive attempts leave the domain at the same limit and time (within two output
+    intervals): a numerical instability of a too-coarse step also throws the state out
+    of the domain, but not at the same place at two steps. After the last attempt, a run
+    whose last two exits agree in time is ``left_validity`` (a non-finite state then is
+    the finite-time blow-up of the model's equations, limit ``non_finite``); otherwise
+    it is an ``integration_failure``.
+
     Parameters
     ----------
     numba_threads : int, optional
@@ -361,34 +456,61 @@ def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = 
         result = simulate_runs(runs_in, study.params, study.dt_s, study.max_step_s)
         inputs["attempts"] = np.ones(idx.size, dtype=np.int64)
         inputs["max_step_s"] = np.full(idx.size, study.max_step_s)
-        # A run still airborne at its bound gets twice the bound; a run whose state
-        # diverged (stiff aerodynamics, e.g. a small alpha_o, or the cubic C_N run away at
-        # large alpha) a quarter of its step. Each run's retries depend on its own
-        # outcome only.
         factor = np.ones(idx.size)
         step = np.full(idx.size, study.max_step_s)
+        # Exit time, limit and output interval of the attempt before.
+        exit_before = np.full(idx.size, np.nan)
+        limit_before = np.full(idx.size, "", dtype=object)
+        dt_before = np.zeros(idx.size)
         for attempt in range(2, _ATTEMPTS + 1):
             status = result["status"].to_numpy()
-            retry = np.flatnonzero(status != "landed")
+            out = (status == "left_validity") | (status == "integration_failure")
+            agreed = out & _same_exit(result, exit_before, limit_before, dt_before)
+            retry = np.flatnonzero((status == "timeout") | (out & ~agreed))
             if retry.size == 0:
                 break
             factor[status == "timeout"] *= 2.0
-            step[status == "diverged"] /= 4.0
+            refine = out & ~agreed
+            dt_before[refine] = result["output_dt_s"].to_numpy(float)[refine]
+            step[refine] /= 4.0
+            exit_before[refine] = result["diverged_at_s"].to_numpy(float)[refine]
+            limit_before[refine] = result["validity_limit"].to_numpy()[refine]
             for f, h in sorted({(factor[r], step[r]) for r in retry}):
                 sel = retry[(factor[retry] == f) & (step[retry] == h)]
                 again = draw_runs(
                     study.dispersions, study.params, study.seed, idx[sel], duration_factor=f
                 )
-                redo = simulate_runs(again, study.params, study.dt_s, float(h))
+                dt = study.dt_s if h == study.max_step_s else _output_interval(study.dt_s, h)
+                redo = simulate_runs(again, study.params, dt, float(h))
                 for col in result.columns:
                     result.loc[sel, col] = redo[col].to_numpy()
                 inputs.loc[sel, "duration_bound_s"] = again.inputs["duration_bound_s"].to_numpy()
                 inputs.loc[sel, "attempts"] = attempt
                 inputs.loc[sel, "max_step_s"] = h
+        status = result["status"].to_numpy()
+        out = (status == "left_validity") | (status == "integration_failure")
+        same_time = _same_exit(result, exit_before, None, dt_before)
+        result.loc[out & same_time, "status"] = "left_validity"
+        result.loc[out & ~same_time, "status"] = "integration_failure"
         result["reached_ground"] = result["reached_ground"].astype(bool)
         return pd.concat([inputs.reset_index(drop=True), result], axis=1)
     finally:
         numba.set_num_threads(previous)
+
+
+def _same_exit(result, exit_before, limit_before, dt_before):
+    """Runs whose exit matches the attempt before: time within two of that attempt's
+    output intervals, and the same limit unless ``limit_before`` is None."""
+    t = result["diverged_at_s"].to_numpy(float)
+    same = np.abs(t - exit_before) <= 2.0 * dt_before  # False where there was none before
+    if limit_before is not None:
+        same &= result["validity_limit"].to_numpy() == limit_before
+    return same
+
+
+def _output_interval(dt_s: float, step_s: float) -> float:
+    """An output interval near ``step_s`` that divides ``dt_s`` (retries watch every step)."""
+    return dt_s / max(1, math.ceil(dt_s / step_s - 1e-9))
 
 
 # --------------------------------------------------------------------------- storage
