@@ -217,39 +217,118 @@ def _count(text: str) -> int:
 
 
 def _cmd_montecarlo(args) -> int:
-    from .montecarlo import Dispersions, load_dispersions, run_montecarlo
+    from .montecarlo import (
+        Dispersions,
+        Study,
+        StudyInterrupted,
+        default_out_dir,
+        load_dispersions,
+        run_montecarlo,
+    )
 
     params = _params_from_args(args)
     dispersions = load_dispersions(args.dispersions) if args.dispersions else Dispersions()
-    engine = args.engine or ("dask-distributed" if args.scheduler else "dask-local")
+    _check_montecarlo_params(dict(args.param), dispersions)
+    remote = args.scheduler or args.scheduler_file
+    engine = args.engine or ("dask-distributed" if remote else "sequential")
+    out_dir = args.out_dir
+    if out_dir is None:
+        study = Study(dispersions, params, args.seed, args.chunk_size)
+        out_dir = default_out_dir(study, args.runs)
+        _info(f"montecarlo: results folder {out_dir} (derived from the study; --out-dir to choose)")
     _info(f"montecarlo: {args.runs} runs of {params.name}, seed {args.seed}, engine {engine}...")
-    result = run_montecarlo(
-        args.runs,
-        dispersions,
-        params=params,
-        seed=args.seed,
-        engine=engine,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        out_dir=args.out_dir,
-        chunk_size=args.chunk_size,
-        overwrite=args.overwrite,
-        progress=True,
-    )
-    for name, block in result.exceedance().items():
-        lo, hi = block["ci95"]
+    try:
+        result = run_montecarlo(
+            args.runs, dispersions, params=params, seed=args.seed, engine=engine,
+            scheduler=args.scheduler, scheduler_file=args.scheduler_file, workers=args.workers,
+            out_dir=out_dir, chunk_size=args.chunk_size, overwrite=args.overwrite,
+            progress=True,
+        )  # fmt: skip
+    except StudyInterrupted as exc:
+        resume = _resume_command(args, out_dir)
+        _info(f"pendctl: error: study incomplete: {exc}; resume with: {resume}")
+        return 1
+    _report_montecarlo(result)
+    if not result.complete:
         _info(
-            f"  P({name} > {block['limit']:g}) = {block['probability']:.4f} "
-            f"[{lo:.4f}, {hi:.4f}] (illustrative limit)"
+            f"pendctl: error: study incomplete: {len(result.table)} of {result.runs} runs in "
+            f"{result.out_dir}; resume with: {_resume_command(args, out_dir)}"
         )
-    if len(result.not_landed):
-        _info(
-            f"  {len(result.not_landed)} run(s) did not land (state left the model's domain); "
-            "see exceedance.*.counting_not_landed"
-        )
-    _info(f"wrote {result.results_path} ({result.elapsed_s:.1f} s)")
+        return 1
     _write_json(args.json, result.to_dict())
     return 0
+
+
+def _check_montecarlo_params(given: dict, dispersions) -> None:
+    """Refuse a ``--param`` the study would not use (it would be ignored silently)."""
+    from .params import AERO_NAMES
+
+    if "rho_slug_ft3" in given and dispersions.density == "standard":
+        raise UsageError(
+            "--param rho_slug_ft3: not used by montecarlo with the standard atmosphere "
+            "(dispersion atmosphere.density = 'standard'); set atmosphere.density = "
+            "'constant' in a dispersion file to use it"
+        )
+    if dispersions.aero.mean is not None:
+        ignored = [k for k in AERO_NAMES if k in given]
+        if ignored:
+            raise UsageError(
+                f"--param {ignored[0]}: not used by montecarlo: the dispersion file gives "
+                "the aerodynamic mean (aero.mean or aero.covariance_from)"
+            )
+
+
+def _resume_command(args, out_dir) -> str:
+    """The command that resumes this study (same inputs and folder, no --overwrite)."""
+    import shlex
+
+    argv = ["montecarlo", "--runs", str(args.runs), "--seed", str(args.seed)]
+    if args.params_file:
+        argv += ["--params-file", str(args.params_file)]
+    elif args.preset != "cdt311":
+        argv += ["--preset", args.preset]
+    for key, value in args.param:
+        argv += ["--param", f"{key}={value!r}"]
+    for option in ("dispersions", "engine", "scheduler", "scheduler_file", "workers"):
+        value = getattr(args, option)
+        if value is not None:
+            argv += ["--" + option.replace("_", "-"), str(value)]
+    if args.chunk_size != 250:
+        argv += ["--chunk-size", str(args.chunk_size)]
+    argv += ["--out-dir", str(out_dir)]
+    if args.json:
+        argv += ["--json", str(args.json)]
+    return "pendctl " + shlex.join(argv)
+
+
+def _report_montecarlo(result) -> None:
+    classes = result.run_classes()
+    landed = classes["landed"]["count"]
+    others = ", ".join(f"{v['count']} {k}" for k, v in classes.items() if k != "landed")
+    _info(f"  {len(result.table)} runs: {landed} landed, {others}")
+    block = classes.get("left_validity", {})
+    if block.get("count"):
+        limits = ", ".join(f"{n} {k}" for k, n in block["limits"].items())
+        tails = sorted(block["inputs"].items(), key=lambda kv: -abs(kv[1]["percentile"] - 50))
+        where = "; ".join(
+            f"{k} {v['min']:.3g}..{v['max']:.3g} (mean percentile {v['percentile']:.0f})"
+            for k, v in tails[:2]
+        )
+        _info(f"  left the model's validity: {limits}; from {where}")
+    if landed == 0:
+        _info("  no run landed: no touchdown statistic; every limit counts as exceeded")
+    for name, block in result.exceedance().items():
+        bound = block["counting_not_landed"]
+        lo_c, hi_c = bound["ci95"]
+        text = f"  P({name} > {block['limit']:g})"
+        if block["probability"] is not None:
+            lo, hi = block["ci95"]
+            text += f" = {block['probability']:.4f} [{lo:.4f}, {hi:.4f}] over {landed} landed"
+        if len(result.not_landed) and bound["probability"] is not None:
+            text += f"; counting not landed: {bound['probability']:.4f} [{lo_c:.4f}, {hi_c:.4f}]"
+        _info(text + " (illustrative limit)")
+    where = result.results_path if result.results_path is not None else result.out_dir
+    _info(f"wrote {where} ({result.elapsed_s:.1f} s)")
 
 
 # --------------------------------------------------------------------------- gapbench
@@ -456,13 +535,20 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dispersions", type=Path, help="dispersion TOML (default: built-in)")
     p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
     p.add_argument("--scheduler", help="dask.distributed scheduler address (default: local)")
+    p.add_argument(
+        "--scheduler-file", type=Path, help="dask.distributed scheduler file (instead of ADDRESS)"
+    )
     p.add_argument("--workers", type=_count, help="local worker processes (default: cores)")
     p.add_argument(
-        "--engine", choices=("dask-local", "dask-distributed", "sequential"), help="executor"
+        "--engine",
+        choices=("sequential", "dask-local", "dask-distributed"),
+        help="executor (default sequential, or dask-distributed with a scheduler)",
     )
     p.add_argument("--chunk-size", type=_count, default=250, help="runs per task and file")
     p.add_argument(
-        "--out-dir", type=Path, default=Path("montecarlo-results"), help="results folder"
+        "--out-dir",
+        type=Path,
+        help="results folder (default: montecarlo-results/<set>-seed<S>-runs<N>-<hash>)",
     )
     p.add_argument("--overwrite", action="store_true", help="discard the folder, do not resume")
     p.set_defaults(func=_cmd_montecarlo)

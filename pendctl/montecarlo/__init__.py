@@ -1,14 +1,14 @@
 """Touchdown risk by Monte Carlo: dispersions, the batched Dask runner, results.
 
-Typical use (10,000 runs on a local Dask cluster, about a minute on two cores)::
+Typical use (10,000 runs in this process, the batch kernel on every core)::
 
     from pendctl.montecarlo import Dispersions, run_montecarlo
     mc = run_montecarlo(10_000, Dispersions.default(), seed=1)
     mc.exceedance()["swing_angle_deg"]       # {limit, probability, ci95, ...}
     mc.plot()
 
-A script that starts the local cluster must guard its entry point with
-``if __name__ == "__main__":`` (the worker processes are spawned and import it).
+A script that starts a local Dask cluster (``engine="dask-local"``) must guard its entry
+point with ``if __name__ == "__main__":`` (the worker processes are spawned and import it).
 See ``docs/montecarlo.md`` for the dispersion file, the engines and the results.
 
 >>> from pendctl.montecarlo import Dispersions
@@ -33,16 +33,24 @@ from .dispersions import (
     save_dispersions,
 )
 from .results import (
+    RUN_CLASSES,
     MonteCarloResult,
     clopper_pearson_interval,
     logistic_sensitivity,
+    proportion_interval,
     wilson_interval,
 )
 from .runner import (
+    ALPHA_LIMIT_RAD,
     ENGINES,
+    VALIDITY_LIMITS,
     Study,
+    StudyFolderBusy,
+    StudyInterrupted,
     capsule_altitude,
     capsule_velocity,
+    default_out_dir,
+    first_exit,
     load_results,
     run_montecarlo,
     simulate_chunk,
@@ -65,7 +73,15 @@ __all__ = [
     "load_dispersions",
     "save_dispersions",
     "ENGINES",
+    "VALIDITY_LIMITS",
+    "ALPHA_LIMIT_RAD",
+    "RUN_CLASSES",
     "Study",
+    "StudyFolderBusy",
+    "StudyInterrupted",
+    "default_out_dir",
+    "first_exit",
+    "proportion_interval",
     "capsule_velocity",
     "capsule_altitude",
     "simulate_runs",

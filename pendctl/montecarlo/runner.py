@@ -64,10 +64,19 @@ __all__ = [
     "simulate_chunk",
     "run_montecarlo",
     "load_results",
+    "default_out_dir",
+    "StudyInterrupted",
+    "StudyFolderBusy",
+    "VALIDITY_LIMITS",
+    "ALPHA_LIMIT_RAD",
+    "first_exit",
 ]
 
 ENGINES = ("dask-local", "dask-distributed", "sequential")
+#: Parent of the default results folders (one subfolder per study, see default_out_dir).
+RESULTS_ROOT = "montecarlo-results"
 MANIFEST = "manifest.json"
+LOCK = ".lock"
 RESULTS = "results.parquet"
 _FORMAT = 1
 #: The limits of the model's domain, in the order they are tested at a sample (the first
@@ -81,6 +90,19 @@ ALPHA_LIMIT_RAD = math.pi / 2
 #: Attempts at reaching the ground, each with twice the previous duration bound.
 _ATTEMPTS = 3
 _LAUNCH_LOCK = threading.Lock()
+
+
+class StudyInterrupted(RuntimeError):
+    """The computation stopped before every chunk was written (the scheduler or its
+    workers were lost); the folder holds the finished chunks and the study resumes."""
+
+    def __init__(self, message, out_dir, runs_present, runs):
+        super().__init__(message)
+        self.out_dir, self.runs_present, self.runs = out_dir, runs_present, runs
+
+
+class StudyFolderBusy(ValueError):
+    """Another process is writing the study folder (its lock is held)."""
 
 
 # --------------------------------------------------------------------------- physics
@@ -414,6 +436,15 @@ class Study:
             "dispersions": self.dispersions.to_dict(),
         }
 
+    def fingerprint(self) -> str:
+        """Eight hex digits of SHA-256 over what fixes the numbers but the seed."""
+        import hashlib
+
+        m = self.manifest()
+        keys = ("format", "chunk_size", "dt_s", "max_step_s", "params", "dispersions")
+        text = json.dumps({k: _comparable(m[k]) for k in keys}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:8]
+
     def chunk_runs(self, k: int, runs: int) -> np.ndarray:
         return np.arange(k * self.chunk_size, min((k + 1) * self.chunk_size, runs))
 
@@ -560,14 +591,56 @@ def _prepare_out_dir(out_dir: Path, study: Study, overwrite: bool):
                     f"out_dir: {out_dir} holds a study with a different {key}; "
                     "use another folder or overwrite"
                 )
-    # Temporary files of a writer that was killed mid-write (one study process per folder).
-    stale = list(out_dir.glob(".chunk-*.parquet.*.tmp"))
+    # Temporary files of a writer that was killed mid-write (chunks, results, manifest);
+    # the caller holds the folder's lock, so no live writer owns them.
+    stale = list(out_dir.glob(".*.tmp"))
     if overwrite:
         stale += list(out_dir.glob("chunk-*.parquet")) + [out_dir / RESULTS]
     for p in stale:
         with contextlib.suppress(FileNotFoundError):
             p.unlink()
     dump_json(manifest, path)
+
+
+def default_out_dir(study: Study, runs: int) -> Path:
+    """The default folder of a study: ``montecarlo-results/<set>-seed<S>-runs<N>-<hash>``.
+
+    ``<hash>`` is :meth:`Study.fingerprint` (parameters, dispersions, steps, chunk
+    size), so two different studies never share a default folder and the same command
+    resumes its own.
+    """
+    name = "".join(c if c.isalnum() or c in "-_." else "_" for c in study.params.name)
+    return Path(RESULTS_ROOT) / f"{name}-seed{study.seed}-runs{runs}-{study.fingerprint()}"
+
+
+@contextlib.contextmanager
+def _folder_lock(out_dir: Path):
+    """Hold an exclusive lock on the study folder; a second writer is refused.
+
+    ``fcntl.flock`` on ``out_dir/.lock``: the kernel releases it when the holder exits,
+    killed or not, so a stale lock never blocks a resume.
+    """
+    import fcntl
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    handle = open(out_dir / LOCK, "a+")  # noqa: SIM115 - held for the whole study
+    try:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            raise StudyFolderBusy(
+                f"out_dir: {out_dir} is in use by a running study ({holder}); wait for it "
+                "to finish or use another folder"
+            ) from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"pid {os.getpid()}")
+        handle.flush()
+        yield
+    finally:
+        handle.close()
 
 
 # --------------------------------------------------------------------------- engines
@@ -596,23 +669,61 @@ def _run_dask(client, study, todo, runs, sink):
     ]
     index = {f.key: k for f, k in zip(futures, todo, strict=True)}
     try:
-        for future, frame in as_completed(futures, with_results=True):
-            sink(index[future.key], frame)
+        for future in as_completed(futures):
+            if future.status == "error":  # a bug in a task: its own exception
+                future.result()
+            if future.status != "finished":  # cancelled: the scheduler or workers lost
+                raise _Lost(f"chunk {index[future.key]} {future.status}")
+            sink(index[future.key], future.result())
             future.release()
     finally:
-        client.cancel([f for f in futures if not f.done()])
+        with contextlib.suppress(Exception):
+            client.cancel([f for f in futures if not f.done()])
+
+
+class _Lost(Exception):
+    """The Dask side stopped delivering results."""
+
+
+def _lost_errors():
+    """Exceptions that mean the scheduler, the connection or the workers went away."""
+    from distributed.client import FutureCancelledError
+
+    errors = [_Lost, FutureCancelledError, OSError, TimeoutError]
+    with contextlib.suppress(ImportError):
+        from distributed.comm.core import CommClosedError
+
+        errors.append(CommClosedError)
+    with contextlib.suppress(ImportError):
+        from distributed.scheduler import KilledWorker
+
+        errors.append(KilledWorker)
+    import asyncio
+    import concurrent.futures
+
+    errors += [asyncio.CancelledError, concurrent.futures.CancelledError]
+    return tuple(errors)
 
 
 @contextlib.contextmanager
-def _dask_client(engine, scheduler, workers):
+def _dask_client(engine, scheduler, workers, client=None, scheduler_file=None, security=None):
     import logging
 
     from distributed import Client, LocalCluster
 
+    if client is not None:  # the caller's: neither started nor closed here
+        yield client, max(1, len(client.nthreads()))
+        return
     if engine == "dask-distributed":
-        client = Client(scheduler, timeout="30s")
+        kwargs = {"timeout": "30s"}
+        if security is not None:
+            kwargs["security"] = security
+        if scheduler_file is not None:
+            client = Client(scheduler_file=str(scheduler_file), **kwargs)
+        else:
+            client = Client(scheduler, **kwargs)
         try:
-            yield client, len(client.nthreads())
+            yield client, max(1, len(client.nthreads()))
         finally:
             client.close()
         return
@@ -639,8 +750,11 @@ def run_montecarlo(
     seed: int = 0,
     engine: str | None = None,
     scheduler: str | None = None,
+    scheduler_file=None,
+    client=None,
+    security=None,
     workers: int | None = None,
-    out_dir="montecarlo-results",
+    out_dir=None,
     chunk_size: int = 250,
     dt_s: float = 0.5,
     max_step_s: float = 0.1,
@@ -660,17 +774,26 @@ def run_montecarlo(
         Nominal parameter set; default ``cdt311``.
     seed : int
         Study seed; run i's inputs come from (seed, i) alone.
-    engine : {"dask-local", "dask-distributed", "sequential"}, optional
-        Default ``"dask-distributed"`` when ``scheduler`` is given, else ``"dask-local"``.
+    engine : {"sequential", "dask-local", "dask-distributed"}, optional
+        Default ``"dask-distributed"`` when a ``scheduler``, ``scheduler_file`` or
+        ``client`` is given, else ``"sequential"`` (the fastest on one machine:
+        no start-up, the batch kernel on every core; docs/montecarlo.md).
     scheduler : str, optional
         Address of a ``dask.distributed`` scheduler (e.g. ``"tcp://10.0.0.5:8786"``);
         its workers must import pendctl and, to write nothing themselves, need no
         shared file system (chunks come back to this process).
+    scheduler_file : path, optional
+        A scheduler file (``dask scheduler --scheduler-file``) instead of the address.
+    client : distributed.Client, optional
+        A client of the caller's (any cluster); used as is, not closed.
+    security : distributed.Security, optional
+        TLS settings passed to the client this function opens.
     workers : int, optional
         Worker processes of the local cluster (default: one per core).
-    out_dir : path
+    out_dir : path, optional
         Folder of the chunk files, the manifest and ``results.parquet``; an existing
-        folder of the same study is resumed.
+        folder of the same study is resumed. Default :func:`default_out_dir`, one
+        folder per study under ``montecarlo-results``.
     chunk_size : int
         Runs per task and per file.
     dt_s, max_step_s : float
@@ -687,6 +810,14 @@ def run_montecarlo(
     -------
     MonteCarloResult
 
+    Raises
+    ------
+    StudyFolderBusy
+        Another process holds the folder's lock.
+    StudyInterrupted
+        The Dask scheduler or its workers were lost; the finished chunks are kept and
+        the same call resumes.
+
     Examples
     --------
     >>> import tempfile
@@ -701,18 +832,7 @@ def run_montecarlo(
     if isinstance(runs, bool) or not (isinstance(runs, (int, np.integer)) and runs >= 1):
         raise ValueError(f"runs: expected a positive integer, got {runs!r}")
     runs = int(runs)
-    if engine is None:
-        engine = "dask-distributed" if scheduler else "dask-local"
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
-    if engine == "dask-distributed" and not scheduler:
-        raise ValueError("scheduler: engine 'dask-distributed' needs a scheduler address")
-    if scheduler and engine != "dask-distributed":
-        raise ValueError(f"scheduler: only used by engine 'dask-distributed', not {engine!r}")
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
-    ):
-        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    engine = _resolve_engine(engine, scheduler, scheduler_file, client, workers)
     study = Study(
         dispersions if dispersions is not None else Dispersions.default(),
         params if params is not None else preset("cdt311"),
@@ -721,41 +841,51 @@ def run_montecarlo(
         float(dt_s),
         float(max_step_s),
     )
-    out_dir = Path(out_dir)
-    _prepare_out_dir(out_dir, study, overwrite)
+    draw_runs(study.dispersions, study.params, study.seed, [0])  # bad draws: before any file
+    out_dir = Path(out_dir) if out_dir is not None else default_out_dir(study, runs)
+    with _folder_lock(out_dir):
+        _prepare_out_dir(out_dir, study, overwrite)
+        n_chunks = math.ceil(runs / study.chunk_size)
+        missing = [
+            k
+            for k in range(n_chunks)
+            if not _chunk_complete(_chunk_path(out_dir, k), study.chunk_runs(k, runs))
+        ]
+        reused = n_chunks - len(missing)
+        todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
+        done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
+        bar = _progress(runs, done_runs, progress)
 
-    n_chunks = math.ceil(runs / study.chunk_size)
-    missing = [
-        k
-        for k in range(n_chunks)
-        if not _chunk_complete(_chunk_path(out_dir, k), study.chunk_runs(k, runs))
-    ]
-    reused = n_chunks - len(missing)
-    todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
-    done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
-    bar = _progress(runs, done_runs, progress)
+        def sink(k, frame):
+            _write_parquet(frame, _chunk_path(out_dir, k))
+            bar.update(len(frame))
 
-    def sink(k, frame):
-        _write_parquet(frame, _chunk_path(out_dir, k))
-        bar.update(len(frame))
-
-    start = time.perf_counter()
-    try:
-        if engine == "sequential":
-            workers_used = 1
-            if todo:
-                _run_sequential(study, todo, runs, sink, None)
-        else:
-            with _dask_client(engine, scheduler, workers) as (client, workers_used):
+        lost = _lost_errors() if engine != "sequential" else ()
+        start = time.perf_counter()
+        try:
+            if engine == "sequential":
+                workers_used = 1
                 if todo:
-                    _run_dask(client, study, todo, runs, sink)
-    finally:
-        bar.close()
-    elapsed = time.perf_counter() - start
-    table, complete = _collect(out_dir, study, runs, n_chunks)
-    results_path = out_dir / RESULTS
-    if complete:
-        _write_parquet(table, results_path)
+                    _run_sequential(study, todo, runs, sink, None)
+            else:
+                cluster = _dask_client(engine, scheduler, workers, client, scheduler_file, security)
+                with cluster as (dask_client, workers_used):
+                    if todo:
+                        _run_dask(dask_client, study, todo, runs, sink)
+        except lost as exc:
+            present = bar.n
+            raise StudyInterrupted(
+                f"the Dask cluster was lost after {present} of {runs} runs "
+                f"({type(exc).__name__}: {exc}); the finished chunks are kept in {out_dir}",
+                out_dir, present, runs,
+            ) from exc  # fmt: skip
+        finally:
+            bar.close()
+        elapsed = time.perf_counter() - start
+        table, complete = _collect(out_dir, study, runs, n_chunks)
+        results_path = out_dir / RESULTS
+        if complete:
+            _write_parquet(table, results_path)
     return MonteCarloResult(
         table=table,
         runs=runs,
@@ -770,6 +900,29 @@ def run_montecarlo(
         elapsed_s=elapsed,
         integration={"dt_s": study.dt_s, "max_step_s": study.max_step_s},
     )
+
+
+def _resolve_engine(engine, scheduler, scheduler_file, client, workers) -> str:
+    remote = [k for k, v in (("scheduler", scheduler), ("scheduler_file", scheduler_file),
+                             ("client", client)) if v is not None]  # fmt: skip
+    if len(remote) > 1:
+        raise ValueError(f"{remote[1]}: give one of scheduler, scheduler_file and client")
+    if engine is None:
+        engine = "dask-distributed" if remote else "sequential"
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "dask-distributed" and not remote:
+        raise ValueError(
+            "scheduler: engine 'dask-distributed' needs a scheduler address, a scheduler "
+            "file or a client"
+        )
+    if remote and engine != "dask-distributed":
+        raise ValueError(f"{remote[0]}: only used by engine 'dask-distributed', not {engine!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
+    ):
+        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    return engine
 
 
 def _collect(out_dir: Path, study: Study, runs: int, n_chunks: int):
