@@ -1,15 +1,12 @@
 """Touchdown Monte Carlo throughput (``benchmarks/run.py montecarlo``).
 
 The default dispersions (release 5,000-12,000 ft, descents of 150-450 s, output every
-0.5 s, integration step 0.1 s). Printed:
-
-- runs per second in one process (the ``sequential`` engine: the compiled batch kernel
-  on both cores) against Dask's local cluster with 1 and 2 single-threaded worker
-  processes, on 1,000 runs, wall time including the cluster's start-up (measured alone
-  as well, so the compute scaling can be read off);
-- the same through one worker process with two threads (the threaded alternative);
-- the wall time of 10,000 runs through the default engine (``dask-local``, both cores),
-  start-up included (target <= 60 s on this 2-core machine).
+0.5 s, integration step 0.1 s). Printed side by side, on 1,000 runs, wall time with any
+cluster's start-up included (the start-up alone as well): runs per second in one process
+(``sequential``, the default: the compiled batch kernel on every core), Dask's local
+cluster with 1 and 2 single-threaded worker processes, and one worker process with two
+threads through a scheduler address; then the wall time of 10,000 runs through the
+default engine (target <= 30 s on this 2-core machine at low load).
 """
 
 from __future__ import annotations
@@ -65,36 +62,27 @@ def _threaded():
 
 def run():
     _study(20, engine="sequential")  # load the compiled kernels outside the timing
-    t_seq = median_time(lambda: _study(RUNS, engine="sequential"), repeat=3)
-    print(
-        f"{RUNS} runs, one process (numba on 2 threads): {t_seq:.1f} s, {RUNS / t_seq:.0f} runs/s"
-    )
-    times = {}
+    rows = [("sequential (one process, numba on every core)", 0.0,
+             median_time(lambda: _study(RUNS, engine="sequential"), repeat=3))]  # fmt: skip
     for workers in (1, 2):
         start = median_time(lambda w=workers: _startup(w), repeat=3)
-        times[workers] = median_time(
-            lambda w=workers: _study(RUNS, engine="dask-local", workers=w), repeat=3
-        )
-        t = times[workers]
-        print(
-            f"{RUNS} runs, dask local, {workers} worker(s): {t:.1f} s, {RUNS / t:.0f} runs/s "
-            f"(start-up alone {start:.1f} s; compute {RUNS / max(t - start, 1e-9):.0f} runs/s)"
-        )
-    print(f"  scaling 1 -> 2 workers: {times[1] / times[2]:.2f}x (wall, start-up included)")
-    t = median_time(_threaded, repeat=3)
-    print(
-        f"{RUNS} runs, one worker process with 2 threads (through a scheduler): {t:.1f} s, "
-        f"{RUNS / t:.0f} runs/s"
-    )
+        t = median_time(lambda w=workers: _study(RUNS, engine="dask-local", workers=w), repeat=3)
+        rows.append((f"dask-local, {workers} worker process(es)", start, t))
+    rows.append(("1 worker process x 2 threads, by address", 0.0, median_time(_threaded, 3)))
+    print(f"{RUNS} runs per engine (wall, start-up included):")
+    print(f"  {'engine':<48} {'wall s':>7} {'runs/s':>7} {'start-up s':>10}")
+    for name, start, t in rows:
+        print(f"  {name:<48} {t:7.1f} {RUNS / t:7.0f} {start:10.1f}")
 
     t0 = time.perf_counter()
     mc = _study(10_000)
     wall = time.perf_counter() - t0
     print(
-        f"10,000 runs, dask local ({mc.engine['workers']} workers, start-up included): "
-        f"{wall:.1f} s, {10_000 / wall:.0f} runs/s (target <= 60 s)"
+        f"10,000 runs, default engine ({mc.engine['kind']}): {wall:.1f} s, "
+        f"{10_000 / wall:.0f} runs/s (target <= 30 s)"
     )
-    ex = mc.exceedance()
-    for name, block in ex.items():
+    classes = mc.run_classes()
+    print("  " + ", ".join(f"{v['count']} {k}" for k, v in classes.items()))
+    for name, block in mc.exceedance().items():
         lo, hi = block["ci95"]
         print(f"  P({name} > {block['limit']:g}) = {block['probability']:.4f} [{lo:.4f}, {hi:.4f}]")

@@ -292,6 +292,28 @@ def test_dask_local_and_distributed_are_bit_identical_to_sequential(
 
 
 @pytest.mark.slow
+def test_a_client_and_a_scheduler_file_give_the_sequential_numbers(
+    sequential, loopback_scheduler, tmp_path
+):
+    from distributed import Client
+
+    n = 2 * CHUNK  # runs depend on (seed, index) only: the first chunks of the study
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler_file.write_text(json.dumps({"address": loopback_scheduler}))
+    with Client(loopback_scheduler) as client:
+        given = run_montecarlo(n, SHORT, seed=SEED, client=client, out_dir=tmp_path / "c",
+                               chunk_size=CHUNK)  # fmt: skip
+        assert client.status == "running"  # the caller's client is left open
+    by_file = run_montecarlo(n, SHORT, seed=SEED, scheduler_file=scheduler_file,
+                             out_dir=tmp_path / "f", chunk_size=CHUNK)  # fmt: skip
+    expected = sequential.table.iloc[:n]
+    for other in (given, by_file):
+        assert other.engine["kind"] == "dask-distributed"
+        for col in expected.columns:
+            np.testing.assert_array_equal(other.table[col], expected[col], err_msg=col)
+
+
+@pytest.mark.slow
 def test_exceedance_agrees_with_a_plain_loop_over_single_runs(sequential):
     """One pendctl.simulate call per run (same seeds) and a linear-interpolation touchdown."""
     n = 40
