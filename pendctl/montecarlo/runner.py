@@ -238,54 +238,117 @@ def simulate_runs(
     for start in range(0, n, group_size):
         group = order[start : start + group_size]
         nw = max(runs.wind_plane_fps[i].size for i in group)
-        duration = float(np.max(bound[group]))
-        grid = Wind(np.arange(nw, dtype=float), np.zeros(nw))
-        sim = Simulator(
-            params, "full", duration, dt_s, wind=grid, density=runs.density,
-            max_step_s=max_step_s,
-        )  # fmt: skip
-        P = sim.pack(aero[group])
-        P[:, P_H0] = h0[group]
-        if rho is not None:
-            P[:, P_RHO] = rho[group]
         Wx = np.empty((group.size, nw))
         Wz = np.empty((group.size, nw))
         for r, i in enumerate(group):  # hold each run's last value to the common length
             wx, wz = runs.wind_plane_fps[i], runs.wind_down_fps[i]
             Wx[r, : wx.size], Wx[r, wx.size :] = wx, wx[-1]
             Wz[r, : wz.size], Wz[r, wz.size :] = wz, wz[-1]
-        Y = _launch(sim, P, runs.initial_states[group], Wx, Wz)
-        with np.errstate(invalid="ignore", over="ignore"):
-            alt = capsule_altitude(h0[group][:, None], Y[:, :, 1], Y[:, :, 4], R_L)
-        if np.any(alt[:, 0] <= 0):
+        flight = _Flight(group, out, h0[group], bound[group], Wx, Wz, R_L, params.R_C_ft, dt_s)
+        alt0 = capsule_altitude(h0[group], runs.initial_states[group, 1],
+                                runs.initial_states[group, 4], R_L)  # fmt: skip
+        if np.any(alt0 <= 0):
             raise DispersionError("release.altitude_ft: a run starts with the capsule below 0")
-        # First sample at or below ground and first sample outside the domain; each is
-        # the output length when it never happens.
-        T = alt.shape[1]
+        # Two legs: most runs land within FIRST_LEG of the group's bound; the others go
+        # on from their last state (the wind tables shifted by whole seconds) to the
+        # bound, so the group does not carry every run to its longest bound.
+        active = np.arange(group.size)
+        S = runs.initial_states[group].copy()
+        P = None
+        for t0, duration in _legs(dt_s, float(np.max(bound[group]))):
+            sim = Simulator(
+                params, "full", duration, dt_s, wind=Wind(np.arange(nw, dtype=float),
+                np.zeros(nw)), density=runs.density, max_step_s=max_step_s,
+            )  # fmt: skip
+            if P is None:
+                P = sim.pack(aero[group])
+                P[:, P_H0] = h0[group]
+                if rho is not None:
+                    P[:, P_RHO] = rho[group]
+            shift = int(round(t0))
+            Y = _launch(sim, P[active], S[active], _shifted(Wx[active], shift),
+                        _shifted(Wz[active], shift))  # fmt: skip
+            going = flight.segment(active, Y, t0 + sim.time_s, P[active], d_h, d_rho)
+            S[active[going]] = Y[going, -1]
+            active = active[going]
+            if active.size == 0:
+                break
+    return pd.DataFrame(out)
+
+
+#: The first leg of a group's integration, as a fraction of its longest duration bound
+#: (the bound is the steady-descent time / 0.8 + 10 s, so the first leg is about that
+#: time + 8 s: where most runs land).
+FIRST_LEG = 0.8
+
+
+def _legs(dt_s: float, duration_s: float):
+    """(start, length) of the legs, s: whole seconds and output intervals, or one leg."""
+    first = float(math.ceil(FIRST_LEG * duration_s))
+    m = first / dt_s
+    if abs(m - round(m)) > 1e-9 * m or first >= duration_s:
+        return [(0.0, duration_s)]
+    rest = math.ceil((duration_s - first) / dt_s - 1e-9) * dt_s
+    return [(0.0, first), (first, rest)]
+
+
+def _shifted(W, shift):
+    """Wind tables from sample ``shift`` on (the last value held to the same length)."""
+    if shift == 0:
+        return W
+    out = np.empty_like(W)
+    k = W.shape[1] - shift
+    if k > 0:
+        out[:, :k] = W[:, shift:]
+        out[:, k:] = W[:, -1:]
+    else:
+        out[:] = W[:, -1:]
+    return out
+
+
+class _Flight:
+    """The runs of one group as they are flown segment by segment (writes ``out``)."""
+
+    def __init__(self, group, out, h0, bound, Wx, Wz, R_L, R_C, dt_s):
+        self.group, self.out, self.h0, self.bound = group, out, h0, bound
+        self.Wx, self.Wz, self.R_L, self.R_C, self.dt = Wx, Wz, R_L, R_C, dt_s
+        self.max_swing = np.zeros(group.size)
+        self.grid = np.arange(Wx.shape[1], dtype=float)
+
+    def segment(self, active, Y, times, P, d_h, d_rho):
+        """Classify the active runs on one segment; True where a run flies on."""
+        out, T = self.out, Y.shape[1]
+        with np.errstate(invalid="ignore", over="ignore"):
+            alt = capsule_altitude(self.h0[active][:, None], Y[:, :, 1], Y[:, :, 4], self.R_L)
         below = alt <= 0.0
         first_below = np.where(below.any(axis=1), np.argmax(below, axis=1), T)
-        w_x = np.stack([np.interp(sim.time_s, grid.time_s, w) for w in Wx])
-        w_z = np.stack([np.interp(sim.time_s, grid.time_s, w) for w in Wz])
-        first_out, limit = first_exit(Y, P, w_x, w_z, params.R_C_ft)
-        landed = first_below < first_out
-        left = ~landed & (first_out < T)
+        w_x = np.stack([np.interp(times, self.grid, w) for w in self.Wx[active]])
+        w_z = np.stack([np.interp(times, self.grid, w) for w in self.Wz[active]])
+        first_out, limit = first_exit(Y, P, w_x, w_z, self.R_C)
         end = np.minimum(first_below, first_out)
         inside = np.arange(T) < end[:, None]
-        swing = np.where(inside, np.abs(np.where(inside, Y[:, :, 4], 0.0)), 0.0)
-        out["max_swing_angle_deg"][group] = np.degrees(swing.max(axis=1))
-        out["status"][group[left]] = np.where(
+        swing = np.where(inside, np.abs(np.where(inside, Y[:, :, 4], 0.0)), 0.0).max(axis=1)
+        self.max_swing[active] = np.maximum(self.max_swing[active], swing)
+        out["max_swing_angle_deg"][self.group[active]] = np.degrees(self.max_swing[active])
+        landed = first_below < first_out
+        left = ~landed & (first_out < T)
+        g = self.group[active]
+        out["status"][g[left]] = np.where(
             limit[left] == "non_finite", "integration_failure", "left_validity"
         )
-        out["validity_limit"][group[left]] = limit[left]
-        out["diverged_at_s"][group[left]] = first_out[left] * dt_s
+        out["validity_limit"][g[left]] = limit[left]
+        out["diverged_at_s"][g[left]] = times[first_out[left]]
         rows = np.flatnonzero(landed)
-        if rows.size == 0:
-            continue
-        k = first_below[rows]
-        i = group[rows]
+        if rows.size:
+            self._land(active[rows], Y[rows], first_below[rows], times, P[rows], d_h, d_rho)
+        return ~landed & ~left & (times[-1] < self.bound[active] - 1e-9)
+
+    def _land(self, rows, Y, k, times, P, d_h, d_rho):
+        out, i = self.out, self.group[rows]
+        r = np.arange(rows.size)
         t, S = _touchdown(
-            Y[rows, k - 1], Y[rows, k], (k - 1) * dt_s, dt_s, h0[i], R_L, P[rows], Wx[rows],
-            Wz[rows], d_h, d_rho,
+            Y[r, k - 1], Y[r, k], times[k - 1], self.dt, self.h0[rows], self.R_L, P,
+            self.Wx[rows], self.Wz[rows], d_h, d_rho,
         )  # fmt: skip
         # The interpolant between two samples inside the domain stays inside it but for
         # rounding; a touchdown state outside is never reported as a landing.
@@ -295,7 +358,7 @@ def simulate_runs(
             out["validity_limit"][i[bad]] = "swing_angle"
             out["diverged_at_s"][i[bad]] = t[bad]
             rows, i, t, S = rows[~bad], i[~bad], t[~bad], S[~bad]
-        vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], R_L)
+        vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], self.R_L)
         out["status"][i] = "landed"
         out["reached_ground"][i] = True
         out["touchdown_time_s"][i] = t
@@ -305,9 +368,8 @@ def simulate_runs(
         out["horizontal_velocity_fps"][i] = vx
         out["horizontal_speed_fps"][i] = np.abs(vx)
         out["vertical_speed_fps"][i] = vz
-        for r, j, tj in zip(rows, i, t, strict=True):
-            out["wind_plane_touchdown_fps"][j] = np.interp(tj, grid.time_s, Wx[r])
-    return pd.DataFrame(out)
+        for row, j, tj in zip(rows, i, t, strict=True):
+            out["wind_plane_touchdown_fps"][j] = np.interp(tj, self.grid, self.Wx[row])
 
 
 def first_exit(states, P, wind_x_fps, wind_z_fps, R_C_ft):
