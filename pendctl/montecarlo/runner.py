@@ -10,17 +10,20 @@ folder skips the chunks it finds; a manifest in the folder guards against mixing
 studies (a different seed, dispersion, parameter set or step). The final table is the
 concatenation sorted by run index, checked to hold every run once.
 
-Engines: ``"sequential"`` (this process, the compiled batch kernel on all cores),
-``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded worker
-process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
-scheduler, by address). Inside a Dask task the kernel runs on one thread so workers do
+Engines: ``"sequential"`` (the default: this process, the compiled batch kernel on all
+cores), ``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded
+worker process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
+cluster: a scheduler address, a scheduler file or the caller's client). Inside a Dask task the kernel runs on one thread so workers do
 not oversubscribe the cores. Every trajectory is integrated on its own with a fixed
 step, and a run's numbers depend only on its inputs, so every engine, worker count and
 thread count gives bit-identical results on one machine (the kernels are compiled for
 the host CPU, so a cluster of different CPUs may differ in the last bits).
 
 Descent to the ground: each run is integrated to a bound on its descent time (the
-steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``; the
+steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``, in two
+legs (its group to 0.8 of the group's bound, then the runs still flying from their last
+state to the bound); every sample is checked against the model's domain
+(:func:`first_exit`); the
 touchdown is where the capsule's altitude, h0 - z - R_L cos(theta), crosses zero, found
 on the cubic Hermite interpolant of the states between the two samples around the
 crossing (end derivatives from the model's right-hand side). A run that has not landed
