@@ -13,9 +13,10 @@ concatenation sorted by run index, checked to hold every run once.
 Engines: ``"sequential"`` (the default: this process, the compiled batch kernel on all
 cores), ``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded
 worker process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
-cluster: a scheduler address, a scheduler file or the caller's client). Inside a Dask task the kernel runs on one thread so workers do
-not oversubscribe the cores. Every trajectory is integrated on its own with a fixed
-step, and a run's numbers depend only on its inputs, so every engine, worker count and
+cluster: a scheduler address, a scheduler file or the caller's client). Inside a Dask
+task the kernel runs on one thread so workers do not oversubscribe the cores. Every
+trajectory is integrated on its own with a fixed step, and a run's numbers depend only
+on its inputs and its group (fixed by the study), so every engine, worker count and
 thread count gives bit-identical results on one machine (the kernels are compiled for
 the host CPU, so a cluster of different CPUs may differ in the last bits).
 
