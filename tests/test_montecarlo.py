@@ -429,6 +429,23 @@ def test_runs_that_do_not_land_are_retried_and_reported(tmp_path):
     assert block["counting_not_landed"]["probability"] == 1.0
 
 
+def test_landed_runs_are_inside_the_domain_and_finite(sequential):
+    t = sequential.table
+    landed = t[t["status"] == "landed"]
+    cols = ["touchdown_time_s", "swing_angle_deg", "swing_rate_deg_s",
+            "horizontal_speed_fps", "vertical_speed_fps", "max_swing_angle_deg"]  # fmt: skip
+    assert np.isfinite(landed[cols].to_numpy()).all()
+    assert (landed["swing_angle_deg"] < 90.0).all() and (landed["max_swing_angle_deg"] < 90.0).all()
+    assert (
+        landed["reached_ground"].all()
+        and not t.loc[t["status"] != "landed", "reached_ground"].any()
+    )
+    assert t.loc[t["status"] != "landed", "swing_angle_deg"].isna().all()
+    classes = sequential.run_classes()
+    assert sum(v["count"] for v in classes.values()) == RUNS
+    assert classes["landed"]["count"] == len(landed)
+
+
 def test_resume_refuses_a_different_study(sequential):
     with pytest.raises(ValueError, match="different seed"):
         run_montecarlo(RUNS, SHORT, seed=SEED + 1, engine="sequential", out_dir=sequential.out_dir,
