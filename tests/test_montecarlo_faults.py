@@ -164,3 +164,13 @@ def test_sigkill_and_resume_lose_and_duplicate_nothing(tmp_path):
     for col in whole.table.columns:
         np.testing.assert_array_equal(resumed.table[col], whole.table[col], err_msg=col)
     np.testing.assert_array_equal(resumed.table["run_index"], np.arange(24))
+
+
+def test_an_endless_descent_is_refused_before_any_work(tmp_path, capsys):
+    # n_chutes = 1e18: V_ss = sqrt(2 W / (n S C_A(0) rho)) ~ 5e-8 ft/s, a descent of
+    # 1e11 s whose wind tables alone would take terabytes.
+    out = tmp_path / "r"
+    code = cli_main(["montecarlo", "--runs", "5", "--param", "n_chutes=1e18", "--out-dir",
+                     str(out)])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert code == 2 and "would descend for" in err and not out.exists()

@@ -120,6 +120,9 @@ WIND_DT_S = 1.0
 #: The duration bound: the steady-descent time to the ground over this factor, plus a pad.
 DESCENT_SPEED_FACTOR = 0.8
 DESCENT_PAD_S = 10.0
+#: The longest steady descent a run may have (its duration bound), s: two hours, many
+#: times any parachute descent from the altitudes of a study.
+MAX_DESCENT_S = 7200.0
 #: Redraws of an aerodynamic vector outside its bounds before the bounds are declared empty.
 MAX_REDRAWS = 1000
 
@@ -812,6 +815,14 @@ def draw_runs(
         tau0 = h0
     v_ref = _steady_descent_speed(params, aero, rho_ref)  # speed where tau is measured
     bound = duration_factor * (tau0 / v_ref / DESCENT_SPEED_FACTOR + DESCENT_PAD_S)
+    slow = ~(bound <= duration_factor * MAX_DESCENT_S)
+    if slow.any():  # bounded work: no parachute descends for hours
+        j = int(np.argmax(slow))
+        raise DispersionError(
+            f"release.altitude_ft: run {int(idx[j])} would descend for {bound[j]:.3g} s "
+            f"(steady descent {v_ref[j]:.3g} ft/s at sea level; more than "
+            f"{MAX_DESCENT_S:g} s); check the parameter set (weight, area, n_chutes)"
+        )
     cols["duration_bound_s"] = bound
 
     # Swing at full open on the linearised ellipse.
