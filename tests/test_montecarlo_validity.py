@@ -52,7 +52,6 @@ def test_negative_axial_force_is_outside():
     assert name[0] == "axial_force"
 
 
-@pytest.mark.slow
 def test_former_diverging_draws_leave_the_model_and_never_land():
     """Runs 944 and 521 of the default study with seed 11 (docs/montecarlo.md).
 

@@ -683,17 +683,16 @@ def default_out_dir(study: Study, runs: int) -> Path:
 def _folder_lock(out_dir: Path):
     """Hold an exclusive lock on the study folder; a second writer is refused.
 
-    ``fcntl.flock`` on ``out_dir/.lock``: the kernel releases it when the holder exits,
-    killed or not, so a stale lock never blocks a resume.
+    ``fcntl.flock`` on ``out_dir/.lock`` (``msvcrt.locking`` on Windows): the system
+    releases it when the holder exits, killed or not, so a stale lock never blocks a
+    resume.
     """
-    import fcntl
-
     out_dir.mkdir(parents=True, exist_ok=True)
     handle = open(out_dir / LOCK, "a+")  # noqa: SIM115 - held for the whole study
     try:
         try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
+            _lock_file(handle)
+        except OSError:
             handle.seek(0)
             holder = handle.read().strip() or "another process"
             raise StudyFolderBusy(
@@ -707,6 +706,19 @@ def _folder_lock(out_dir: Path):
         yield
     finally:
         handle.close()
+
+
+def _lock_file(handle):
+    """Take an exclusive, non-blocking lock on an open file (OSError when held)."""
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        import msvcrt
+
+        handle.seek(0)
+        msvcrt.locking(handle.fileno(), msvcrt.LK_NBLCK, 1)
+        return
+    fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
 
 
 # --------------------------------------------------------------------------- engines
