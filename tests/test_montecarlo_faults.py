@@ -174,3 +174,11 @@ def test_an_endless_descent_is_refused_before_any_work(tmp_path, capsys):
                      str(out)])  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 2 and "would descend for" in err and not out.exists()
+
+
+def test_a_study_with_no_chunk_yet_has_a_strict_json(tmp_path):
+    mc = run_montecarlo(10, TINY, seed=1, out_dir=tmp_path / "r", max_chunks=0)
+    assert not mc.complete and mc.results_path is None
+    data = _strict(json.dumps(mc.to_dict()))
+    assert data["runs_present"] == 0 and data["runs_by_class"]["landed"]["count"] == 0
+    assert data["exceedance"]["swing_angle_deg"]["probability"] is None

@@ -237,6 +237,20 @@ class MonteCarloResult:
     elapsed_s: float = 0.0
     integration: dict = field(default_factory=dict)
 
+    def __post_init__(self):
+        if "reached_ground" not in self.table:  # no chunk yet: an empty table of runs
+            import pandas as pd
+
+            cols = {k: pd.Series(dtype=float) for k in TOUCHDOWN_METRICS + ("touchdown_time_s",)}
+            cols |= {
+                "status": pd.Series(dtype=object),
+                "validity_limit": pd.Series(dtype=object),
+                "reached_ground": pd.Series(dtype=bool),
+                "attempts": pd.Series(dtype="int64"),
+                "aero_redraws": pd.Series(dtype="int64"),
+            }
+            self.table = pd.DataFrame(cols)
+
     # ------------------------------------------------------------------ views
     @property
     def landed(self):
