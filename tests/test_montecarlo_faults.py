@@ -59,6 +59,7 @@ def test_a_second_writer_is_refused(tmp_path):
     assert not any(out.glob("chunk-*"))  # nothing was written by the refused writers
 
 
+@pytest.mark.slow  # imports distributed
 def test_lost_scheduler_is_one_line_with_the_resume_command(tmp_path, monkeypatch, capsys):
     from distributed.client import FutureCancelledError
 
