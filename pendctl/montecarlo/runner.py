@@ -173,8 +173,10 @@ def simulate_runs(
     """Integrate runs to the ground, or to where they leave the model, and classify them.
 
     Runs are sorted by their duration bound and integrated in groups of ``group_size``
-    through :meth:`pendctl.simulation.Simulator.run`, each group to its longest bound, so
-    short descents do not pay for long ones. Memory is bounded by
+    through :meth:`pendctl.simulation.Simulator.run`, so short descents do not pay for
+    long ones, in two legs: the group to :data:`FIRST_LEG` of its longest bound, then the
+    runs still flying (and within their own bound) from their last state to the
+    group's longest bound. Memory is bounded by
     ``group_size x duration / dt_s x 6`` floats. Every output sample is checked against
     the model's domain (:func:`first_exit`); a run lands only if the capsule reaches
     the ground before the first sample outside it.
