@@ -282,8 +282,35 @@ def test_dask_local_and_distributed_are_bit_identical_to_sequential(
         for col in sequential.table.columns:
             np.testing.assert_array_equal(other.table[col], sequential.table[col], err_msg=col)
         assert other.to_dict()["exceedance"] == sequential.to_dict()["exceedance"]
-    assert (sequential.table["status"] == "landed").all()
+    # Every run lands but those from the tail of Table 2 (small CN_alpha with a large
+    # alpha_o) that leave the model's domain (docs/montecarlo.md).
+    t = sequential.table
+    out = t[t["status"] != "landed"]
+    assert set(out["status"]) <= {"left_validity"} and len(out) <= 0.02 * RUNS
+    assert (out["CN_alpha"] < 0.3).all() and (out["alpha_o"] > 0.35).all()
     np.testing.assert_array_equal(sequential.table["run_index"], np.arange(RUNS))
+
+
+@pytest.mark.slow
+def test_a_client_and_a_scheduler_file_give_the_sequential_numbers(
+    sequential, loopback_scheduler, tmp_path
+):
+    from distributed import Client
+
+    n = 2 * CHUNK  # runs depend on (seed, index) only: the first chunks of the study
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler_file.write_text(json.dumps({"address": loopback_scheduler}))
+    with Client(loopback_scheduler) as client:
+        given = run_montecarlo(n, SHORT, seed=SEED, client=client, out_dir=tmp_path / "c",
+                               chunk_size=CHUNK)  # fmt: skip
+        assert client.status == "running"  # the caller's client is left open
+    by_file = run_montecarlo(n, SHORT, seed=SEED, scheduler_file=scheduler_file,
+                             out_dir=tmp_path / "f", chunk_size=CHUNK)  # fmt: skip
+    expected = sequential.table.iloc[:n]
+    for other in (given, by_file):
+        assert other.engine["kind"] == "dask-distributed"
+        for col in expected.columns:
+            np.testing.assert_array_equal(other.table[col], expected[col], err_msg=col)
 
 
 @pytest.mark.slow
@@ -387,17 +414,36 @@ def test_runs_that_do_not_land_are_retried_and_reported(tmp_path):
     assert (t["status"] == "landed").all()
     assert (t["max_step_s"] < 0.1).any() and set(t["max_step_s"]) <= {0.1, 0.025, 0.00625}
     assert (t.loc[t["max_step_s"] < 0.1, "attempts"] > 1).all()
-    # Runaway: C_A(alpha) turns negative and the cubic C_N grows as alpha^3; the swing
-    # diverges within 20 s whatever the step. Reported, and counted conservatively.
+    # Runaway: C_A(alpha) turns negative and the cubic C_N grows as alpha^3; the run
+    # leaves the model's domain within 30 s whatever the step. Reported, and counted
+    # conservatively.
     runaway = {"CA0": 0.72, "CA_alpha": -0.45, "alpha_o": 0.456, "CN_alpha": 0.23}
     d = Dispersions(aero=AeroDispersion(std={}, mean=runaway | {"CN_alphadot": 1.85}), inputs=base)
     mc = run_montecarlo(2, d, seed=2, engine="sequential", out_dir=tmp_path / "b")
-    assert (mc.table["status"] == "diverged").all() and (mc.table["diverged_at_s"] < 30).all()
+    assert (mc.table["status"] == "left_validity").all() and (mc.table["diverged_at_s"] < 30).all()
+    assert set(mc.table["validity_limit"]) <= {"angle_of_attack", "axial_force"}
     out = mc.to_dict()
     assert out["runs_diverged"] == 2 and out["runs_landed"] == 0
     block = out["exceedance"]["swing_angle_deg"]
     assert block["trials"] == 0 and block["probability"] is None
     assert block["counting_not_landed"]["probability"] == 1.0
+
+
+def test_landed_runs_are_inside_the_domain_and_finite(sequential):
+    t = sequential.table
+    landed = t[t["status"] == "landed"]
+    cols = ["touchdown_time_s", "swing_angle_deg", "swing_rate_deg_s",
+            "horizontal_speed_fps", "vertical_speed_fps", "max_swing_angle_deg"]  # fmt: skip
+    assert np.isfinite(landed[cols].to_numpy()).all()
+    assert (landed["swing_angle_deg"] < 90.0).all() and (landed["max_swing_angle_deg"] < 90.0).all()
+    assert (
+        landed["reached_ground"].all()
+        and not t.loc[t["status"] != "landed", "reached_ground"].any()
+    )
+    assert t.loc[t["status"] != "landed", "swing_angle_deg"].isna().all()
+    classes = sequential.run_classes()
+    assert sum(v["count"] for v in classes.values()) == RUNS
+    assert classes["landed"]["count"] == len(landed)
 
 
 def test_resume_refuses_a_different_study(sequential):

@@ -10,17 +10,21 @@ folder skips the chunks it finds; a manifest in the folder guards against mixing
 studies (a different seed, dispersion, parameter set or step). The final table is the
 concatenation sorted by run index, checked to hold every run once.
 
-Engines: ``"sequential"`` (this process, the compiled batch kernel on all cores),
-``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded worker
-process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
-scheduler, by address). Inside a Dask task the kernel runs on one thread so workers do
-not oversubscribe the cores. Every trajectory is integrated on its own with a fixed
-step, and a run's numbers depend only on its inputs, so every engine, worker count and
+Engines: ``"sequential"`` (the default: this process, the compiled batch kernel on all
+cores), ``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded
+worker process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
+cluster: a scheduler address, a scheduler file or the caller's client). Inside a Dask
+task the kernel runs on one thread so workers do not oversubscribe the cores. Every
+trajectory is integrated on its own with a fixed step, and a run's numbers depend only
+on its inputs and its group (fixed by the study), so every engine, worker count and
 thread count gives bit-identical results on one machine (the kernels are compiled for
 the host CPU, so a cluster of different CPUs may differ in the last bits).
 
 Descent to the ground: each run is integrated to a bound on its descent time (the
-steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``; the
+steady-descent time over 0.8, plus 10 s) with the output sampled every ``dt_s``, in two
+legs (its group to 0.8 of the group's bound, then the runs still flying from their last
+state to the bound); every sample is checked against the model's domain
+(:func:`first_exit`); the
 touchdown is where the capsule's altitude, h0 - z - R_L cos(theta), crosses zero, found
 on the cubic Hermite interpolant of the states between the two samples around the
 crossing (end derivatives from the model's right-hand side). A run that has not landed
@@ -48,8 +52,11 @@ import numpy as np
 
 from ..core.atomicio import atomic_open
 from ..core.jsonsafe import dump_json
-from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
+from ..model.formulas import axial_coefficient_cubic
+from ..model.outputs import canopy_angle_of_attack
+from ..model.planar import P_AO, P_CA0, P_CAA, P_H0, P_RHO, full_deriv, planar_aux
 from ..params import AERO_NAMES, Parameters, preset
+from ..simulation import THETA_LIMIT_RAD
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
 __all__ = [
@@ -61,15 +68,45 @@ __all__ = [
     "simulate_chunk",
     "run_montecarlo",
     "load_results",
+    "default_out_dir",
+    "StudyInterrupted",
+    "StudyFolderBusy",
+    "VALIDITY_LIMITS",
+    "ALPHA_LIMIT_RAD",
+    "first_exit",
 ]
 
 ENGINES = ("dask-local", "dask-distributed", "sequential")
+#: Parent of the default results folders (one subfolder per study, see default_out_dir).
+RESULTS_ROOT = "montecarlo-results"
 MANIFEST = "manifest.json"
+LOCK = ".lock"
 RESULTS = "results.parquet"
 _FORMAT = 1
+#: The limits of the model's domain, in the order they are tested at a sample (the first
+#: that fails names the exit): a non-finite state, the swing beyond
+#: pendctl.simulation.THETA_LIMIT_RAD, the canopy's angle of attack beyond
+#: ALPHA_LIMIT_RAD, a compressive axial force (C_A <= 0: the risers would push).
+VALIDITY_LIMITS = ("non_finite", "swing_angle", "angle_of_attack", "axial_force")
+#: Beyond a quarter turn of angle of attack the air reaches the canopy from behind (the
+#: canopy inverts or collapses); the cubic C_N of Eq. 6 is extrapolated there as alpha^3.
+ALPHA_LIMIT_RAD = math.pi / 2
 #: Attempts at reaching the ground, each with twice the previous duration bound.
 _ATTEMPTS = 3
 _LAUNCH_LOCK = threading.Lock()
+
+
+class StudyInterrupted(RuntimeError):
+    """The computation stopped before every chunk was written (the scheduler or its
+    workers were lost); the folder holds the finished chunks and the study resumes."""
+
+    def __init__(self, message, out_dir, runs_present, runs):
+        super().__init__(message)
+        self.out_dir, self.runs_present, self.runs = out_dir, runs_present, runs
+
+
+class StudyFolderBusy(ValueError):
+    """Another process is writing the study folder (its lock is held)."""
 
 
 # --------------------------------------------------------------------------- physics
@@ -133,12 +170,16 @@ def simulate_runs(
     max_step_s: float = 0.1,
     group_size: int = 64,
 ):
-    """Integrate runs to the ground and return their touchdown state.
+    """Integrate runs to the ground, or to where they leave the model, and classify them.
 
     Runs are sorted by their duration bound and integrated in groups of ``group_size``
-    through :meth:`pendctl.simulation.Simulator.run`, each group to its longest bound, so
-    short descents do not pay for long ones. Memory is bounded by
-    ``group_size x duration / dt_s x 6`` floats.
+    through :meth:`pendctl.simulation.Simulator.run`, so short descents do not pay for
+    long ones, in two legs: the group to :data:`FIRST_LEG` of its longest bound, then the
+    runs still flying (and within their own bound) from their last state to the
+    group's longest bound. Memory is bounded by
+    ``group_size x duration / dt_s x 6`` floats. Every output sample is checked against
+    the model's domain (:func:`first_exit`); a run lands only if the capsule reaches
+    the ground before the first sample outside it.
 
     Parameters
     ----------
@@ -152,13 +193,16 @@ def simulate_runs(
     -------
     pandas.DataFrame
         One row per run (same order as ``runs``): ``status`` (``"landed"``,
-        ``"diverged"``: the state became non-finite before the ground, or ``"timeout"``:
-        still airborne at the bound), ``reached_ground``, ``touchdown_time_s``,
-        ``touchdown_theta_deg`` (signed), ``swing_angle_deg`` (magnitude),
-        ``swing_rate_deg_s`` (magnitude), ``horizontal_velocity_fps`` (signed, along n1),
-        ``horizontal_speed_fps``, ``vertical_speed_fps`` (down),
-        ``wind_plane_touchdown_fps``, ``max_swing_angle_deg`` (over the descent) and
-        ``diverged_at_s``.
+        ``"left_validity"``: a sample left the model's domain before the ground, with the
+        limit in ``validity_limit``; ``"integration_failure"``: the state became
+        non-finite with no limit crossed at an earlier sample; ``"timeout"``: still
+        airborne at the bound), ``validity_limit`` (one of :data:`VALIDITY_LIMITS`, or
+        ``""``), ``reached_ground``, ``touchdown_time_s``, ``touchdown_theta_deg``
+        (signed), ``swing_angle_deg`` (magnitude), ``swing_rate_deg_s`` (magnitude),
+        ``horizontal_velocity_fps`` (signed, along n1), ``horizontal_speed_fps``,
+        ``vertical_speed_fps`` (down), ``wind_plane_touchdown_fps``,
+        ``max_swing_angle_deg`` (over the samples inside the domain), ``diverged_at_s``
+        (time of the first sample outside the domain) and ``output_dt_s``.
     """
     import pandas as pd
 
@@ -182,6 +226,7 @@ def simulate_runs(
 
     out = {
         "status": np.full(n, "timeout", dtype=object),
+        "validity_limit": np.full(n, "", dtype=object),
         "reached_ground": np.zeros(n, dtype=bool),
         "touchdown_time_s": np.full(n, np.nan),
         "touchdown_theta_deg": np.full(n, np.nan),
@@ -193,55 +238,133 @@ def simulate_runs(
         "wind_plane_touchdown_fps": np.full(n, np.nan),
         "max_swing_angle_deg": np.full(n, np.nan),
         "diverged_at_s": np.full(n, np.nan),
+        "output_dt_s": np.full(n, float(dt_s)),
     }
     order = np.argsort(bound, kind="stable")
     for start in range(0, n, group_size):
         group = order[start : start + group_size]
         nw = max(runs.wind_plane_fps[i].size for i in group)
-        duration = float(np.max(bound[group]))
-        grid = Wind(np.arange(nw, dtype=float), np.zeros(nw))
-        sim = Simulator(
-            params, "full", duration, dt_s, wind=grid, density=runs.density,
-            max_step_s=max_step_s,
-        )  # fmt: skip
-        P = sim.pack(aero[group])
-        P[:, P_H0] = h0[group]
-        if rho is not None:
-            P[:, P_RHO] = rho[group]
         Wx = np.empty((group.size, nw))
         Wz = np.empty((group.size, nw))
         for r, i in enumerate(group):  # hold each run's last value to the common length
             wx, wz = runs.wind_plane_fps[i], runs.wind_down_fps[i]
             Wx[r, : wx.size], Wx[r, wx.size :] = wx, wx[-1]
             Wz[r, : wz.size], Wz[r, wz.size :] = wz, wz[-1]
-        Y = _launch(sim, P, runs.initial_states[group], Wx, Wz)
-        alt = capsule_altitude(h0[group][:, None], Y[:, :, 1], Y[:, :, 4], R_L)
-        if np.any(alt[:, 0] <= 0):
+        flight = _Flight(group, out, h0[group], bound[group], Wx, Wz, R_L, params.R_C_ft, dt_s)
+        alt0 = capsule_altitude(h0[group], runs.initial_states[group, 1],
+                                runs.initial_states[group, 4], R_L)  # fmt: skip
+        if np.any(alt0 <= 0):
             raise DispersionError("release.altitude_ft: a run starts with the capsule below 0")
-        # First sample at or below ground, and first non-finite sample (the state left
-        # the model's domain); each is the output length when it never happens.
-        T = alt.shape[1]
+        # Two legs: most runs land within FIRST_LEG of the group's bound; the others go
+        # on from their last state (the wind tables shifted by whole seconds) to the
+        # bound, so the group does not carry every run to its longest bound.
+        active = np.arange(group.size)
+        S = runs.initial_states[group].copy()
+        P = None
+        for t0, duration in _legs(dt_s, float(np.max(bound[group]))):
+            sim = Simulator(
+                params, "full", duration, dt_s, wind=Wind(np.arange(nw, dtype=float),
+                np.zeros(nw)), density=runs.density, max_step_s=max_step_s,
+            )  # fmt: skip
+            if P is None:
+                P = sim.pack(aero[group])
+                P[:, P_H0] = h0[group]
+                if rho is not None:
+                    P[:, P_RHO] = rho[group]
+            shift = int(round(t0))
+            Y = _launch(sim, P[active], S[active], _shifted(Wx[active], shift),
+                        _shifted(Wz[active], shift))  # fmt: skip
+            going = flight.segment(active, Y, t0 + sim.time_s, P[active], d_h, d_rho)
+            S[active[going]] = Y[going, -1]
+            active = active[going]
+            if active.size == 0:
+                break
+    return pd.DataFrame(out)
+
+
+#: The first leg of a group's integration, as a fraction of its longest duration bound
+#: (the bound is the steady-descent time / 0.8 + 10 s, so the first leg is about that
+#: time + 8 s: where most runs land).
+FIRST_LEG = 0.8
+
+
+def _legs(dt_s: float, duration_s: float):
+    """(start, length) of the legs, s: whole seconds and output intervals, or one leg."""
+    first = float(math.ceil(FIRST_LEG * duration_s))
+    m = first / dt_s
+    if abs(m - round(m)) > 1e-9 * m or first >= duration_s:
+        return [(0.0, duration_s)]
+    rest = math.ceil((duration_s - first) / dt_s - 1e-9) * dt_s
+    return [(0.0, first), (first, rest)]
+
+
+def _shifted(W, shift):
+    """Wind tables from sample ``shift`` on (the last value held to the same length)."""
+    if shift == 0:
+        return W
+    out = np.empty_like(W)
+    k = W.shape[1] - shift
+    if k > 0:
+        out[:, :k] = W[:, shift:]
+        out[:, k:] = W[:, -1:]
+    else:
+        out[:] = W[:, -1:]
+    return out
+
+
+class _Flight:
+    """The runs of one group as they are flown segment by segment (writes ``out``)."""
+
+    def __init__(self, group, out, h0, bound, Wx, Wz, R_L, R_C, dt_s):
+        self.group, self.out, self.h0, self.bound = group, out, h0, bound
+        self.Wx, self.Wz, self.R_L, self.R_C, self.dt = Wx, Wz, R_L, R_C, dt_s
+        self.max_swing = np.zeros(group.size)
+        self.grid = np.arange(Wx.shape[1], dtype=float)
+
+    def segment(self, active, Y, times, P, d_h, d_rho):
+        """Classify the active runs on one segment; True where a run flies on."""
+        out, T = self.out, Y.shape[1]
+        with np.errstate(invalid="ignore", over="ignore"):
+            alt = capsule_altitude(self.h0[active][:, None], Y[:, :, 1], Y[:, :, 4], self.R_L)
         below = alt <= 0.0
-        bad = ~np.all(np.isfinite(Y), axis=2)
         first_below = np.where(below.any(axis=1), np.argmax(below, axis=1), T)
-        first_bad = np.where(bad.any(axis=1), np.argmax(bad, axis=1), T)
-        landed = first_below < first_bad
-        diverged = ~landed & (first_bad < T)
-        end = np.minimum(first_below, first_bad)
-        swing = np.where(np.arange(T) < end[:, None], np.abs(Y[:, :, 4]), 0.0)
-        out["max_swing_angle_deg"][group] = np.degrees(swing.max(axis=1))
-        out["status"][group[diverged]] = "diverged"
-        out["diverged_at_s"][group[diverged]] = first_bad[diverged] * dt_s
+        w_x = np.stack([np.interp(times, self.grid, w) for w in self.Wx[active]])
+        w_z = np.stack([np.interp(times, self.grid, w) for w in self.Wz[active]])
+        first_out, limit = first_exit(Y, P, w_x, w_z, self.R_C)
+        end = np.minimum(first_below, first_out)
+        inside = np.arange(T) < end[:, None]
+        swing = np.where(inside, np.abs(np.where(inside, Y[:, :, 4], 0.0)), 0.0).max(axis=1)
+        self.max_swing[active] = np.maximum(self.max_swing[active], swing)
+        out["max_swing_angle_deg"][self.group[active]] = np.degrees(self.max_swing[active])
+        landed = first_below < first_out
+        left = ~landed & (first_out < T)
+        g = self.group[active]
+        out["status"][g[left]] = np.where(
+            limit[left] == "non_finite", "integration_failure", "left_validity"
+        )
+        out["validity_limit"][g[left]] = limit[left]
+        out["diverged_at_s"][g[left]] = times[first_out[left]]
         rows = np.flatnonzero(landed)
-        if rows.size == 0:
-            continue
-        k = first_below[rows]
-        i = group[rows]
+        if rows.size:
+            self._land(active[rows], Y[rows], first_below[rows], times, P[rows], d_h, d_rho)
+        return ~landed & ~left & (times[-1] < self.bound[active] - 1e-9)
+
+    def _land(self, rows, Y, k, times, P, d_h, d_rho):
+        out, i = self.out, self.group[rows]
+        r = np.arange(rows.size)
         t, S = _touchdown(
-            Y[rows, k - 1], Y[rows, k], (k - 1) * dt_s, dt_s, h0[i], R_L, P[rows], Wx[rows],
-            Wz[rows], d_h, d_rho,
+            Y[r, k - 1], Y[r, k], times[k - 1], self.dt, self.h0[rows], self.R_L, P,
+            self.Wx[rows], self.Wz[rows], d_h, d_rho,
         )  # fmt: skip
-        vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], R_L)
+        # The interpolant between two samples inside the domain stays inside it but for
+        # rounding; a touchdown state outside is never reported as a landing.
+        bad = ~np.all(np.isfinite(S), axis=1) | (np.abs(S[:, 4]) >= THETA_LIMIT_RAD)
+        if bad.any():
+            out["status"][i[bad]] = "left_validity"
+            out["validity_limit"][i[bad]] = "swing_angle"
+            out["diverged_at_s"][i[bad]] = t[bad]
+            rows, i, t, S = rows[~bad], i[~bad], t[~bad], S[~bad]
+        vx, vz = capsule_velocity(S[:, 2], S[:, 3], S[:, 4], S[:, 5], self.R_L)
         out["status"][i] = "landed"
         out["reached_ground"][i] = True
         out["touchdown_time_s"][i] = t
@@ -251,9 +374,61 @@ def simulate_runs(
         out["horizontal_velocity_fps"][i] = vx
         out["horizontal_speed_fps"][i] = np.abs(vx)
         out["vertical_speed_fps"][i] = vz
-        for r, j, tj in zip(rows, i, t, strict=True):
-            out["wind_plane_touchdown_fps"][j] = np.interp(tj, grid.time_s, Wx[r])
-    return pd.DataFrame(out)
+        for row, j, tj in zip(rows, i, t, strict=True):
+            out["wind_plane_touchdown_fps"][j] = np.interp(tj, self.grid, self.Wx[row])
+
+
+def first_exit(states, P, wind_x_fps, wind_z_fps, R_C_ft):
+    """First output sample outside the model's domain, and the limit it crosses.
+
+    The domain (docs/montecarlo.md, "Runs that leave the model"): a finite state, the
+    swing inside :data:`pendctl.simulation.THETA_LIMIT_RAD`, the canopy's angle of
+    attack inside :data:`ALPHA_LIMIT_RAD` (the air reaches the canopy from its front)
+    and a positive axial coefficient C_A(alpha) (the risers in tension).
+
+    Parameters
+    ----------
+    states : ndarray (B, T, 6)
+        Full-model states at the output samples.
+    P : ndarray (B, n_params)
+        The runs' parameter rows (cubic aerodynamics).
+    wind_x_fps, wind_z_fps : ndarray (B, T)
+        Winds at the samples.
+    R_C_ft : float
+        Mass centre to canopy, ft.
+
+    Returns
+    -------
+    first : ndarray (B,) of int
+        Index of the first sample outside (T when every sample is inside).
+    limit : ndarray (B,) of str
+        The first of :data:`VALIDITY_LIMITS` that fails there (``""`` when none).
+    """
+    Y = np.asarray(states, dtype=float)
+    finite = np.all(np.isfinite(Y), axis=2)
+    Ys = np.where(finite[..., None], Y, 0.0)
+    th = Ys[..., 4]
+    alpha, _ = canopy_angle_of_attack(
+        Ys[..., 2], Ys[..., 3], th, Ys[..., 5], R_C_ft, wind_x_fps, wind_z_fps
+    )
+    ca = axial_coefficient_cubic(alpha, P[:, P_CA0, None], P[:, P_CAA, None], P[:, P_AO, None])
+    fails = np.stack(
+        [
+            ~finite,
+            np.abs(th) >= THETA_LIMIT_RAD,
+            np.abs(alpha) >= ALPHA_LIMIT_RAD,
+            ca <= 0.0,
+        ]
+    )
+    outside = fails.any(axis=0)
+    B, T = outside.shape
+    first = np.where(outside.any(axis=1), np.argmax(outside, axis=1), T)
+    limit = np.full(B, "", dtype=object)
+    hit = np.flatnonzero(first < T)
+    if hit.size:
+        which = np.argmax(fails[:, hit, first[hit]], axis=0)
+        limit[hit] = np.asarray(VALIDITY_LIMITS, dtype=object)[which]
+    return first, limit
 
 
 def _touchdown(S_a, S_b, t_a, dt, h0, R_L, P, Wx, Wz, d_h, d_rho):
@@ -329,12 +504,31 @@ class Study:
             "dispersions": self.dispersions.to_dict(),
         }
 
+    def fingerprint(self) -> str:
+        """Eight hex digits of SHA-256 over what fixes the numbers but the seed."""
+        import hashlib
+
+        m = self.manifest()
+        keys = ("format", "chunk_size", "dt_s", "max_step_s", "params", "dispersions")
+        text = json.dumps({k: _comparable(m[k]) for k in keys}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:8]
+
     def chunk_runs(self, k: int, runs: int) -> np.ndarray:
         return np.arange(k * self.chunk_size, min((k + 1) * self.chunk_size, runs))
 
 
 def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = None):
     """Inputs and touchdown results of chunk ``k`` of a ``runs``-run study (one task).
+
+    Retries (each run's depend on its own outcome only): a run still airborne at its
+    bound gets twice the bound. A run that left the domain (or became non-finite) is
+    integrated again with a quarter of the step and the output on every step, until two
+    successive attempts leave the domain at the same limit and time (within two output
+    intervals): a numerical instability of a too-coarse step also throws the state out
+    of the domain, but not at the same place at two steps. After the last attempt, a run
+    whose last two exits agree in time is ``left_validity`` (a non-finite state then is
+    the finite-time blow-up of the model's equations, limit ``non_finite``); otherwise
+    it is an ``integration_failure``.
 
     Parameters
     ----------
@@ -361,34 +555,61 @@ def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = 
         result = simulate_runs(runs_in, study.params, study.dt_s, study.max_step_s)
         inputs["attempts"] = np.ones(idx.size, dtype=np.int64)
         inputs["max_step_s"] = np.full(idx.size, study.max_step_s)
-        # A run still airborne at its bound gets twice the bound; a run whose state
-        # diverged (stiff aerodynamics, e.g. a small alpha_o, or the cubic C_N run away at
-        # large alpha) a quarter of its step. Each run's retries depend on its own
-        # outcome only.
         factor = np.ones(idx.size)
         step = np.full(idx.size, study.max_step_s)
+        # Exit time, limit and output interval of the attempt before.
+        exit_before = np.full(idx.size, np.nan)
+        limit_before = np.full(idx.size, "", dtype=object)
+        dt_before = np.zeros(idx.size)
         for attempt in range(2, _ATTEMPTS + 1):
             status = result["status"].to_numpy()
-            retry = np.flatnonzero(status != "landed")
+            out = (status == "left_validity") | (status == "integration_failure")
+            agreed = out & _same_exit(result, exit_before, limit_before, dt_before)
+            retry = np.flatnonzero((status == "timeout") | (out & ~agreed))
             if retry.size == 0:
                 break
             factor[status == "timeout"] *= 2.0
-            step[status == "diverged"] /= 4.0
+            refine = out & ~agreed
+            dt_before[refine] = result["output_dt_s"].to_numpy(float)[refine]
+            step[refine] /= 4.0
+            exit_before[refine] = result["diverged_at_s"].to_numpy(float)[refine]
+            limit_before[refine] = result["validity_limit"].to_numpy()[refine]
             for f, h in sorted({(factor[r], step[r]) for r in retry}):
                 sel = retry[(factor[retry] == f) & (step[retry] == h)]
                 again = draw_runs(
                     study.dispersions, study.params, study.seed, idx[sel], duration_factor=f
                 )
-                redo = simulate_runs(again, study.params, study.dt_s, float(h))
+                dt = study.dt_s if h == study.max_step_s else _output_interval(study.dt_s, h)
+                redo = simulate_runs(again, study.params, dt, float(h))
                 for col in result.columns:
                     result.loc[sel, col] = redo[col].to_numpy()
                 inputs.loc[sel, "duration_bound_s"] = again.inputs["duration_bound_s"].to_numpy()
                 inputs.loc[sel, "attempts"] = attempt
                 inputs.loc[sel, "max_step_s"] = h
+        status = result["status"].to_numpy()
+        out = (status == "left_validity") | (status == "integration_failure")
+        same_time = _same_exit(result, exit_before, None, dt_before)
+        result.loc[out & same_time, "status"] = "left_validity"
+        result.loc[out & ~same_time, "status"] = "integration_failure"
         result["reached_ground"] = result["reached_ground"].astype(bool)
         return pd.concat([inputs.reset_index(drop=True), result], axis=1)
     finally:
         numba.set_num_threads(previous)
+
+
+def _same_exit(result, exit_before, limit_before, dt_before):
+    """Runs whose exit matches the attempt before: time within two of that attempt's
+    output intervals, and the same limit unless ``limit_before`` is None."""
+    t = result["diverged_at_s"].to_numpy(float)
+    same = np.abs(t - exit_before) <= 2.0 * dt_before  # False where there was none before
+    if limit_before is not None:
+        same &= result["validity_limit"].to_numpy() == limit_before
+    return same
+
+
+def _output_interval(dt_s: float, step_s: float) -> float:
+    """An output interval near ``step_s`` that divides ``dt_s`` (retries watch every step)."""
+    return dt_s / max(1, math.ceil(dt_s / step_s - 1e-9))
 
 
 # --------------------------------------------------------------------------- storage
@@ -438,14 +659,68 @@ def _prepare_out_dir(out_dir: Path, study: Study, overwrite: bool):
                     f"out_dir: {out_dir} holds a study with a different {key}; "
                     "use another folder or overwrite"
                 )
-    # Temporary files of a writer that was killed mid-write (one study process per folder).
-    stale = list(out_dir.glob(".chunk-*.parquet.*.tmp"))
+    # Temporary files of a writer that was killed mid-write (chunks, results, manifest);
+    # the caller holds the folder's lock, so no live writer owns them.
+    stale = list(out_dir.glob(".*.tmp"))
     if overwrite:
         stale += list(out_dir.glob("chunk-*.parquet")) + [out_dir / RESULTS]
     for p in stale:
         with contextlib.suppress(FileNotFoundError):
             p.unlink()
     dump_json(manifest, path)
+
+
+def default_out_dir(study: Study, runs: int) -> Path:
+    """The default folder of a study: ``montecarlo-results/<set>-seed<S>-runs<N>-<hash>``.
+
+    ``<hash>`` is :meth:`Study.fingerprint` (parameters, dispersions, steps, chunk
+    size), so two different studies never share a default folder and the same command
+    resumes its own.
+    """
+    name = "".join(c if c.isalnum() or c in "-_." else "_" for c in study.params.name)
+    return Path(RESULTS_ROOT) / f"{name}-seed{study.seed}-runs{runs}-{study.fingerprint()}"
+
+
+@contextlib.contextmanager
+def _folder_lock(out_dir: Path):
+    """Hold an exclusive lock on the study folder; a second writer is refused.
+
+    ``fcntl.flock`` on ``out_dir/.lock`` (``msvcrt.locking`` on Windows): the system
+    releases it when the holder exits, killed or not, so a stale lock never blocks a
+    resume.
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    handle = open(out_dir / LOCK, "a+")  # noqa: SIM115 - held for the whole study
+    try:
+        try:
+            _lock_file(handle)
+        except OSError:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            raise StudyFolderBusy(
+                f"out_dir: {out_dir} is in use by a running study ({holder}); wait for it "
+                "to finish or use another folder"
+            ) from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"pid {os.getpid()}")
+        handle.flush()
+        yield
+    finally:
+        handle.close()
+
+
+def _lock_file(handle):
+    """Take an exclusive, non-blocking lock on an open file (OSError when held)."""
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        import msvcrt
+
+        handle.seek(0)
+        msvcrt.locking(handle.fileno(), msvcrt.LK_NBLCK, 1)
+        return
+    fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
 
 
 # --------------------------------------------------------------------------- engines
@@ -474,23 +749,61 @@ def _run_dask(client, study, todo, runs, sink):
     ]
     index = {f.key: k for f, k in zip(futures, todo, strict=True)}
     try:
-        for future, frame in as_completed(futures, with_results=True):
-            sink(index[future.key], frame)
+        for future in as_completed(futures):
+            if future.status == "error":  # a bug in a task: its own exception
+                future.result()
+            if future.status != "finished":  # cancelled: the scheduler or workers lost
+                raise _Lost(f"chunk {index[future.key]} {future.status}")
+            sink(index[future.key], future.result())
             future.release()
     finally:
-        client.cancel([f for f in futures if not f.done()])
+        with contextlib.suppress(Exception):
+            client.cancel([f for f in futures if not f.done()])
+
+
+class _Lost(Exception):
+    """The Dask side stopped delivering results."""
+
+
+def _lost_errors():
+    """Exceptions that mean the scheduler, the connection or the workers went away."""
+    from distributed.client import FutureCancelledError
+
+    errors = [_Lost, FutureCancelledError, OSError, TimeoutError]
+    with contextlib.suppress(ImportError):
+        from distributed.comm.core import CommClosedError
+
+        errors.append(CommClosedError)
+    with contextlib.suppress(ImportError):
+        from distributed.scheduler import KilledWorker
+
+        errors.append(KilledWorker)
+    import asyncio
+    import concurrent.futures
+
+    errors += [asyncio.CancelledError, concurrent.futures.CancelledError]
+    return tuple(errors)
 
 
 @contextlib.contextmanager
-def _dask_client(engine, scheduler, workers):
+def _dask_client(engine, scheduler, workers, client=None, scheduler_file=None, security=None):
     import logging
 
     from distributed import Client, LocalCluster
 
+    if client is not None:  # the caller's: neither started nor closed here
+        yield client, max(1, len(client.nthreads()))
+        return
     if engine == "dask-distributed":
-        client = Client(scheduler, timeout="30s")
+        kwargs = {"timeout": "30s"}
+        if security is not None:
+            kwargs["security"] = security
+        if scheduler_file is not None:
+            client = Client(scheduler_file=str(scheduler_file), **kwargs)
+        else:
+            client = Client(scheduler, **kwargs)
         try:
-            yield client, len(client.nthreads())
+            yield client, max(1, len(client.nthreads()))
         finally:
             client.close()
         return
@@ -517,8 +830,11 @@ def run_montecarlo(
     seed: int = 0,
     engine: str | None = None,
     scheduler: str | None = None,
+    scheduler_file=None,
+    client=None,
+    security=None,
     workers: int | None = None,
-    out_dir="montecarlo-results",
+    out_dir=None,
     chunk_size: int = 250,
     dt_s: float = 0.5,
     max_step_s: float = 0.1,
@@ -538,17 +854,26 @@ def run_montecarlo(
         Nominal parameter set; default ``cdt311``.
     seed : int
         Study seed; run i's inputs come from (seed, i) alone.
-    engine : {"dask-local", "dask-distributed", "sequential"}, optional
-        Default ``"dask-distributed"`` when ``scheduler`` is given, else ``"dask-local"``.
+    engine : {"sequential", "dask-local", "dask-distributed"}, optional
+        Default ``"dask-distributed"`` when a ``scheduler``, ``scheduler_file`` or
+        ``client`` is given, else ``"sequential"`` (the fastest on one machine:
+        no start-up, the batch kernel on every core; docs/montecarlo.md).
     scheduler : str, optional
         Address of a ``dask.distributed`` scheduler (e.g. ``"tcp://10.0.0.5:8786"``);
         its workers must import pendctl and, to write nothing themselves, need no
         shared file system (chunks come back to this process).
+    scheduler_file : path, optional
+        A scheduler file (``dask scheduler --scheduler-file``) instead of the address.
+    client : distributed.Client, optional
+        A client of the caller's (any cluster); used as is, not closed.
+    security : distributed.Security, optional
+        TLS settings passed to the client this function opens.
     workers : int, optional
         Worker processes of the local cluster (default: one per core).
-    out_dir : path
+    out_dir : path, optional
         Folder of the chunk files, the manifest and ``results.parquet``; an existing
-        folder of the same study is resumed.
+        folder of the same study is resumed. Default :func:`default_out_dir`, one
+        folder per study under ``montecarlo-results``.
     chunk_size : int
         Runs per task and per file.
     dt_s, max_step_s : float
@@ -565,6 +890,14 @@ def run_montecarlo(
     -------
     MonteCarloResult
 
+    Raises
+    ------
+    StudyFolderBusy
+        Another process holds the folder's lock.
+    StudyInterrupted
+        The Dask scheduler or its workers were lost; the finished chunks are kept and
+        the same call resumes.
+
     Examples
     --------
     >>> import tempfile
@@ -579,18 +912,7 @@ def run_montecarlo(
     if isinstance(runs, bool) or not (isinstance(runs, (int, np.integer)) and runs >= 1):
         raise ValueError(f"runs: expected a positive integer, got {runs!r}")
     runs = int(runs)
-    if engine is None:
-        engine = "dask-distributed" if scheduler else "dask-local"
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
-    if engine == "dask-distributed" and not scheduler:
-        raise ValueError("scheduler: engine 'dask-distributed' needs a scheduler address")
-    if scheduler and engine != "dask-distributed":
-        raise ValueError(f"scheduler: only used by engine 'dask-distributed', not {engine!r}")
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
-    ):
-        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    engine = _resolve_engine(engine, scheduler, scheduler_file, client, workers)
     study = Study(
         dispersions if dispersions is not None else Dispersions.default(),
         params if params is not None else preset("cdt311"),
@@ -599,41 +921,51 @@ def run_montecarlo(
         float(dt_s),
         float(max_step_s),
     )
-    out_dir = Path(out_dir)
-    _prepare_out_dir(out_dir, study, overwrite)
+    draw_runs(study.dispersions, study.params, study.seed, [0])  # bad draws: before any file
+    out_dir = Path(out_dir) if out_dir is not None else default_out_dir(study, runs)
+    with _folder_lock(out_dir):
+        _prepare_out_dir(out_dir, study, overwrite)
+        n_chunks = math.ceil(runs / study.chunk_size)
+        missing = [
+            k
+            for k in range(n_chunks)
+            if not _chunk_complete(_chunk_path(out_dir, k), study.chunk_runs(k, runs))
+        ]
+        reused = n_chunks - len(missing)
+        todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
+        done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
+        bar = _progress(runs, done_runs, progress)
 
-    n_chunks = math.ceil(runs / study.chunk_size)
-    missing = [
-        k
-        for k in range(n_chunks)
-        if not _chunk_complete(_chunk_path(out_dir, k), study.chunk_runs(k, runs))
-    ]
-    reused = n_chunks - len(missing)
-    todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
-    done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
-    bar = _progress(runs, done_runs, progress)
+        def sink(k, frame):
+            _write_parquet(frame, _chunk_path(out_dir, k))
+            bar.update(len(frame))
 
-    def sink(k, frame):
-        _write_parquet(frame, _chunk_path(out_dir, k))
-        bar.update(len(frame))
-
-    start = time.perf_counter()
-    try:
-        if engine == "sequential":
-            workers_used = 1
-            if todo:
-                _run_sequential(study, todo, runs, sink, None)
-        else:
-            with _dask_client(engine, scheduler, workers) as (client, workers_used):
+        lost = _lost_errors() if engine != "sequential" else ()
+        start = time.perf_counter()
+        try:
+            if engine == "sequential":
+                workers_used = 1
                 if todo:
-                    _run_dask(client, study, todo, runs, sink)
-    finally:
-        bar.close()
-    elapsed = time.perf_counter() - start
-    table, complete = _collect(out_dir, study, runs, n_chunks)
-    results_path = out_dir / RESULTS
-    if complete:
-        _write_parquet(table, results_path)
+                    _run_sequential(study, todo, runs, sink, None)
+            else:
+                cluster = _dask_client(engine, scheduler, workers, client, scheduler_file, security)
+                with cluster as (dask_client, workers_used):
+                    if todo:
+                        _run_dask(dask_client, study, todo, runs, sink)
+        except lost as exc:
+            present = bar.n
+            raise StudyInterrupted(
+                f"the Dask cluster was lost after {present} of {runs} runs "
+                f"({type(exc).__name__}: {exc}); the finished chunks are kept in {out_dir}",
+                out_dir, present, runs,
+            ) from exc  # fmt: skip
+        finally:
+            bar.close()
+        elapsed = time.perf_counter() - start
+        table, complete = _collect(out_dir, study, runs, n_chunks)
+        results_path = out_dir / RESULTS
+        if complete:
+            _write_parquet(table, results_path)
     return MonteCarloResult(
         table=table,
         runs=runs,
@@ -648,6 +980,29 @@ def run_montecarlo(
         elapsed_s=elapsed,
         integration={"dt_s": study.dt_s, "max_step_s": study.max_step_s},
     )
+
+
+def _resolve_engine(engine, scheduler, scheduler_file, client, workers) -> str:
+    remote = [k for k, v in (("scheduler", scheduler), ("scheduler_file", scheduler_file),
+                             ("client", client)) if v is not None]  # fmt: skip
+    if len(remote) > 1:
+        raise ValueError(f"{remote[1]}: give one of scheduler, scheduler_file and client")
+    if engine is None:
+        engine = "dask-distributed" if remote else "sequential"
+    if engine not in ENGINES:
+        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+    if engine == "dask-distributed" and not remote:
+        raise ValueError(
+            "scheduler: engine 'dask-distributed' needs a scheduler address, a scheduler "
+            "file or a client"
+        )
+    if remote and engine != "dask-distributed":
+        raise ValueError(f"{remote[0]}: only used by engine 'dask-distributed', not {engine!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
+    ):
+        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    return engine
 
 
 def _collect(out_dir: Path, study: Study, runs: int, n_chunks: int):
