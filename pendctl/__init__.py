@@ -12,12 +12,13 @@ The console entry points (docs/cli.md):
 """
 
 import importlib
+import importlib.util
 
 __version__ = "0.1.0"
 
-# Public name -> defining module. Loaded on first use (PEP 562), so that `import pendctl`
-# and the command line load only what a command needs (numba, scipy and python-control
-# take seconds to import).
+# Public name -> defining module. Names and subpackages load on first use (PEP 562), so
+# that `import pendctl` and the command line load only what a command needs (numba, scipy
+# and python-control take seconds to import).
 _EXPORTS = {
     "Parameters": ".params",
     "ParameterError": ".params",
@@ -41,11 +42,12 @@ __all__ = [*_EXPORTS, "__version__"]
 
 
 def __getattr__(name):
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module 'pendctl' has no attribute {name!r}") from None
-    value = getattr(importlib.import_module(module, __name__), name)
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+    elif not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}"):
+        value = importlib.import_module(f".{name}", __name__)  # a subpackage, e.g. pendctl.analysis
+    else:
+        raise AttributeError(f"module 'pendctl' has no attribute {name!r}")
     globals()[name] = value  # later look-ups skip this function
     return value
 

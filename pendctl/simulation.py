@@ -29,6 +29,7 @@ from .core.arguments import check_keywords, renamed_arguments
 from .core.oscillation import oscillation_amplitude, oscillation_period
 from .core.validation import require_finite, require_finite_array
 from .model.augmented import AUGMENTED
+from .model.domain import THETA_LIMIT_RAD
 from .model.formulas import (
     airspeed_from_pressure,
     axial_coefficient_at_zero,
@@ -56,11 +57,6 @@ __all__ = [
 MODELS = ("full", "rotational")
 _PLANAR_MODELS = {m.name: m for m in (FULL, ROTATIONAL, AUGMENTED)}
 _SETUP_KEYWORDS = ("wind", "density", "altitude0_ft", "aero", "eq11_sign", "max_step_s")
-
-#: The planar dumbbell's domain: with |theta| beyond a quarter turn the canopies would fly
-#: below the capsule's horizontal, where neither the riser geometry nor the C_N(alpha) of
-#: Eqs. 5-6 describes a parachute in pendulum motion.
-THETA_LIMIT_RAD = math.pi / 2
 
 
 class SimulationError(ValueError):

@@ -10,6 +10,7 @@ module                 job
 ``augmented``          the full model with every candidate effect of the diagnosis
 ``pendulum``           the laboratory pendulum with its candidate damping terms
 ``outputs``            the measured channels of a flight from the full model's states
+``domain``             where the planar equations hold (swing, angle of attack, C_A > 0)
 ``spatial``            the dumbbell free in 3-D (docs/spatial.md)
 =====================  ==================================================================
 

@@ -52,11 +52,9 @@ import numpy as np
 
 from ..core.atomicio import atomic_open
 from ..core.jsonsafe import dump_json
-from ..model.formulas import axial_coefficient_cubic
-from ..model.outputs import canopy_angle_of_attack
-from ..model.planar import P_AO, P_CA0, P_CAA, P_H0, P_RHO, full_deriv, planar_aux
+from ..model.domain import ALPHA_LIMIT_RAD, THETA_LIMIT_RAD, VALIDITY_LIMITS, first_exit
+from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
 from ..params import AERO_NAMES, Parameters, preset
-from ..simulation import THETA_LIMIT_RAD
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
 __all__ = [
@@ -83,14 +81,6 @@ MANIFEST = "manifest.json"
 LOCK = ".lock"
 RESULTS = "results.parquet"
 _FORMAT = 1
-#: The limits of the model's domain, in the order they are tested at a sample (the first
-#: that fails names the exit): a non-finite state, the swing beyond
-#: pendctl.simulation.THETA_LIMIT_RAD, the canopy's angle of attack beyond
-#: ALPHA_LIMIT_RAD, a compressive axial force (C_A <= 0: the risers would push).
-VALIDITY_LIMITS = ("non_finite", "swing_angle", "angle_of_attack", "axial_force")
-#: Beyond a quarter turn of angle of attack the air reaches the canopy from behind (the
-#: canopy inverts or collapses); the cubic C_N of Eq. 6 is extrapolated there as alpha^3.
-ALPHA_LIMIT_RAD = math.pi / 2
 #: Attempts at reaching the ground, each with twice the previous duration bound.
 _ATTEMPTS = 3
 _LAUNCH_LOCK = threading.Lock()
@@ -376,59 +366,6 @@ class _Flight:
         out["vertical_speed_fps"][i] = vz
         for row, j, tj in zip(rows, i, t, strict=True):
             out["wind_plane_touchdown_fps"][j] = np.interp(tj, self.grid, self.Wx[row])
-
-
-def first_exit(states, P, wind_x_fps, wind_z_fps, R_C_ft):
-    """First output sample outside the model's domain, and the limit it crosses.
-
-    The domain (docs/montecarlo.md, "Runs that leave the model"): a finite state, the
-    swing inside :data:`pendctl.simulation.THETA_LIMIT_RAD`, the canopy's angle of
-    attack inside :data:`ALPHA_LIMIT_RAD` (the air reaches the canopy from its front)
-    and a positive axial coefficient C_A(alpha) (the risers in tension).
-
-    Parameters
-    ----------
-    states : ndarray (B, T, 6)
-        Full-model states at the output samples.
-    P : ndarray (B, n_params)
-        The runs' parameter rows (cubic aerodynamics).
-    wind_x_fps, wind_z_fps : ndarray (B, T)
-        Winds at the samples.
-    R_C_ft : float
-        Mass centre to canopy, ft.
-
-    Returns
-    -------
-    first : ndarray (B,) of int
-        Index of the first sample outside (T when every sample is inside).
-    limit : ndarray (B,) of str
-        The first of :data:`VALIDITY_LIMITS` that fails there (``""`` when none).
-    """
-    Y = np.asarray(states, dtype=float)
-    finite = np.all(np.isfinite(Y), axis=2)
-    Ys = np.where(finite[..., None], Y, 0.0)
-    th = Ys[..., 4]
-    alpha, _ = canopy_angle_of_attack(
-        Ys[..., 2], Ys[..., 3], th, Ys[..., 5], R_C_ft, wind_x_fps, wind_z_fps
-    )
-    ca = axial_coefficient_cubic(alpha, P[:, P_CA0, None], P[:, P_CAA, None], P[:, P_AO, None])
-    fails = np.stack(
-        [
-            ~finite,
-            np.abs(th) >= THETA_LIMIT_RAD,
-            np.abs(alpha) >= ALPHA_LIMIT_RAD,
-            ca <= 0.0,
-        ]
-    )
-    outside = fails.any(axis=0)
-    B, T = outside.shape
-    first = np.where(outside.any(axis=1), np.argmax(outside, axis=1), T)
-    limit = np.full(B, "", dtype=object)
-    hit = np.flatnonzero(first < T)
-    if hit.size:
-        which = np.argmax(fails[:, hit, first[hit]], axis=0)
-        limit[hit] = np.asarray(VALIDITY_LIMITS, dtype=object)[which]
-    return first, limit
 
 
 def _touchdown(S_a, S_b, t_a, dt, h0, R_L, P, Wx, Wz, d_h, d_rho):
