@@ -11,6 +11,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
 from .core.atomicio import atomic_write_text
@@ -183,8 +184,8 @@ def _cmd_diagnose(args) -> int:
     from .flightdata import read_flight
 
     kind = "pendulum" if args.model == "pendulum" else "parachute"
-    train = [read_flight(p, kind=kind) for p in args.train]
-    holdout = [read_flight(p, kind=kind) for p in args.holdout]
+    train = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.train]
+    holdout = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.holdout]
     effects = args.effects.split(",") if args.effects else None
     prior = _prior_from_args(args)
     _info(f"diagnosing {', '.join(f.name or '?' for f in train)} ({args.model} model)...")
@@ -277,7 +278,9 @@ def _flight_from_args(args):
     """The flight of ``args.flight``, strictly read, cut to ``--t-start``/``--t-end``."""
     from .flightdata import read_flight
 
-    flight = read_flight(args.flight, plane_azimuth_deg=args.plane_azimuth)
+    flight = read_flight(
+        args.flight, plane_azimuth_deg=args.plane_azimuth, resample_dt_s=args.resample
+    )
     if args.t_start is not None or args.t_end is not None:
         flight = flight.window(args.t_start, args.t_end)
     return flight
@@ -383,6 +386,17 @@ def _add_flight_options(p: argparse.ArgumentParser):
         metavar="DEG",
         help="azimuth of n1 for north/east wind columns (overrides the sidecar)",
     )
+    _add_resample_option(p)
+
+
+def _add_resample_option(p: argparse.ArgumentParser):
+    p.add_argument(
+        "--resample",
+        type=_positive_float,
+        metavar="DT",
+        help="resample the record linearly onto a DT-s step (sorting reversed and merging "
+        "duplicated stamps, interpolating across gaps); see docs/flight-data.md",
+    )
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -415,6 +429,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("train", nargs="+", type=Path, help="training record(s) (flight-data CSV)")
     p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
     p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
+    _add_resample_option(p)
     p.add_argument("--effects", help="comma-separated candidate effects (default: the library)")
     p.add_argument(
         "--prior",
@@ -491,13 +506,29 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warnings(category) -> None:
+    """Show warnings of ``category`` as ``pendctl: warning: ...`` lines (others unchanged)."""
+    shown = warnings.showwarning
+
+    def show(message, cls, filename, lineno, file=None, line=None):
+        if issubclass(cls, category):
+            print(f"pendctl: warning: {message}", file=sys.stderr)
+        else:
+            shown(message, cls, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    warnings.simplefilter("always", category)
+
+
 def main(argv=None) -> int:
     """Entry point of the ``pendctl`` console script."""
-    from .flightdata import FlightDataError
+    from .flightdata import FlightDataError, FlightDataWarning
 
     try:
         args = _build_parser().parse_args(argv)
-        return args.func(args)
+        with warnings.catch_warnings():
+            _one_line_warnings(FlightDataWarning)
+            return args.func(args)
     except SystemExit as exc:  # --help and --version
         return int(exc.code or 0)
     except (UsageError, ParameterError, FlightDataError, ValueError, OSError) as exc:

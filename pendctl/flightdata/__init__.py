@@ -30,9 +30,11 @@ record     :class:`FlightData` and its derived quantities (window, resample)
 reader     :func:`read_flight`, the strict CSV reader
 writer     :func:`write_flight`
 sidecar    the sidecar TOML: :func:`read_sidecar`, metadata checks, writing
-units      column names, unit suffixes and the ft/m conversion
+timebase   the sampling policy: uniform, jittered, gapped and epoch clocks
+plausib.   per-channel plausibility (:mod:`~pendctl.flightdata.plausibility`)
+units      column names, unit suffixes, the ft/m conversion, unit alternatives
 wind       north/east winds resolved into the oscillation plane
-errors     :class:`FlightDataError`
+errors     :class:`FlightDataError`, :class:`FlightDataWarning`
 =========  ==================================================================
 
 Examples
@@ -52,7 +54,8 @@ Examples
 from __future__ import annotations
 
 from ..core.oscillation import PeriodEstimate, oscillation_periods
-from .errors import FlightDataError
+from .errors import FlightDataError, FlightDataWarning
+from .plausibility import check_against_parameters, check_plausible
 from .reader import UNIFORM_RTOL, read_flight
 from .record import FlightData
 from .sidecar import read_sidecar
@@ -66,7 +69,10 @@ __all__ = [
     "OPTIONAL_COLUMNS",
     "UNIFORM_RTOL",
     "FlightDataError",
+    "FlightDataWarning",
     "FlightData",
+    "check_plausible",
+    "check_against_parameters",
     "PeriodEstimate",
     "oscillation_periods",
     "resolve_wind_to_plane",

@@ -1,10 +1,10 @@
-"""The one exception type of flight-data problems (docs/flight-data.md, "Errors")."""
+"""The exception and warning types of flight-data problems (docs/flight-data.md, "Errors")."""
 
 from __future__ import annotations
 
 from ..core.validation import require_finite, require_number, require_positive
 
-__all__ = ["FlightDataError", "require_positive_finite"]
+__all__ = ["FlightDataError", "FlightDataWarning", "require_positive_finite"]
 
 
 class FlightDataError(ValueError):
@@ -16,6 +16,14 @@ class FlightDataError(ValueError):
     whole column (too few oscillation periods, say) give the range of lines. Data
     held in memory (a :class:`~pendctl.flightdata.FlightData` being built or written)
     is named by the 1-based sample number instead (``row k``).
+    """
+
+
+class FlightDataWarning(UserWarning):
+    """A flight file accepted after a repair the user should know of (one line).
+
+    Issued when a jittered clock is resampled onto its median step
+    (docs/flight-data.md, "Time base").
     """
 
 

@@ -24,16 +24,29 @@ import csv
 import io
 import math
 import re
+import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..core.oscillation import oscillation_periods
 from ..core.validation import format_value, is_finite_number
-from .errors import FlightDataError
+from .errors import FlightDataError, FlightDataWarning, require_positive_finite
+from .plausibility import check_plausible
 from .record import FlightData
 from .sidecar import read_sidecar, sidecar_path
+from .timebase import (
+    UNIFORM_RTOL,
+    ClockJudgement,
+    judge_clock,
+    printed_quantum,
+    relative_clock,
+    sort_and_merge,
+    stamp_quanta,
+)
 from .units import (
+    ALTERNATIVES,
     CHANNELS,
     PENDULUM_REQUIRED_COLUMNS,
     REQUIRED_COLUMNS,
@@ -42,20 +55,28 @@ from .units import (
     WIND_EAST,
     WIND_NORTH,
     WIND_PLANE,
+    accepted_names,
     si_to_internal,
     to_si_name,
     unit_system,
 )
 from .wind import check_azimuth, resolve_record_wind
 
-__all__ = ["UNIFORM_RTOL", "read_flight"]
+__all__ = ["UNIFORM_RTOL", "HEAD_BYTES", "Table", "read_table", "read_flight"]
 
-#: Allowed relative deviation of a time step from the median step.
-UNIFORM_RTOL = 1e-4
+#: A file up to this size is parsed strictly in one go; of a longer one, this much is
+#: checked strictly before the bulk parse (early rejection).
+HEAD_BYTES = 1 << 20
+_CHUNK_BYTES = 1 << 24
+#: Bytes the data rows of a clean file consist of (numbers, separators, line ends).
+_DATA_BYTES = b"0123456789.+-eE \t,\r\n"
+_BLANK_LINE = re.compile(rb"\n[ \t\r]*\n")
+#: Names a file's time column may have (its stamps' printed precision is measured).
+TIME_NAMES = tuple(accepted_names(TIME))
 
 _KINDS = ("parachute", "pendulum")
 
-_NUMBER = re.compile(r"\s*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*\Z")
+_NUMBER = re.compile(r"\s*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*\Z", re.ASCII)
 _NON_FINITE = re.compile(r"\s*[+-]?(?:nan|inf|infinity)\s*\Z", re.IGNORECASE)
 _NUMBER_CHARS = frozenset("0123456789.+-eE \t")
 
@@ -67,6 +88,7 @@ def read_flight(
     resample_dt_s: float | None = None,
     min_periods: float = 3.0,
     kind: str = "parachute",
+    check_plausibility: bool = True,
 ) -> FlightData:
     """Read a flight CSV strictly (docs/flight-data.md).
 
@@ -78,8 +100,10 @@ def read_flight(
         Azimuth of n1 (degrees from north, clockwise) to resolve ``wind_north_fps`` /
         ``wind_east_fps`` into the plane; overrides the sidecar's ``plane_azimuth_deg``.
     resample_dt_s : float, optional
-        Resample linearly onto this uniform step (:meth:`FlightData.resample`). Without
-        it a non-uniform file is rejected.
+        Resample linearly onto this uniform step (:meth:`FlightData.resample`), after
+        sorting reversed and merging duplicated stamps. Without it a record with a gap,
+        a misplaced, duplicated or reversed stamp is rejected; a jittered clock is
+        resampled onto its median step with a :class:`FlightDataWarning`.
     min_periods : float
         Least number of oscillation periods of theta
         (:func:`~pendctl.core.oscillation.oscillation_periods`); 0 disables the check.
@@ -87,12 +111,16 @@ def read_flight(
         ``"parachute"`` requires the velocity and wind channels; ``"pendulum"`` (the
         laboratory-pendulum records) only ``time_s`` and ``theta_rad``, reading the
         other channels when present.
+    check_plausibility : bool
+        Refuse channels that no parachute flight has
+        (:func:`~pendctl.flightdata.plausibility.check_plausible`); default True.
 
     Returns
     -------
     FlightData
         In ft, s, rad. ``wind_north_fps`` / ``wind_east_fps``, when present, stay in
-        :attr:`FlightData.extras` after resolution.
+        :attr:`FlightData.extras` after resolution; :attr:`FlightData.notes` records the
+        conversions and what was done to the clock.
 
     Raises
     ------
@@ -100,30 +128,32 @@ def read_flight(
         One-line message naming the file, column and line (header = line 1) for: an
         empty file or a header without rows, an empty or duplicate column name, a
         row with the wrong number of cells, a missing required column, mixed unit
-        suffixes, a non-numeric, empty or NaN/inf cell, time not strictly increasing,
-        non-uniform spacing (unless resampling), N/E winds without an azimuth, fewer
-        than ``min_periods`` periods, and any sidecar problem (named by its file).
+        suffixes, a non-numeric, empty or NaN/inf cell, a duplicated or reversed stamp
+        or a gap (unless resampling), N/E winds without an azimuth, fewer than
+        ``min_periods`` periods, an implausible channel, and any sidecar problem (named
+        by its file).
 
-    Notes
+    Warns
     -----
-    A step counts as uniform when it is within ``UNIFORM_RTOL`` (relative) of the
-    median step; that allows times printed with a few significant digits.
+    FlightDataWarning
+        One line when a jittered clock is resampled onto its median step.
     """
     path = Path(path)
     label = str(path)
     _check_options(kind, min_periods)
-    header, header_line, cells, lines = _read_table(path, label)
-    where_header = f"{label}: line {header_line} (header)"
+    if resample_dt_s is not None:
+        resample_dt_s = require_positive_finite(f"{label}: resample dt_s", resample_dt_s)
+    table = read_table(path, label)
+    header, lines = table.header, table.lines
+    where_header = f"{label}: line {table.header_line} (header)"
     si = _file_is_si(header, where_header)
     file_name = to_si_name if si else (lambda column: column)
-    _check_required_columns(cells, kind, file_name, where_header)
-
-    data = {}
-    for column in header:
-        values = _parse_column(cells[column], column, lines, label)
-        name, values = si_to_internal(column, values) if si else (column, values)
-        data[name] = values
-    _check_time_base(data[TIME], lines, label, uniform=resample_dt_s is None)
+    _check_required_columns(header, kind, file_name, where_header)
+    data, notes, origin = _convert_columns(table.columns, si, where_header)
+    scale = ALTERNATIVES[origin[TIME]][1] if origin[TIME] in ALTERNATIVES else 1.0
+    quanta_s = scale * stamp_quanta(table.columns[origin[TIME]], table.time_printed)
+    data, clock = _time_base(data, lines, label, quanta_s, resample_dt_s)
+    notes += clock.notes
 
     sidecar = sidecar_path(path)
     meta = read_sidecar(sidecar) if sidecar.is_file() else {}
@@ -146,12 +176,62 @@ def read_flight(
         plane_azimuth_deg=azimuth,
         rho_slug_ft3=meta.get("rho_slug_ft3"),
         params=meta.get("params") or {},
+        time_offset_s=clock.offset_s,
+        notes=notes,
     )
     if resample_dt_s is not None:
         flight = flight.resample(resample_dt_s)
+    elif clock.kind == "jittered":
+        flight = flight.resample(clock.dt_s)
+        warnings.warn(f"{label}: {clock.notes[-1]}", FlightDataWarning, stacklevel=2)
+    where_rows = f"{label}: lines {lines[0]}-{lines[-1]}"
+    if check_plausibility:
+        check_plausible(flight, where_rows, kind=kind, names=origin)
     if min_periods > 0:
-        _check_periods(flight, min_periods, lines, label, file_name(THETA))
+        _check_periods(flight, min_periods, lines, label, origin[THETA])
     return flight
+
+
+def _convert_columns(columns: dict, si: bool, where_header: str):
+    """Columns in internal units under internal names, the conversions as notes, and the
+    file name of each internal column."""
+    data, notes, origin = {}, (), {}
+    if si:
+        notes += ("SI file: _mps and _m columns converted to ft (1 ft = 0.3048 m)",)
+    for column, values in columns.items():
+        name = column
+        if column in ALTERNATIVES:
+            name, factor, conversion = ALTERNATIVES[column]
+            values = values * factor
+            notes += (f"column '{column}' read as '{name}' ({conversion})",)
+        elif si:
+            name, values = si_to_internal(column, values)
+        if name in origin:
+            raise FlightDataError(
+                f"{where_header}, columns '{origin[name]}' and '{column}': both give "
+                f"'{name}'; keep one"
+            )
+        origin[name] = column
+        data[name] = values
+    return data, notes, origin
+
+
+def _time_base(data: dict, lines, label: str, quanta_s, resample_dt_s):
+    """The columns on the judged clock (sorted and merged when resampling), the judgement."""
+    time_s = data[TIME]
+    if time_s.size < 2:
+        raise FlightDataError(
+            f"{label}: line {lines[0]}, column '{TIME}': one data row, at least 2 needed"
+        )
+    if resample_dt_s is None:
+        clock = judge_clock(time_s, lines, label, quanta_s=quanta_s)
+        data[TIME] = clock.time_s
+        return data, clock
+    others = {c: v for c, v in data.items() if c != TIME}
+    time_s, merged, notes = sort_and_merge(time_s, others, f"{label}: column '{TIME}'")
+    offset, note = relative_clock(time_s)
+    merged[TIME] = time_s - offset
+    return merged, ClockJudgement("resampled", time_s, resample_dt_s, offset, 0.0, notes + note)
 
 
 # ---------------------------------------------------------------- file structure
@@ -164,32 +244,119 @@ def _check_options(kind: str, min_periods) -> None:
         )
 
 
-def _read_table(path: Path, label: str):
-    """Header, per-column cell lists and line numbers of a CSV file (structure checks)."""
-    text = _read_text(path, label)
+@dataclass(frozen=True)
+class Table:
+    """The cells of a flight file as numbers, before any unit or clock handling.
+
+    Attributes
+    ----------
+    header : list of str
+        Column names as in the file (stripped).
+    header_line : int
+        Line of the header.
+    columns : dict of str to ndarray
+        Column name -> values.
+    lines : ndarray of int
+        File line of each data row.
+    time_printed : tuple
+        How the time stamps are printed (:func:`~pendctl.flightdata.timebase.printed_quantum`).
+    """
+
+    header: list
+    header_line: int
+    columns: dict
+    lines: np.ndarray
+    time_printed: tuple
+
+
+def read_table(path: Path, label: str) -> Table:
+    """Header, numeric columns and line numbers of a CSV file (structure and cell checks).
+
+    A file up to :data:`HEAD_BYTES` is parsed strictly in one go. A longer one has its
+    first :data:`HEAD_BYTES` checked strictly first (so a file that is wrong from its
+    first lines is rejected at once), then its data are parsed in bulk by numpy when
+    every byte is one a number or a separator can hold and no line is blank; anything
+    else falls back to the strict parse, which names the first bad line.
+    """
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(HEAD_BYTES + 1)
+    except OSError as exc:
+        raise FlightDataError(f"{label}: cannot read file ({exc.strerror or exc})") from None
+    if len(head) <= HEAD_BYTES:
+        return _strict_table(_decode(head, label), label)
+    cut = head.rfind(b"\n")
+    head_table = _strict_table(_decode(head[: cut + 1], label), label, complete=False)
+    table = _bulk_table(path, head_table)
+    if table is not None:
+        return table
+    return _strict_table(_read_text(path, label), label)
+
+
+def _strict_table(text: str, label: str, *, complete: bool = True) -> Table:
+    """Every cell checked in Python; ``complete=False`` for the head of a longer file."""
+    if not text.strip():
+        raise FlightDataError(f"{label}: line 1 (header): empty file, expected a header row")
     header, header_line, rows, lines = _split_rows(text, label)
     where = f"{label}: line {header_line} (header)"
     _check_header(header, where)
     if not rows:
+        if not complete:  # a header longer than the head: judged by the full parse
+            return Table(header, header_line, {}, np.array([], dtype=int), ("exact", 0.0))
         raise FlightDataError(f"{where}: header only, no data rows")
     _check_row_widths(header, rows, lines, label)
-    columns = {name: [row[j] for row in rows] for j, name in enumerate(header)}
-    return header, header_line, columns, lines
+    cells = {name: [row[j] for row in rows] for j, name in enumerate(header)}
+    time_cells = next((cells[c] for c in TIME_NAMES if c in cells), [])
+    columns = {name: _parse_column(cells[name], name, lines, label) for name in header}
+    return Table(header, header_line, columns, np.array(lines), printed_quantum(time_cells[:1000]))
+
+
+def _bulk_table(path: Path, head: Table) -> Table | None:
+    """The whole file parsed by numpy, or None when it needs the strict parse."""
+    if not head.columns:
+        return None
+    width = len(head.header)
+    n_lines, last = 0, b"\n"
+    with open(path, "rb") as stream:
+        for _ in range(head.header_line):
+            stream.readline()
+        start = stream.tell()
+        while chunk := stream.read(_CHUNK_BYTES):
+            if chunk.translate(None, _DATA_BYTES) or _BLANK_LINE.search(last + chunk):
+                return None
+            n_lines += chunk.count(b"\n")
+            last = chunk[-1:]
+        n_lines += last != b"\n"
+        stream.seek(start)
+        try:
+            values = np.loadtxt(stream, delimiter=",", comments=None, ndmin=2, dtype=float)
+        except ValueError:
+            return None
+    if values.shape != (n_lines, width) or not np.isfinite(values).all():
+        return None
+    columns = {name: values[:, j].copy() for j, name in enumerate(head.header)}
+    del values
+    lines = head.header_line + 1 + np.arange(n_lines)
+    return Table(head.header, head.header_line, columns, lines, head.time_printed)
+
+
+def _decode(raw: bytes, label: str) -> str:
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise FlightDataError(
+            f"{label}: line {line}: not UTF-8 text (byte {exc.start}: {raw[exc.start]:#04x})"
+        ) from None
 
 
 def _read_text(path: Path, label: str) -> str:
-    """The file as text (UTF-8, an optional byte-order mark dropped), not blank."""
+    """The file as text (UTF-8, an optional byte-order mark dropped)."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise FlightDataError(f"{label}: cannot read file ({exc.strerror or exc})") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise FlightDataError(f"{label}: not UTF-8 text (byte {exc.start})") from None
-    if not text.strip():
-        raise FlightDataError(f"{label}: line 1 (header): empty file, expected a header row")
-    return text
+    return _decode(raw, label)
 
 
 def _split_rows(text: str, label: str):
@@ -261,18 +428,22 @@ def _file_is_si(header: list, where_header: str) -> bool:
     return "si" in systems
 
 
-def _check_required_columns(cells: dict, kind: str, file_name, where_header: str) -> None:
+def _check_required_columns(header: list, kind: str, file_name, where_header: str) -> None:
     """The required columns of ``kind`` and, for a parachute, one complete wind form."""
     required = REQUIRED_COLUMNS if kind == "parachute" else PENDULUM_REQUIRED_COLUMNS
+    present = set(header)
     for column in required:
-        if file_name(column) not in cells:
+        alternatives = [a for a, (target, _, _) in ALTERNATIVES.items() if target == column]
+        if not present & {file_name(column), *alternatives}:
+            others = [n for n in accepted_names(column) if n != file_name(column)]
             raise FlightDataError(
-                f"{where_header}, column '{file_name(column)}': missing required column"
+                f"{where_header}, column '{file_name(column)}': missing required column "
+                f"(accepted alternatives: {', '.join(repr(n) for n in others)})"
             )
-    if kind != "parachute" or file_name(WIND_PLANE) in cells:
+    if kind != "parachute" or file_name(WIND_PLANE) in present:
         return
     wind_columns = [file_name(c) for c in (WIND_NORTH, WIND_EAST)]
-    has_north_east = [c in cells for c in wind_columns]
+    has_north_east = [c in present for c in wind_columns]
     if not any(has_north_east):
         raise FlightDataError(
             f"{where_header}, column '{file_name(WIND_PLANE)}': missing required column "
@@ -311,36 +482,7 @@ def _parse_column(cells: list, column: str, lines: list, label: str) -> np.ndarr
     return np.array(cells, dtype=float)
 
 
-# -------------------------------------------------------------------- time base
-def _check_time_base(time_s: np.ndarray, lines: list, label: str, *, uniform: bool) -> None:
-    """At least two rows, strictly increasing times and, if ``uniform``, a uniform step."""
-    if time_s.size < 2:
-        raise FlightDataError(
-            f"{label}: line {lines[0]}, column '{TIME}': one data row, at least 2 needed"
-        )
-    steps = np.diff(time_s)
-    backwards = np.flatnonzero(steps <= 0.0)
-    if backwards.size:
-        k = int(backwards[0]) + 1
-        raise FlightDataError(
-            f"{label}: line {lines[k]}, column '{TIME}': time not increasing "
-            f"({time_s[k]!r} after {time_s[k - 1]!r} on line {lines[k - 1]})"
-        )
-    if not uniform:
-        return
-    median_step = float(np.median(steps))
-    off = np.flatnonzero(np.abs(steps - median_step) > UNIFORM_RTOL * median_step)
-    if off.size:
-        named = ", ".join(str(lines[k + 1]) for k in off[:5])
-        more = f" (+{off.size - 5} more)" if off.size > 5 else ""
-        worst = int(off[np.argmax(np.abs(steps[off] - median_step))])
-        raise FlightDataError(
-            f"{label}: lines {named}{more}, column '{TIME}': non-uniform time step "
-            f"(median {median_step:.6g} s, {steps[worst]:.6g} s before line "
-            f"{lines[worst + 1]}); ask for resampling (resample_dt_s) or fix the file"
-        )
-
-
+# -------------------------------------------------------------------- periods
 def _check_periods(flight: FlightData, min_periods: float, lines, label, theta_column) -> None:
     """The record holds at least ``min_periods`` oscillation periods of theta."""
     found = oscillation_periods(flight.time_s, flight.theta_rad)

@@ -28,7 +28,7 @@ from ..core.oscillation import oscillation_periods
 from ..core.validation import format_value, is_finite_number
 from ..params import ParameterError, Parameters, preset
 from .errors import FlightDataError, require_positive_finite
-from .sidecar import validate_metadata
+from .sidecar import sidecar_path, validate_metadata
 from .units import CHANNELS, THETA, TIME
 
 __all__ = ["FlightData"]
@@ -63,6 +63,12 @@ class FlightData:
         (:mod:`pendctl.flightdata.wind`).
     params : dict of str to float
         Sidecar ``[params]`` overrides of Table 1/Table 2 (keys of ``PARAM_NAMES``).
+    time_offset_s : float
+        Offset removed from an epoch-like clock on read, s (``time_s`` is then relative
+        to the first stamp; docs/flight-data.md, "Time base").
+    notes : tuple of str
+        What the reader did to the file's data: unit conversions, clock offset,
+        regularisation, resampling, decimation (one line each).
     """
 
     time_s: np.ndarray
@@ -79,6 +85,8 @@ class FlightData:
     plane_azimuth_deg: float | None = None
     rho_slug_ft3: float | None = None
     params: dict = field(default_factory=dict)
+    time_offset_s: float = 0.0
+    notes: tuple = ()
 
     def __post_init__(self):
         label = self._label
@@ -101,6 +109,8 @@ class FlightData:
         self.plane_azimuth_deg = meta["plane_azimuth_deg"]
         self.rho_slug_ft3 = meta["rho_slug_ft3"]
         self.params = meta["params"]
+        self.time_offset_s = float(self.time_offset_s)
+        self.notes = tuple(str(note) for note in self.notes)
 
     def _check_channels(self, label: str) -> int | None:
         """Named columns as 1-D float arrays of one length, which is returned."""
@@ -212,7 +222,7 @@ class FlightData:
             + ")"
         )
 
-    def _with_columns(self, columns: dict) -> FlightData:
+    def _with_columns(self, columns: dict, note: str | None = None) -> FlightData:
         named = {c: columns.get(c) for c in CHANNELS}
         extras = {c: v for c, v in columns.items() if c not in CHANNELS}
         return FlightData(
@@ -224,6 +234,8 @@ class FlightData:
             plane_azimuth_deg=self.plane_azimuth_deg,
             rho_slug_ft3=self.rho_slug_ft3,
             params=dict(self.params),
+            time_offset_s=self.time_offset_s,
+            notes=self.notes + ((note,) if note else ()),
         )
 
     # --------------------------------------------------------------- selection
@@ -307,7 +319,65 @@ class FlightData:
         grid[-1] = min(grid[-1], self.time_s[-1])
         columns = {c: np.interp(grid, self.time_s, v) for c, v in self.columns.items()}
         columns[TIME] = grid
-        return self._with_columns(columns)
+        return self._with_columns(columns, f"resampled linearly onto a {dt_s:g}-s step")
+
+    def decimate(self, factor: int) -> FlightData:
+        """Every ``factor``-th sample after a zero-phase low-pass filter (anti-aliasing).
+
+        The filter is a linear-phase FIR low-pass (Kaiser window, beta 9, ``20 factor +
+        1`` taps, cutoff at 0.8 of the new Nyquist rate, unit gain at zero frequency)
+        applied with
+        its delay removed and the record extended by a fitted line at both ends
+        (:func:`scipy.signal.resample_poly`, ``padtype="line"``). Its gain is flat to
+        1e-4 below a fifth of the new Nyquist rate, so the swing, its harmonics and the
+        mean descent keep their amplitude and phase while noise above the new Nyquist
+        rate is removed instead of aliased (docs/flight-data.md, "High-rate records").
+        (An IIR Chebyshev filter, as :func:`scipy.signal.decimate` uses by default,
+        would scale the mean descent speed by its passband ripple.)
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = np.arange(0.0, 60.0, 0.01)
+        >>> f = FlightData(time_s=t, theta_rad=0.2 * np.sin(2 * np.pi * t / 6.0))
+        >>> g = f.decimate(10)
+        >>> g.n_samples, round(g.dt_s, 12), bool(np.abs(g.theta_rad
+        ...     - 0.2 * np.sin(2 * np.pi * g.time_s / 6.0)).max() < 1e-6)
+        (600, 0.1, True)
+        """
+        from scipy.signal import firwin, resample_poly
+
+        if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+            raise FlightDataError(
+                f"{self._label}: decimate factor: expected an integer >= 1, got "
+                f"{format_value(factor)}"
+            )
+        factor = int(factor)
+        if factor == 1:
+            return self
+        if self.n_samples < 30 * factor:
+            raise FlightDataError(
+                f"{self._label}: decimate factor {factor}: record of {self.n_samples} samples "
+                "too short to filter"
+            )
+        taps = firwin(20 * factor + 1, 0.8 / factor, window=("kaiser", 9.0))
+        time_s = self.time_s[::factor]
+        pad = 20 * factor  # a multiple of factor: the output grid stays on time_s
+
+        def low_pass(v):
+            # odd reflection at both ends keeps value and slope: no edge transient
+            head, tail = 2.0 * v[0] - v[pad:0:-1], 2.0 * v[-1] - v[-2 : -pad - 2 : -1]
+            ext = np.concatenate((head, v, tail))
+            out = resample_poly(ext, 1, factor, window=taps)
+            return out[pad // factor : pad // factor + time_s.size]
+
+        columns = {c: low_pass(v) for c, v in self.columns.items() if c != TIME}
+        columns[TIME] = time_s
+        return self._with_columns(
+            columns,
+            f"decimated by {factor} to {self.dt_s * factor:.6g} s after a zero-phase "
+            "anti-aliasing low-pass",
+        )
 
     # ------------------------------------------------------------------ export
     def to_dataframe(self):
@@ -330,7 +400,10 @@ class FlightData:
         try:
             return base.replace(**changes)
         except ParameterError as exc:
-            raise ParameterError(f"{self._label}: {exc}") from None
+            where = self._label
+            if self.source is not None and (self.params or changes):
+                where = str(sidecar_path(self.source))
+            raise ParameterError(f"{where}: {exc}") from None
 
     def plot(self, axes=None):
         """Time histories: theta (deg), air-relative velocities and winds (ft/s).

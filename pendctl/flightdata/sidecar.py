@@ -131,10 +131,17 @@ def read_sidecar(path) -> dict:
     """
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = path.read_bytes()
+        data = tomllib.loads(raw.decode("utf-8-sig"))  # a BOM is accepted
     except OSError as exc:
         raise FlightDataError(f"{path}: cannot read sidecar ({exc.strerror or exc})") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise FlightDataError(
+            f"{path}: line {line}: invalid sidecar TOML, not UTF-8 text (byte {exc.start}: "
+            f"{raw[exc.start]:#04x})"
+        ) from None
+    except tomllib.TOMLDecodeError as exc:
         message = " ".join(str(exc).split())
         raise FlightDataError(f"{path}: invalid sidecar TOML ({message})") from None
     for key in data:

@@ -16,6 +16,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
@@ -38,6 +40,8 @@ __all__ = [
     "to_imperial_name",
     "si_to_internal",
     "si_scale",
+    "ALTERNATIVES",
+    "accepted_names",
 ]
 
 #: Metres per foot (exact, international foot).
@@ -98,3 +102,27 @@ def si_to_internal(column: str, values: np.ndarray) -> tuple[str, np.ndarray]:
 def si_scale(column: str) -> float:
     """Factor from internal units to SI for ``column``: 0.3048 for ft-based, else 1."""
     return M_PER_FT if unit_system(column) == "imperial" else 1.0
+
+
+#: Unit-suffixed alternative columns, converted on read: file name -> (internal name,
+#: factor from the file's unit to the internal one, the conversion as recorded).
+ALTERNATIVES = {
+    "theta_deg": (THETA, math.pi / 180.0, "deg -> rad (x pi/180)"),
+    "theta_dot_deg_s": ("theta_dot_rad_s", math.pi / 180.0, "deg/s -> rad/s (x pi/180)"),
+    "time_ms": (TIME, 1e-3, "ms -> s (x 0.001)"),
+}
+
+
+def accepted_names(column: str) -> list[str]:
+    """The file names accepted for internal ``column``: itself, its SI and unit alternatives.
+
+    Examples
+    --------
+    >>> accepted_names("theta_rad"), accepted_names("v_lat_air_fps")
+    (['theta_rad', 'theta_deg'], ['v_lat_air_fps', 'v_lat_air_mps'])
+    """
+    names = [column]
+    if to_si_name(column) != column:
+        names.append(to_si_name(column))
+    names += [alt for alt, (target, _, _) in ALTERNATIVES.items() if target == column]
+    return names

@@ -37,7 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..flightdata import FlightData, read_flight
+from ..flightdata import FlightData, check_against_parameters, read_flight
+from ..flightdata.decimation import for_model
 from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, as_parameters, preset
 from .flight_model import INITIAL_STATE_NAMES, OUTPUTS, FlightModel
 from .flight_model import OUTPUT_UNITS as OUTPUT_UNITS  # re-exported
@@ -94,7 +95,10 @@ def identify(
     ----------
     flight : FlightData or path
         The pendulum portion of a flight (use ``flight.window`` to select it), or a
-        flight-data CSV (docs/flight-data.md) to read.
+        flight-data CSV (docs/flight-data.md) to read. Its mean descent speed must be
+        near the steady descent of ``params``
+        (:func:`~pendctl.flightdata.check_against_parameters`); a high-rate record is
+        decimated to the rate the model needs (:func:`~pendctl.flightdata.decimation.for_model`).
     params : Parameters, preset name or TOML path, optional
         Table 1 values and start values; default the flight's sidecar over ``cdt311``.
     estimate_initial_state : bool
@@ -138,6 +142,8 @@ def identify(
     if isinstance(flight, (str, Path)):
         flight = read_flight(flight)
     params = _resolve_params(flight, params)
+    check_against_parameters(flight, params)
+    flight = for_model(flight)  # a high-rate record at the rate the model needs
     free = tuple(free_aero) + (INITIAL_STATE_NAMES if estimate_initial_state else ())
     model, result, stages = fit_growing_horizon(
         flight, params, free, horizon_periods, max_step_s, settings, progress
@@ -198,6 +204,7 @@ def predict(
         Its ``fit`` is the docs/cli.md ``fit`` block for this flight.
     """
     params = prediction_parameters(flight, estimates)
+    check_against_parameters(flight, params)
     if estimate_initial_state:
         model, result, _ = fit_growing_horizon(
             flight, params, INITIAL_STATE_NAMES, horizon_periods, max_step_s, {}
