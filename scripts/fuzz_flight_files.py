@@ -79,7 +79,7 @@ class Case:
     klass: str
     name: str
     expect: str
-    lines: list | None = None
+    lines: list | object = None
     raw: bytes | None = None
     sidecar: str | None = None
     cause: tuple = ()
@@ -100,10 +100,41 @@ def base_columns(seed: int = 3) -> tuple[dict, str]:
     return {c: getattr(flight, c) for c in COLUMNS}, sidecar
 
 
+_LINES = {}
+
+
 def to_lines(columns: dict, fmt=repr) -> list:
+    """CSV lines of ``columns`` (a fresh list; the text of a column set is cached)."""
+    key = (tuple((c, id(v)) for c, v in columns.items()), fmt)
+    if key in _LINES:
+        return list(_LINES[key][1])
     names = list(columns)
     rows = zip(*(columns[c] for c in names), strict=True)
-    return [",".join(names)] + [",".join(fmt(float(v)) for v in row) for row in rows]
+    lines = [",".join(names)] + [",".join(fmt(float(v)) for v in row) for row in rows]
+    _LINES[key] = (columns, lines)  # the columns are kept so that their ids stay unique
+    return list(lines)
+
+
+def lazy_lines(columns: dict):
+    """``to_lines(columns)`` when the case is written (most runs need a few cases only)."""
+    return lambda: to_lines(columns)
+
+
+def time_formatted(columns: dict, fmt, rename=None):
+    """Lazy lines of ``columns`` with the time cells printed by ``fmt`` (and renamed)."""
+
+    def build():
+        lines = to_lines(columns)
+        if rename:
+            lines[0] = lines[0].replace("time_s", rename, 1)
+        rows = zip(columns["time_s"], lines[1:], strict=True)
+        return [lines[0]] + [fmt(float(t)) + "," + r.split(",", 1)[1] for t, r in rows]
+
+    return build
+
+
+def _si_name(column: str) -> str:
+    return column.replace("_fps", "_mps").replace("_ft", "_m")
 
 
 def same(a, b, rtol=1e-12, atol=1e-12) -> bool:
@@ -176,10 +207,7 @@ def valid_cases(base: dict, sidecar: str, rng) -> list:
         t = dt * np.arange(int(150.0 / dt) + 1)
         cols = {c: np.interp(t, base["time_s"], v) for c, v in base.items()}
         cols["time_s"] = t
-        lines = to_lines(cols)
-        lines = [lines[0]] + [
-            f"{tk:.{decimals}f},{r.split(',', 1)[1]}" for tk, r in zip(t, lines[1:], strict=True)
-        ]
+        lines = time_formatted(cols, lambda v, d=decimals: f"{v:.{d}f}")
         add(
             Case(
                 "precision",
@@ -213,7 +241,7 @@ def valid_cases(base: dict, sidecar: str, rng) -> list:
                 "jitter",
                 f"stamp-jitter-{rel:g}",
                 "accept",
-                to_lines(cols),
+                lazy_lines(cols),
                 sidecar=sidecar,
                 check=_time_check(base["time_s"], 1e-5),
             )
@@ -225,7 +253,7 @@ def valid_cases(base: dict, sidecar: str, rng) -> list:
                 "jitter",
                 f"clock-drift-{drift:g}",
                 "accept",
-                to_lines(cols),
+                lazy_lines(cols),
                 sidecar=sidecar,
                 check=_time_check(base["time_s"] * (1.0 + drift), 1e-9),
             )
@@ -250,7 +278,7 @@ def valid_cases(base: dict, sidecar: str, rng) -> list:
                     "jitter",
                     f"logger-{low:g}-{high:g}-s{seed}",
                     "accept",
-                    to_lines(cols),
+                    lazy_lines(cols),
                     sidecar=sidecar,
                     warn=True,
                     check=_resampled_check(base, float(np.median(np.diff(t)))),
@@ -268,16 +296,10 @@ def valid_cases(base: dict, sidecar: str, rng) -> list:
         (12345.678, "{:.4f}"),
     ):
         if offset > 1e11:  # epoch milliseconds: as time_ms
-            t = offset + 1000.0 * base["time_s"]
-            lines = to_lines(dict(base, time_s=t))
-            lines[0] = lines[0].replace("time_s", "time_ms", 1)
+            cols = dict(base, time_s=offset + 1000.0 * base["time_s"])
+            lines = time_formatted(cols, fmt.format, rename="time_ms")
         else:
-            t = offset + base["time_s"]
-            lines = to_lines(dict(base, time_s=t))
-        lines = [lines[0]] + [
-            fmt.format(float(tk)) + "," + r.split(",", 1)[1]
-            for tk, r in zip(t, lines[1:], strict=True)
-        ]
+            lines = time_formatted(dict(base, time_s=offset + base["time_s"]), fmt.format)
         relative = offset > 1e5
         add(
             Case(
@@ -396,13 +418,26 @@ def bad_cases(base: dict, sidecar: str, rng) -> list:
                 "swapped columns", f"{a}<->wind_down_fps", "refuse", to_lines(cols), sidecar=sidecar
             )
         )
+    # swaps in an SI file and in a CRLF file
+    si = {_si_name(c): (v * 0.3048 if c.endswith(("_fps", "_ft")) else v) for c, v in base.items()}
+    for a, b in (("v_down_air_mps", "v_lat_air_mps"), ("v_lat_air_mps", "wind_plane_mps")):
+        lines = to_lines(si)
+        lines[0] = ",".join(b if c == a else a if c == b else c for c in lines[0].split(","))
+        add(Case("swapped columns", f"SI {a}<->{b}", "refuse", lines, sidecar=sidecar))
+    for a, b in (("v_down_air_fps", "v_lat_air_fps"), ("v_down_air_fps", "wind_plane_fps")):
+        text = "\r\n".join(renamed(a, b)) + "\r\n"
+        add(
+            Case("swapped columns", f"CRLF {a}<->{b}", "refuse", raw=text.encode(), sidecar=sidecar)
+        )
     # unit mistakes
     for column, factor, label in (
         ("v_down_air_fps", 0.3048, "m/s under _fps"),
         ("theta_rad", 180.0 / math.pi, "degrees under _rad"),
         ("time_s", 1000.0, "ms under time_s"),
         ("time_s", 1.0 / 60.0, "minutes under time_s"),
+        ("time_s", 1e6, "microseconds under time_s"),
         ("altitude_ft", 0.3048, "m under _ft"),
+        ("altitude_ft", 12.0, "inches under _ft"),
     ):
         cols = dict(base)
         cols[column] = cols[column] * factor
@@ -686,6 +721,22 @@ def bad_cases(base: dict, sidecar: str, rng) -> list:
             ("steady descent",),
         ),
         ("non-utf8-toml", sidecar.replace("cdt311", "cdt\xff311").encode("latin-1"), ("toml",)),
+        ("zero-chutes", sidecar.replace("n_chutes = 2\n", "n_chutes = 0\n"), ("n_chutes",)),
+        ("negative-chutes", sidecar.replace("n_chutes = 2\n", "n_chutes = -1\n"), ("n_chutes",)),
+        (
+            "zero-density",
+            sidecar.replace("rho_slug_ft3 = 0.0023769", "rho_slug_ft3 = 0.0"),
+            ("rho_slug_ft3",),
+        ),
+        (
+            "nan-azimuth",
+            sidecar.replace("plane_azimuth_deg = 100.0", "plane_azimuth_deg = nan"),
+            ("plane_azimuth_deg",),
+        ),
+        ("string-aero", sidecar.replace("CA0 = 0.8", "CA0 = 'x'"), ("CA0",)),
+        ("empty-name", sidecar.replace('name = "cdt311"', 'name = ""'), ("name",)),
+        ("params-not-table", sidecar.split("[params]")[0] + "params = 5\n", ("params",)),
+        ("preset-list", "preset = ['cdt311']\n" + sidecar, ("preset",)),
     )
     lines = to_lines(base)
     for name, text, cause in params:
@@ -738,7 +789,8 @@ def _alarm(signum, frame):
 
 def write_case(case: Case, folder: Path) -> Path:
     path = folder / "flight.csv"
-    raw = case.raw if case.raw is not None else ("\n".join(case.lines) + "\n").encode()
+    lines = case.lines() if callable(case.lines) else case.lines
+    raw = case.raw if case.raw is not None else ("\n".join(lines) + "\n").encode()
     path.write_bytes(raw)
     if isinstance(case.sidecar, bytes):
         path.with_suffix(".toml").write_bytes(case.sidecar)

@@ -66,7 +66,7 @@ __all__ = ["UNIFORM_RTOL", "HEAD_BYTES", "Table", "read_table", "read_flight"]
 
 #: A file up to this size is parsed strictly in one go; of a longer one, this much is
 #: checked strictly before the bulk parse (early rejection).
-HEAD_BYTES = 1 << 20
+HEAD_BYTES = 1 << 18
 _CHUNK_BYTES = 1 << 24
 #: Bytes the data rows of a clean file consist of (numbers, separators, line ends).
 _DATA_BYTES = b"0123456789.+-eE \t,\r\n"

@@ -6,10 +6,11 @@ A record's clock is judged by its steps against their median (docs/flight-data.m
 - **uniform**: every step within the tolerance of the median, the tolerance being the
   larger of ``UNIFORM_RTOL`` of the median step, the printed precision of the stamps
   (two stamps rounded to ``q`` differ from their true step by up to ``q``) and a few
-  float64 spacings of the largest stamp. Stamps that deviate within that tolerance are
-  replaced by the uniform grid through the first and last stamp.
+  float64 spacings of the largest stamp, and every stamp on the uniform grid through
+  the first and last stamp (within its rounding, or ``GRID_RTOL`` of a step). Stamps
+  that deviate within that tolerance are replaced by the grid.
 - **jittered**: every step within ``JITTER_MAX`` (relative) of the median but some
-  beyond the tolerance, as a free-running logger clock (50-52 ms steps): the record is
+  beyond the tolerance (or the stamps drifting off the grid), as a free-running logger clock (50-52 ms steps): the record is
   resampled onto its median step with a one-line warning stating the jitter.
 - otherwise a **gap** (a step above ``1 + JITTER_MAX`` times the median), a misplaced
   stamp (below ``1 - JITTER_MAX``), a duplicated or a reversed stamp is an error naming
@@ -23,7 +24,7 @@ Examples
 >>> import numpy as np
 >>> t = 1.7e9 + np.round(np.arange(3001) / 30.0, 6)  # UNIX time, 30 Hz, 6 decimals
 >>> base = judge_clock(t, np.arange(2, 3003), "f.csv", quanta_s=1e-6)
->>> base.kind, round(base.offset_s), round(base.dt_s, 8), base.time_s[0]
+>>> base.kind, round(base.offset_s), round(base.dt_s, 8), float(base.time_s[0])
 ('uniform', 1700000000, 0.03333333, 0.0)
 """
 
@@ -41,6 +42,7 @@ __all__ = [
     "UNIFORM_RTOL",
     "JITTER_MAX",
     "OFFSET_STEPS",
+    "GRID_RTOL",
     "ClockJudgement",
     "judge_clock",
     "printed_quantum",
@@ -52,6 +54,8 @@ __all__ = [
 #: Allowed relative deviation of a time step from the median step (beyond the printed
 #: precision of the stamps).
 UNIFORM_RTOL = 1e-4
+#: A stamp within this fraction of a step of the uniform grid is on it.
+GRID_RTOL = 0.01
 #: Largest relative deviation of a step from the median that counts as clock jitter.
 JITTER_MAX = 0.25
 #: A clock starting this many median steps after zero is made relative.
@@ -161,18 +165,16 @@ def judge_clock(time_s, lines, label: str, *, quanta_s=0.0) -> ClockJudgement:
     if offset:
         t = t - offset
     if np.all(deviation <= tolerance):
-        if np.ptp(steps) > 1e-9 * median:
-            count = t.size
-            dt = (t[-1] - t[0]) / (count - 1)
-            grid = t[0] + dt * np.arange(count)
-            grid[-1] = t[-1]
-            notes += (
-                f"time stamps regularised onto a uniform {dt:.9g}-s grid (deviations up to "
-                f"{deviation.max():.3g} s, within the printed precision)",
-            )
-            t = grid
-        dt = float((t[-1] - t[0]) / (t.size - 1))
-        return ClockJudgement("uniform", t, dt, offset, jitter, notes)
+        grid = _uniform_grid(t, quanta, median)
+        if grid is not None:
+            if np.ptp(steps) > 1e-9 * median:
+                notes += (
+                    f"time stamps regularised onto a uniform grid (steps off the median by "
+                    f"up to {deviation.max():.3g} s, within the printed precision)",
+                )
+                t = grid
+            dt = float((t[-1] - t[0]) / (t.size - 1))
+            return ClockJudgement("uniform", t, dt, offset, jitter, notes)
     off = np.flatnonzero(deviation > JITTER_MAX * median)
     if off.size == 0:
         notes += (
@@ -190,6 +192,23 @@ def judge_clock(time_s, lines, label: str, *, quanta_s=0.0) -> ClockJudgement:
         f"(median {median:.6g} s, {steps[worst]:.6g} s before line {lines[worst + 1]}); "
         "ask for resampling (--resample DT, resample_dt_s) or fix the file"
     )
+
+
+def _uniform_grid(t, quanta, median: float):
+    """The uniform grid through the first and last stamp, if every stamp is on it.
+
+    A stamp is on the grid when it is within its own rounding plus that of the end
+    stamps (printed precision), or within ``GRID_RTOL`` of a step: steps that each pass
+    the tolerance can still add up to a drift (a jittered clock printed in whole
+    milliseconds), and then the stamps, not the grid, say when the samples were taken.
+    """
+    count = t.size
+    grid = t[0] + (t[-1] - t[0]) / (count - 1) * np.arange(count)
+    grid[-1] = t[-1]
+    allowed = np.maximum(
+        0.505 * (quanta + max(quanta[0], quanta[-1])), GRID_RTOL * median
+    ) + 8.0 * float(np.spacing(np.abs(t).max()))
+    return grid if np.all(np.abs(t - grid) <= allowed) else None
 
 
 def _check_increasing(t, steps, lines, label: str) -> None:
