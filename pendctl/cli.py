@@ -281,6 +281,8 @@ def _flight_from_args(args):
     flight = read_flight(
         args.flight, plane_azimuth_deg=args.plane_azimuth, resample_dt_s=args.resample
     )
+    for note in flight.notes:  # conversions and clock repairs, as recorded by the reader
+        _info(f"{args.flight}: {note}")
     if args.t_start is not None or args.t_end is not None:
         flight = flight.window(args.t_start, args.t_end)
     return flight

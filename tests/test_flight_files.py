@@ -100,6 +100,19 @@ def test_jittered_logger_clock_is_resampled_onto_its_median_step_with_a_warning(
     assert any("clock jitter" in note for note in flight.notes)
 
 
+def test_cli_prints_the_jitter_warning_as_one_line(tmp_path, capsys):
+    t = np.concatenate(([0.0], np.cumsum(np.random.default_rng(4).uniform(0.05, 0.052, 2400))))
+    cols = flight_columns(t)
+    del cols["altitude_ft"]
+    cols["v_down_air_fps"] = 0.3048 * cols["v_down_air_fps"]  # refused after the warning
+    path = write_csv(tmp_path / "arduino.csv", cols)
+    assert main(["identify", str(path), "--json", str(tmp_path / "x.json")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("pendctl: warning: ") and "clock jitter" in err[0]
+    assert err[-1].startswith("pendctl: error: ") and "steady descent" in err[-1]
+    assert sum("warning" in line for line in err) == 1
+
+
 @pytest.mark.parametrize("jitter", [1e-6, 5e-5])
 def test_clock_jitter_within_tolerance_is_uniform_without_warning(tmp_path, jitter):
     t = 0.1 * np.arange(601)

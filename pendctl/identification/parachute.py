@@ -143,7 +143,10 @@ def identify(
         flight = read_flight(flight)
     params = _resolve_params(flight, params)
     check_against_parameters(flight, params)
-    flight = for_model(flight)  # a high-rate record at the rate the model needs
+    model_flight = for_model(flight)  # a high-rate record at the rate the model needs
+    if model_flight is not flight and progress is not None:
+        progress(model_flight.notes[-1])
+    flight = model_flight
     free = tuple(free_aero) + (INITIAL_STATE_NAMES if estimate_initial_state else ())
     model, result, stages = fit_growing_horizon(
         flight, params, free, horizon_periods, max_step_s, settings, progress
