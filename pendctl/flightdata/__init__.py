@@ -3,39 +3,20 @@
 A flight is one CSV file (docs/flight-data.md): a header row, then one row per sample,
 comma-separated with ``.`` as decimal point. Internally everything is ft, s, rad:
 
-=====================  ======  ==========================================================
-column                 unit    meaning
-=====================  ======  ==========================================================
-``time_s``             s       sample time, strictly increasing, uniform spacing
-``theta_rad``          rad     swing angle in the plane of oscillation
-``v_down_air_fps``     ft/s    V_n3,air: CM velocity relative to the air, down positive
-``v_lat_air_fps``      ft/s    V_lat,air: magnitude of the horizontal air-relative velocity
-``wind_plane_fps``     ft/s    horizontal wind along n1 of the oscillation plane
-``wind_north_fps``,    ft/s    alternative to ``wind_plane_fps``, resolved with the plane
-``wind_east_fps``              azimuth (:func:`resolve_wind_to_plane`)
-``wind_down_fps``      ft/s    optional vertical wind, down positive (absent = unknown)
-``altitude_ft``        ft      optional altitude for density (absent = constant density)
-=====================  ======  ==========================================================
-
-SI files use ``_mps`` and ``_m`` for every dimensional column and are converted on
-read (1 ft = 0.3048 m exactly). Further columns are kept in :attr:`FlightData.extras`.
-An optional sidecar ``NAME.toml`` next to ``NAME.csv`` holds ``name``, ``n_chutes``,
-``plane_azimuth_deg``, ``rho_slug_ft3`` and a ``[params]`` table of Table 1/Table 2
-overrides. The plane azimuth convention is set out in :mod:`pendctl.flightdata.wind`.
-
-Modules
--------
-=========  ==================================================================
-record     :class:`FlightData` and its derived quantities (window, resample)
-reader     :func:`read_flight`, the strict CSV reader
-writer     :func:`write_flight`
-sidecar    the sidecar TOML: :func:`read_sidecar`, metadata checks, writing
-timebase   the sampling policy: uniform, jittered, gapped and epoch clocks
-plausib.   per-channel plausibility (:mod:`~pendctl.flightdata.plausibility`)
-units      column names, unit suffixes, the ft/m conversion, unit alternatives
-wind       north/east winds resolved into the oscillation plane
-errors     :class:`FlightDataError`, :class:`FlightDataWarning`
-=========  ==================================================================
+========================  ===============================================================
+record        :class:`FlightData` and its derived quantities (window, resample,
+              decimate)
+reader        :func:`read_flight`, the strict CSV reader (bulk parse of long files)
+writer        :func:`write_flight`
+sidecar       the sidecar TOML: :func:`read_sidecar`, metadata checks, writing
+timebase      the sampling policy: uniform, jittered, gapped and epoch clocks
+plausibility  per-channel plausibility: :func:`check_plausible`,
+              :func:`check_against_parameters`
+decimation    high-rate records at the rate the model needs
+units         column names, unit suffixes, the ft/m conversion, unit alternatives
+wind          north/east winds resolved into the oscillation plane
+errors        :class:`FlightDataError`, :class:`FlightDataWarning`
+============  ===============================================================
 
 Examples
 --------

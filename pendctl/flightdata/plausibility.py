@@ -96,8 +96,8 @@ def check_plausible(flight, where: str, *, kind: str = "parachute", names=None) 
     where : str
         The file and its lines, for the messages.
     kind : {"parachute", "pendulum"}
-        A pendulum record is checked for its time base, its swing rate and, when it has
-        the velocity channels, as a parachute.
+        A laboratory-pendulum record is checked for its time base, its swing rate and
+        ``|theta| <= 2 pi`` only.
     names : dict, optional
         Internal column name -> the file's column name, for the messages.
 

@@ -10,8 +10,9 @@ A record's clock is judged by its steps against their median (docs/flight-data.m
   the first and last stamp (within its rounding, or ``GRID_RTOL`` of a step). Stamps
   that deviate within that tolerance are replaced by the grid.
 - **jittered**: every step within ``JITTER_MAX`` (relative) of the median but some
-  beyond the tolerance (or the stamps drifting off the grid), as a free-running logger clock (50-52 ms steps): the record is
-  resampled onto its median step with a one-line warning stating the jitter.
+  beyond the tolerance (or the stamps drifting off the grid), as a free-running logger
+  clock (50-52 ms steps): the record is resampled onto its median step with a one-line
+  warning stating the jitter.
 - otherwise a **gap** (a step above ``1 + JITTER_MAX`` times the median), a misplaced
   stamp (below ``1 - JITTER_MAX``), a duplicated or a reversed stamp is an error naming
   the line, unless the caller asks for resampling onto a step of their choice.
