@@ -458,3 +458,14 @@ def test_fuzz_classes_no_valid_refused_no_wrong_accepted_every_refusal_named(tmp
     counts, undetectable, problems = fuzz.run(picked, tmp_path)
     assert not problems, problems
     assert counts["clean refusals"] > 0 and counts["correct acceptances"] > 0
+
+
+def test_sidecar_with_a_bom_is_read_and_a_non_utf8_one_is_named_by_line(tmp_path):
+    path = write_csv(tmp_path / "flt.csv", uniform_columns(duration_s=120.0))
+    sidecar = path.with_suffix(".toml")
+    sidecar.write_bytes(b"\xef\xbb\xbfn_chutes = 3\nname = 'drop'\n")
+    flight = read_flight(path)
+    assert flight.n_chutes == 3 and flight.name == "drop"
+    sidecar.write_bytes(b"n_chutes = 3\nname = 'dr\xffop'\n")
+    with pytest.raises(FlightDataError, match=r"flt.toml: line 2: .*not UTF-8 text \(byte 23: 0xff\)"):
+        read_flight(path)
