@@ -467,5 +467,6 @@ def test_sidecar_with_a_bom_is_read_and_a_non_utf8_one_is_named_by_line(tmp_path
     flight = read_flight(path)
     assert flight.n_chutes == 3 and flight.name == "drop"
     sidecar.write_bytes(b"n_chutes = 3\nname = 'dr\xffop'\n")
-    with pytest.raises(FlightDataError, match=r"flt.toml: line 2: .*not UTF-8 text \(byte 23: 0xff\)"):
+    expected = r"flt.toml: line 2: .*not UTF-8 text \(byte 23: 0xff\)"
+    with pytest.raises(FlightDataError, match=expected):
         read_flight(path)
