@@ -11,7 +11,7 @@ The console entry points (docs/cli.md):
 0.3
 """
 
-from .analysis import analyze
+from .analysis import analyze, describing_function_loop, transfer_function
 from .diagnosis.api import diagnose
 from .flightdata import FlightData, FlightDataError, read_flight, write_flight
 from .identification.parachute import identify, predict
@@ -37,6 +37,8 @@ __all__ = [
     "identify",
     "predict",
     "analyze",
+    "transfer_function",
+    "describing_function_loop",
     "diagnose",
     "__version__",
 ]

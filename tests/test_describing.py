@@ -157,13 +157,15 @@ def test_saturation_agrees_with_python_control_and_closed_form():
     assert rel_err(ours, saturation_df(A)) < 1e-8
     assert np.max(np.abs(ours.imag)) < 1e-15
     # same phase samples as python-control's time-series quadrature: identical numbers
-    ours_100 = describing_function(F, A, num_points=100)
+    ours_100 = describing_function(F, A, num_points=100, try_method=False)
     assert np.max(np.abs(ours_100 - ct.describing_function(F, A, try_method=False))) < 1e-13
 
 
 def test_backlash_agrees_with_python_control():
     A = np.array([0.55, 0.8, 1.3, 2.0, 5.0])
-    ours = describing_function(ct.friction_backlash_nonlinearity(1.0), A, num_points=4096)
+    ours = describing_function(
+        ct.friction_backlash_nonlinearity(1.0), A, num_points=4096, try_method=False
+    )
     assert rel_err(ours, ct.describing_function(ct.friction_backlash_nonlinearity(1.0), A)) < 5e-7
     # python-control's numeric path, one amplitude at a time (it carries the state across
     # amplitudes otherwise): the same samples of the settled cycle give the same numbers
@@ -177,7 +179,7 @@ def test_backlash_agrees_with_python_control():
 def test_relay_with_hysteresis_agrees_with_python_control():
     F = ct.relay_hysteresis_nonlinearity(1.0, 0.5)
     A = np.array([0.6, 1.0, 2.0])
-    ours = describing_function(F, A, num_points=4096)
+    ours = describing_function(F, A, num_points=4096, try_method=False)
     # a jump in q: the rectangle rule converges as 1/M only
     assert rel_err(ours, ct.describing_function(F, A)) < 1e-3
 

@@ -19,16 +19,19 @@ import importlib
 
 from .continuation import ContinuationResult, HopfPoint, continue_limit_cycle, hopf_point
 from .describing import (
+    DescribingFunctionLoop,
     DescribingFunctionResponse,
     LimitCyclePrediction,
     NonlinearElement,
     analytic_limit_cycle,
     cubic_describing_function,
     describing_function,
+    describing_function_loop,
     describing_function_response,
     parachute_describing_function,
     parachute_linear_part,
     parachute_nonlinearity,
+    transfer_function,
 )
 from .limit_cycle import (
     LimitCycle,
@@ -74,6 +77,9 @@ __all__ = [
     "parachute_describing_function",
     "parachute_nonlinearity",
     "parachute_linear_part",
+    "transfer_function",
+    "describing_function_loop",
+    "DescribingFunctionLoop",
     "analytic_limit_cycle",
     "cubic_describing_function",
     "NonlinearElement",

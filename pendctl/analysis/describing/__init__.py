@@ -18,14 +18,21 @@ and N(A, omega) = (b1 + j a1) / A, so that q1(t) = Im(A N e^{j omega t}).
 
 Modules, generic first; only :mod:`.parachute` knows the parachute parameters:
 
-* :mod:`.elements` -- the nonlinear elements (memoryless, with memory, with dynamics);
+* :mod:`.elements` -- the nonlinear elements (memoryless, with memory, with dynamics) and
+  their python-control view at a fixed frequency;
+* :mod:`.quadrature` -- the adaptive phase quadrature, split at the switching points;
 * :mod:`.fourier` -- Fourier coefficients of the element output and N(A, omega);
 * :mod:`.harmonic_balance` -- the loop residual 1 + G N, its roots, Loeb's criterion and
   :class:`LimitCyclePrediction`;
 * :mod:`.response` -- :func:`describing_function_response` and the plotted
   :class:`DescribingFunctionResponse`;
-* :mod:`.parachute` -- the Eq. 14 element and linear part, their closed forms and
+* :mod:`.parachute` -- the Eq. 14 element and linear part G(s) (:func:`transfer_function`,
+  also ``pendctl.transfer_function``), their closed forms and
   :func:`parachute_describing_function`.
+
+python-control interop runs both ways: pendctl takes python-control's nonlinearities (and
+uses their own ``describing_function`` method), and python-control takes pendctl's
+elements, a rate-dependent one through ``element.at_frequency(omega)``.
 
 Examples
 --------
@@ -38,27 +45,34 @@ Examples
 
 from __future__ import annotations
 
-from .elements import DynamicElement, NonlinearElement, as_element
+from .elements import DynamicElement, FrozenFrequencyElement, NonlinearElement, as_element
 from .fourier import describing_function, fourier_coefficients
 from .harmonic_balance import LimitCyclePrediction, loeb_determinant
 from .parachute import (
+    DescribingFunctionLoop,
     analytic_limit_cycle,
     cubic_describing_function,
+    describing_function_loop,
     parachute_describing_function,
     parachute_linear_part,
     parachute_nonlinearity,
+    transfer_function,
 )
 from .response import DescribingFunctionResponse, describing_function_response
 
 __all__ = [
     "NonlinearElement",
     "DynamicElement",
+    "FrozenFrequencyElement",
     "as_element",
     "fourier_coefficients",
     "describing_function",
     "cubic_describing_function",
     "parachute_nonlinearity",
+    "transfer_function",
     "parachute_linear_part",
+    "DescribingFunctionLoop",
+    "describing_function_loop",
     "analytic_limit_cycle",
     "loeb_determinant",
     "LimitCyclePrediction",

@@ -165,10 +165,12 @@ def _grade(H, element, points, num_points, settle, loeb_step=1e-4):
     """LimitCyclePrediction (Loeb, harmonics) at each (A, omega) of ``points``."""
     residual = _loop_residual(H, element, num_points, settle)
     orders = (1,) + _HARMONIC_ORDERS
-    m = max(num_points or element.num_points or 0, 4 * max(orders) + 1)
+    m = num_points or element.num_points
+    m = None if m is None else max(m, 4 * max(orders) + 1)  # None: adaptive quadrature
+    numeric = {key: value for key, value in settle.items() if key != "try_method"}
 
     def harmonics(a, w):
-        return fourier_coefficients(element, a, w, orders, num_points=m, **settle)
+        return fourier_coefficients(element, a, w, orders, num_points=m, **numeric)
 
     return [_prediction(H, residual, harmonics, a, w, loeb_step) for a, w in points]
 

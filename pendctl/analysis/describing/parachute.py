@@ -11,16 +11,24 @@ cycle theta = A sin(omega t) is a root of 1 + G(j omega) N(A, omega) = 0. This m
 builds G and n from a parameter set (:func:`pendctl.models.rotational_coefficients`), gives
 the closed forms of the cubic-truncated element and runs the analysis of Fig. 14
 (:func:`parachute_describing_function`).
+
+For python-control, :func:`describing_function_loop` gives the pair ``(G, n)``, also as
+``pendctl.transfer_function`` (G alone) and ``pendctl.describing_function_loop``; n depends
+on theta_dot, so python-control takes it at a fixed frequency, ``n.at_frequency(omega)``::
+
+    G, n = pendctl.describing_function_loop("cdt311")
+    ct.describing_function_response(G, n.at_frequency(0.4557), A, omega)
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from ...models import RotationalCoefficients, rotational_coefficients
-from ...params import Parameters
+from ...params import as_parameters
 from .elements import NonlinearElement
 from .harmonic_balance import _check_range, _grade
 from .response import describing_function_response
@@ -28,19 +36,20 @@ from .response import describing_function_response
 __all__ = [
     "cubic_describing_function",
     "parachute_nonlinearity",
+    "transfer_function",
     "parachute_linear_part",
+    "DescribingFunctionLoop",
+    "describing_function_loop",
     "analytic_limit_cycle",
     "parachute_describing_function",
 ]
 
 
 def _rotational(params_or_coefficients, eq11_sign=False) -> RotationalCoefficients:
-    """The Eq. 14 coefficients of a parameter set, or the coefficients themselves."""
+    """The Eq. 14 coefficients of a parameter set (object, preset name or TOML path)."""
     if isinstance(params_or_coefficients, RotationalCoefficients):
         return params_or_coefficients
-    if not isinstance(params_or_coefficients, Parameters):
-        raise ValueError("params: expected a Parameters or RotationalCoefficients object")
-    return rotational_coefficients(params_or_coefficients, eq11_sign)
+    return rotational_coefficients(as_parameters(params_or_coefficients), eq11_sign)
 
 
 def cubic_describing_function(A, omega, *, k_s2=0.0, K3=1.0, tau_s=0.0):
@@ -102,15 +111,74 @@ def parachute_nonlinearity(params, full_sin=True, eq11_sign=False) -> NonlinearE
     return NonlinearElement(func, uses_rate=True, num_points=64, name=name)
 
 
-def parachute_linear_part(params, eq11_sign=False):
-    """G(s) = 1/(s^2 + b s + k1) of Eq. 14 as a :class:`control.TransferFunction`.
+def transfer_function(params, eq11_sign=False):
+    """G(s) = theta(s) / M(s) = 1/(s^2 + b s + k1): the linear part of Eq. 14.
 
-    The loop is closed as theta = G(s) (-q), so the characteristic equation is 1 + G N = 0.
+    The rotational model linearised about the vertical, from an angular-acceleration input
+    M (``moment_rad_s2``, rad/s^2, the input of :func:`pendctl.models.rotational_iosys`) to
+    ``theta_rad``; the nonlinear part n has no linear term, so G is also the linear part of
+    the describing-function loop, closed as theta = G(s) (-q), with 1 + G N = 0.
+
+    Parameters
+    ----------
+    params : Parameters, str or path
+        Parameter set, preset name or TOML file (or the Eq. 14 coefficients).
+    eq11_sign : bool
+        The printed Eq. 11 sign of the unsteady term.
+
+    Returns
+    -------
+    control.TransferFunction
+
+    Examples
+    --------
+    >>> import pendctl
+    >>> G = pendctl.transfer_function("cdt311")
+    >>> G.input_labels, G.output_labels
+    (['moment_rad_s2'], ['theta_rad'])
     """
     import control as ct
 
     co = _rotational(params, eq11_sign)
-    return ct.tf([1.0], [1.0, co.b, co.k1], inputs="minus_q", outputs="theta_rad", name="G")
+    return ct.tf([1.0], [1.0, co.b, co.k1], inputs="moment_rad_s2", outputs="theta_rad", name="G")
+
+
+# The name under which G was first published.
+parachute_linear_part = transfer_function
+
+
+class DescribingFunctionLoop(NamedTuple):
+    """The loop of Fig. 13 in python-control's terms: ``H, F = loop``.
+
+    Attributes
+    ----------
+    G : control.TransferFunction
+        The linear part, :func:`transfer_function`.
+    n : NonlinearElement
+        The nonlinear part in the negative feedback path, :func:`parachute_nonlinearity`;
+        ``n.at_frequency(omega)`` for python-control.
+    """
+
+    G: Any
+    n: NonlinearElement
+
+
+def describing_function_loop(params, full_sin=True, eq11_sign=False) -> DescribingFunctionLoop:
+    """G(s) and n(theta, theta_dot) of Eq. 14, ready for a describing-function analysis.
+
+    Parameters are those of :func:`parachute_nonlinearity`.
+
+    Examples
+    --------
+    >>> import control as ct, numpy as np, pendctl
+    >>> G, n = pendctl.describing_function_loop("cdt311")
+    >>> resp = ct.describing_function_response(
+    ...     G, n.at_frequency(0.45567), np.linspace(0.2, 0.36, 9), np.linspace(0.2, 1, 200))
+    >>> [(round(float(a), 4), round(float(w), 4)) for a, w in resp]
+    [(0.3095, 0.4557)]
+    """
+    co = _rotational(params, eq11_sign)
+    return DescribingFunctionLoop(transfer_function(co), parachute_nonlinearity(co, full_sin))
 
 
 def analytic_limit_cycle(params, eq11_sign=False):
@@ -200,7 +268,7 @@ def parachute_describing_function(
         omega_range = (0.25 * math.sqrt(co.k1), 4.0 * math.sqrt(co.k1))
     omega_range = _check_range("omega_range", omega_range)
     A_range = _check_range("A_range", A_range)
-    G = parachute_linear_part(co)
+    G = transfer_function(co)
     element = parachute_nonlinearity(co, full_sin=full_sin)
     A = np.linspace(0.20, 0.36, 9) if A is None else A
     omega = np.linspace(omega_range[0], omega_range[1], 300) if omega is None else omega

@@ -289,6 +289,7 @@ def describing_function_response(
     dedup_rtol=1e-6,
     loeb_step=1e-4,
     analytic=None,
+    try_method=True,
     **settle,
 ):
     """Describing-function analysis of H with the element F in its negative feedback path.
@@ -314,13 +315,17 @@ def describing_function_response(
     seed_grid : (int, int)
         Seed grid size in A and omega (log-spaced).
     num_points : int, optional
-        Phase samples per period of the DF.
+        Phase samples per period of the DF (default: adaptive, see
+        :func:`~pendctl.analysis.describing.describing_function`).
     residual_tol, dedup_rtol, loeb_step : float
         Acceptance of a root, duplicate merging, relative step of the Loeb differences.
     analytic : list of (A, omega), optional
         Closed-form solutions to grade and keep alongside (used by the parachute analysis).
+    try_method : bool
+        Use the nonlinearity's own ``describing_function`` method for N if it has one.
     **settle
-        ``settle_periods``, ``max_periods``, ``settle_rtol`` for elements with memory.
+        ``rtol`` of the adaptive quadrature; ``settle_periods``, ``max_periods``,
+        ``settle_rtol`` for elements with memory.
 
     Returns
     -------
@@ -331,10 +336,9 @@ def describing_function_response(
     >>> import control as ct
     >>> H = ct.tf([8], [1, 2, 2, 1])
     >>> resp = describing_function_response(
-    ...     H, ct.saturation_nonlinearity(1), np.linspace(1, 4, 10), np.linspace(0.5, 3, 50),
-    ...     num_points=4096)
-    >>> [(round(a, 4), round(w, 6)) for a, w in resp]   # N(A) = 3/8 at omega = sqrt(2)
-    [(3.344, 1.414214)]
+    ...     H, ct.saturation_nonlinearity(1), np.linspace(1, 4, 10), np.linspace(0.5, 3, 50))
+    >>> [(round(a, 6), round(w, 9)) for a, w in resp]   # N(A) = 3/8 at omega = sqrt(2)
+    [(3.343999, 1.414213562)]
     >>> resp.stable
     True
     """
@@ -354,6 +358,7 @@ def describing_function_response(
     omega_range = _check_range(
         "omega_range", omega_range if omega_range is not None else (omega.min(), omega.max())
     )
+    settle["try_method"] = bool(try_method)
     seed_grid = tuple(int(n) for n in seed_grid)
     if len(seed_grid) != 2 or min(seed_grid) < 2:
         raise ValueError("seed_grid: need two sizes >= 2")
