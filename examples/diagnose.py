@@ -45,7 +45,7 @@ def main(argv=None):
         import matplotlib
 
         matplotlib.use("Agg")
-        result.plot().savefig(args.plot, dpi=100, bbox_inches="tight")
+        result.plot().figure.savefig(args.plot, dpi=100, bbox_inches="tight")
         print(f"figure = {args.plot}")
 
 

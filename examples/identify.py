@@ -45,7 +45,7 @@ def main(argv=None):
         import matplotlib
 
         matplotlib.use("Agg")
-        est.plot(title="identified model vs flight").savefig(args.plot, dpi=100)
+        est.plot(title="identified model vs flight").figure.savefig(args.plot, dpi=100)
         print(f"figure = {args.plot}")
 
 

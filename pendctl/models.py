@@ -32,11 +32,15 @@ from .aero import unsteady_sign
 from .core.arguments import renamed_arguments
 from .model import planar as K
 from .model.outputs import canopy_angle_of_attack, measured_outputs
-from .params import G_FTPS2, Parameters
+from .params import G_FTPS2, Parameters, parameter_set_argument
 
 __all__ = [
     "FULL_STATES",
     "ROT_STATES",
+    "FULL_INPUTS",
+    "FULL_OUTPUTS",
+    "ROT_INPUTS",
+    "ROT_OUTPUTS",
     "pack_params",
     "RotationalCoefficients",
     "rotational_coefficients",
@@ -50,8 +54,14 @@ __all__ = [
 
 FULL_STATES = K.FULL_STATES
 ROT_STATES = K.ROT_STATES
+# Signal names of the python-control adapters (and of SimulationResult.to_control()).
+FULL_INPUTS = ("wind_x_fps", "wind_z_fps")
+FULL_OUTPUTS = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
+ROT_INPUTS = ("moment_rad_s2",)
+ROT_OUTPUTS = ("theta_rad",)
 
 
+@parameter_set_argument()
 def pack_params(params: Parameters, eq11_sign: bool = False, altitude0_ft: float = 0.0):
     """The compiled models' parameter row (layout ``pendctl.model.planar.P_*``)."""
     P = np.empty(K.N_P)
@@ -123,6 +133,7 @@ class RotationalCoefficients:
         return {k: float(getattr(self, k)) for k in ("b", "k1", "k2", "a1", "a2", "a3")}
 
 
+@parameter_set_argument()
 def rotational_coefficients(params: Parameters, eq11_sign: bool = False) -> RotationalCoefficients:
     """Coefficients of the Eq. 14 split and Eq. 19 for ``params`` (pinned sign by default).
 
@@ -157,6 +168,7 @@ def rotational_coefficients(params: Parameters, eq11_sign: bool = False) -> Rota
     )
 
 
+@parameter_set_argument()
 def full_rhs(t, state, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0, eq11_sign=False):
     """ds/dt of the full model at one state (the compiled right-hand side, called once)."""
     out = np.empty(6)
@@ -168,6 +180,7 @@ def full_rhs(t, state, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0, eq11_
     return out
 
 
+@parameter_set_argument()
 def rotational_rhs(t, state, params: Parameters, eq11_sign=False):
     """d(theta, theta_dot)/dt of the rotational model at one state."""
     out = np.empty(2)
@@ -178,6 +191,7 @@ def rotational_rhs(t, state, params: Parameters, eq11_sign=False):
     return out
 
 
+@parameter_set_argument()
 def air_relative(states, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0):
     """Measured outputs and aerodynamic angles from full-model states (vectorised).
 
@@ -197,6 +211,7 @@ def air_relative(states, params: Parameters, wind_x_fps=0.0, wind_z_fps=0.0):
 
 
 @renamed_arguments(theta0="theta0_rad", theta_dot0="theta_dot0_rad_s")
+@parameter_set_argument()
 def steady_descent_state(
     params: Parameters, theta0_rad=0.0, theta_dot0_rad_s=0.0, wind_x_fps=0.0
 ) -> np.ndarray:
@@ -204,6 +219,7 @@ def steady_descent_state(
     return np.array([0.0, 0.0, wind_x_fps, params.V_ss_fps, theta0_rad, theta_dot0_rad_s])
 
 
+@parameter_set_argument()
 def full_iosys(params: Parameters, eq11_sign: bool = False, name: str = "pendulum_full"):
     """The full model as a :class:`control.NonlinearIOSystem`.
 
@@ -237,13 +253,14 @@ def full_iosys(params: Parameters, eq11_sign: bool = False, name: str = "pendulu
     return ct.nlsys(
         updfcn,
         outfcn,
-        inputs=["wind_x_fps", "wind_z_fps"],
+        inputs=list(FULL_INPUTS),
         states=list(FULL_STATES),
-        outputs=["theta_rad", "v_down_air_fps", "v_lat_air_fps"],
+        outputs=list(FULL_OUTPUTS),
         name=name,
     )
 
 
+@parameter_set_argument()
 def rotational_iosys(params: Parameters, eq11_sign: bool = False, name="pendulum_rotational"):
     """The rotational model as a :class:`control.NonlinearIOSystem`.
 
@@ -265,13 +282,14 @@ def rotational_iosys(params: Parameters, eq11_sign: bool = False, name="pendulum
     return ct.nlsys(
         updfcn,
         lambda t, x, u, _p: np.array([x[0]]),
-        inputs=["moment_rad_s2"],
+        inputs=list(ROT_INPUTS),
         states=list(ROT_STATES),
-        outputs=["theta_rad"],
+        outputs=list(ROT_OUTPUTS),
         name=name,
     )
 
 
+@parameter_set_argument()
 def natural_frequency_rad_s(params: Parameters) -> float:
     """Small-amplitude frequency sqrt(k1) of the rotational model, rad/s (NaN if k1 <= 0)."""
     k1 = rotational_coefficients(params).k1

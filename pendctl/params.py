@@ -18,6 +18,8 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import functools
+import inspect
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +45,7 @@ __all__ = [
     "preset",
     "PRESETS",
     "as_parameters",
+    "parameter_set_argument",
     "load_toml",
     "save_toml",
 ]
@@ -306,6 +309,44 @@ def as_parameters(params, name: str = "params") -> Parameters:
         f"{name}: expected a Parameters object, a preset name ({', '.join(PRESETS)}) or a "
         f"TOML file, got {type(params).__name__}"
     )
+
+
+def parameter_set_argument(argument: str = "params", optional: bool = False):
+    """Decorator: the argument ``argument`` takes any form :func:`as_parameters` accepts.
+
+    The wrapped function receives a :class:`Parameters`; with ``optional``, None passes
+    through. The wrapper carries ``parameter_set_argument = argument``, which the API test
+    uses to check that every public entry point with a parameter set accepts a preset name.
+
+    Examples
+    --------
+    >>> @parameter_set_argument()
+    ... def mass(params):
+    ...     return params.mass_slug
+    >>> mass("cdt311") == mass(preset("cdt311"))
+    True
+    """
+
+    def decorate(func):
+        names = list(inspect.signature(func).parameters)
+        position = names.index(argument)
+
+        @functools.wraps(func)
+        def wrapper(*args, **kwargs):
+            if len(args) > position:
+                value = args[position]
+                if not (optional and value is None):
+                    args = (
+                        args[:position] + (as_parameters(value, argument),) + args[position + 1 :]
+                    )
+            elif argument in kwargs and not (optional and kwargs[argument] is None):
+                kwargs[argument] = as_parameters(kwargs[argument], argument)
+            return func(*args, **kwargs)
+
+        wrapper.parameter_set_argument = argument
+        return wrapper
+
+    return decorate
 
 
 def load_toml(path) -> Parameters:

@@ -27,6 +27,7 @@ import numpy as np
 from .aero import TabulatedAero
 from .core.arguments import check_keywords, renamed_arguments
 from .core.oscillation import oscillation_amplitude, oscillation_period
+from .core.plotting import control_plot, panel_axes
 from .core.validation import require_finite, require_finite_array
 from .model.augmented import AUGMENTED
 from .model.formulas import (
@@ -35,9 +36,18 @@ from .model.formulas import (
     steady_descent_pressure,
 )
 from .model.integrator import integrate_batch
+from .model.outputs import measured_outputs
 from .model.planar import FULL, P_CA0, P_CNAD, P_VSS, ROTATIONAL, PlanarModel, planar_aux
-from .models import air_relative, pack_params, rotational_coefficients
-from .params import Parameters, as_parameters
+from .models import (
+    FULL_INPUTS,
+    FULL_OUTPUTS,
+    ROT_INPUTS,
+    ROT_OUTPUTS,
+    air_relative,
+    pack_params,
+    rotational_coefficients,
+)
+from .params import Parameters, as_parameters, parameter_set_argument
 
 __all__ = [
     "Wind",
@@ -428,8 +438,8 @@ class SimulationResult:
             cols["altitude_ft"] = self.altitude_ft
         return cols
 
-    def to_dataframe(self):
-        """A pandas DataFrame of time, states and outputs (true values, no noise)."""
+    def to_pandas(self):
+        """A pandas DataFrame of time, states and outputs (true values, no noise) and winds."""
         import pandas as pd
 
         data = {"time_s": self.time_s}
@@ -439,12 +449,40 @@ class SimulationResult:
         data["wind_down_fps"] = self.wind_down_fps
         return pd.DataFrame(data)
 
-    def plot(self, ax=None):
-        """theta and alpha against time; returns the matplotlib axes."""
-        import matplotlib.pyplot as plt
+    to_dataframe = to_pandas  # the first name of to_pandas
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(8, 3.5))
+    def to_control(self):
+        """The run as a :class:`control.TimeResponseData`, labelled as the model's iosys.
+
+        States (n_states, N), outputs and inputs as :func:`pendctl.models.full_iosys` (inputs
+        the winds ``wind_x_fps, wind_z_fps``, outputs ``theta_rad, v_down_air_fps,
+        v_lat_air_fps``) or :func:`~pendctl.models.rotational_iosys` (input ``moment_rad_s2``,
+        zero; output ``theta_rad``) names them; true values, without measurement noise.
+        ``.to_pandas()`` of it is python-control's table.
+
+        Examples
+        --------
+        >>> import pendctl
+        >>> r = pendctl.simulate("cdt311", duration_s=10.0).to_control()
+        >>> r.input_labels, r.states.shape
+        (['wind_x_fps', 'wind_z_fps'], (6, 101))
+        """
+        winds = np.vstack([self.wind_plane_fps, self.wind_down_fps])
+        return _time_response(self, self.states.T, self.outputs, winds, self.params.name)
+
+    def plot(self, ax=None):
+        """theta and alpha against time.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (a new figure if None).
+
+        Returns
+        -------
+        control.ControlPlot
+        """
+        (ax,) = panel_axes(ax, figsize=(8, 3.5)).flat
         ax.plot(self.time_s, np.degrees(self.theta_rad), label="theta (swing angle)")
         ax.plot(self.time_s, np.degrees(self.outputs["alpha_rad"]), lw=0.8, label="alpha")
         ax.set_xlabel("time [s]")
@@ -452,7 +490,7 @@ class SimulationResult:
         ax.set_title(f"{self.params.name}: {self.model} model")
         ax.legend(loc="upper right")
         ax.grid(True, alpha=0.3)
-        return ax
+        return control_plot(ax)
 
     def __repr__(self):
         return (
@@ -463,12 +501,19 @@ class SimulationResult:
 
 @dataclass
 class BatchResult:
-    """A batch of trajectories: ``states`` has shape (B, n_time, n_states)."""
+    """A batch of trajectories: ``states`` has shape (B, n_time, n_states).
+
+    ``wind_plane_fps`` and ``wind_down_fps`` are the winds on ``time_s`` (the same for every
+    trajectory; zeros for the rotational model).
+    """
 
     time_s: np.ndarray
     states: np.ndarray
     state_names: tuple
     model: str
+    wind_plane_fps: np.ndarray | None = None
+    wind_down_fps: np.ndarray | None = None
+    name: str = "batch"
 
     def __len__(self):
         return self.states.shape[0]
@@ -480,10 +525,64 @@ class BatchResult:
     def theta_rad(self):
         return self.channel("theta_rad")
 
+    def to_control(self):
+        """The batch as a multi-trace :class:`control.TimeResponseData` (one trace a run).
+
+        Labels as :meth:`SimulationResult.to_control`; states (n_states, B, N), outputs
+        (n_outputs, B, N), inputs (n_inputs, B, N); ``trace_labels`` ``run 0``, ``run 1``, ...
+        """
+        B, N = self.states.shape[:2]
+        zeros = np.zeros(N)
+        wx = zeros if self.wind_plane_fps is None else self.wind_plane_fps
+        wz = zeros if self.wind_down_fps is None else self.wind_down_fps
+        winds = np.broadcast_to(np.vstack([wx, wz])[:, None, :], (2, B, N))
+        states = np.moveaxis(self.states, 2, 0)
+        if self.model == "rotational":
+            outputs = {"theta_rad": states[self.state_names.index("theta_rad")]}
+        else:
+            u, w, th = (states[self.state_names.index(k)] for k in ("u_fps", "w_fps", "theta_rad"))
+            outputs = dict(
+                zip(FULL_OUTPUTS, measured_outputs(u, w, th, winds[0], winds[1]), strict=True)
+            )
+        return _time_response(
+            self, states, outputs, winds, self.name, [f"run {i}" for i in range(B)]
+        )
+
+    def to_pandas(self):
+        """python-control's long table of :meth:`to_control`: a ``trace`` column, then signals."""
+        return self.to_control().to_pandas()
+
+
+def _time_response(result, states, outputs, winds, name, trace_labels=None):
+    """TimeResponseData of a run or a batch, labelled as the model's python-control adapter."""
+    import control as ct
+
+    rotational = result.model == "rotational"
+    input_labels = ROT_INPUTS if rotational else FULL_INPUTS
+    output_labels = ROT_OUTPUTS if rotational else FULL_OUTPUTS
+    inputs = np.zeros((1,) + winds.shape[1:]) if rotational else winds
+    return ct.TimeResponseData(
+        result.time_s,
+        np.stack([np.asarray(outputs[k]) for k in output_labels]),
+        states,
+        inputs,
+        output_labels=list(output_labels),
+        state_labels=list(result.state_names),
+        input_labels=list(input_labels),
+        title=f"{name}: {result.model} model",
+        multi_trace=trace_labels is not None,
+        trace_labels=trace_labels,
+        # python-control's names for a response from an initial state under given inputs
+        trace_types=None if trace_labels is None else ["forced"] * len(trace_labels),
+        sysname=f"pendulum_{result.model}",
+        issiso=False,
+    )
+
 
 @renamed_arguments(
     duration="duration_s", theta0="theta0_rad", theta_dot0="theta_dot0_rad_s", dt="dt_s"
 )
+@parameter_set_argument()
 def simulate(
     params: Parameters,
     model: str = "full",
@@ -628,6 +727,7 @@ def _check_domain(sim: Simulator, states: np.ndarray) -> None:
 
 
 @renamed_arguments(duration="duration_s", dt="dt_s")
+@parameter_set_argument()
 def simulate_batch(
     params: Parameters,
     initial_states,
@@ -664,4 +764,9 @@ def simulate_batch(
     sim = Simulator(params, model, duration_s, dt_s, **setup)
     S0 = np.atleast_2d(np.asarray(initial_states, dtype=float))
     P = sim.pack(aero_matrix, batch=S0.shape[0])
-    return BatchResult(sim.time_s, sim.run(P, S0), sim.state_names, model)
+    if model == "full":
+        wx, wz = (np.asarray(w, dtype=float) for w in sim.wind.at(sim.time_s))
+    else:
+        wx = wz = np.zeros_like(sim.time_s)
+    states = sim.run(P, S0)
+    return BatchResult(sim.time_s, states, sim.state_names, model, wx, wz, sim.params.name)

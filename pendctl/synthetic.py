@@ -44,7 +44,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .flightdata import FlightData, resolve_wind_to_plane
-from .params import Parameters, preset
+from .params import Parameters, parameter_set_argument, preset
 from .simulation import Wind, simulate
 
 __all__ = ["FlightRecipe", "RECIPES", "synthetic_flight", "wind_north_east"]
@@ -114,6 +114,7 @@ def wind_north_east(recipe: FlightRecipe, rng, time_s):
     return speed * np.cos(heading) + gn, speed * np.sin(heading) + ge
 
 
+@parameter_set_argument(optional=True)
 def synthetic_flight(
     name: str = "cdt311", seed: int | None = None, params: Parameters | None = None, **changes
 ) -> FlightData:

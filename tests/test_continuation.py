@@ -149,5 +149,5 @@ def test_bad_input_and_plot(branch):
     import matplotlib
 
     matplotlib.use("Agg")
-    ax = branch.plot()
+    ax = branch.plot().axes[0, 0]
     assert "CN_alphadot" in ax.get_xlabel() and "amplitude" in ax.get_ylabel()

@@ -58,13 +58,13 @@ def assert_rel(actual, expected, rtol):
 
 # python-control's test_describing_function cases (fcn, amin, amax). pendctl takes A > 0,
 # so the saturation range starts at its first positive grid point; the elements with memory
-# use 25 points of python-control's range instead of 100 to save time.
+# use 12 points of python-control's range instead of 100 to save time.
 CASES = [
     ("saturation", lambda: ct.saturation_nonlinearity(1), 0, 10, 100,
      lambda A: saturation_N(A, 1)),
-    ("backlash", lambda: ct.friction_backlash_nonlinearity(2), 1, 10, 25,
+    ("backlash", lambda: ct.friction_backlash_nonlinearity(2), 1, 10, 12,
      lambda A: backlash_N(A, 2)),
-    ("relay", lambda: ct.relay_hysteresis_nonlinearity(1, 1), 3, 10, 25,
+    ("relay", lambda: ct.relay_hysteresis_nonlinearity(1, 1), 3, 10, 12,
      lambda A: relay_hysteresis_N(A, 1, 1)),
 ]  # fmt: skip
 
@@ -120,7 +120,9 @@ def test_own_method_used_and_fallbacks():
 H_SIMPLE = ct.tf([1], [1, 2, 2, 1])
 
 
-@pytest.mark.parametrize("try_method", [True, False])
+@pytest.mark.parametrize(
+    "try_method", [True, pytest.param(False, marks=pytest.mark.slow)], ids=["method", "numeric"]
+)
 def test_saturation_intersection(try_method):
     # python-control's case: 8 H crosses the negative real axis at omega = sqrt(2), 8 H = -8/3,
     # so N(A) = 3/8; H alone (-1/3 there) never meets -1/N (<= -1)

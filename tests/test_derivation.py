@@ -429,7 +429,7 @@ def test_latex_helpers_show_the_derived_signs():
 # ------------------------------------------------------------------------ bad input
 def test_bad_input_raises_value_error():
     with pytest.raises(ValueError, match="params"):
-        d.full_rhs_function("cdt311")
+        d.full_rhs_function(5)  # a preset name is a parameter set; a number is not
     with pytest.raises(ValueError, match="state"):
         d.rotational_rhs_function(preset("cdt311"))(0.0, [0.1, 0.2, 0.3])
     with pytest.raises(ValueError, match="form"):

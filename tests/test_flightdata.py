@@ -591,7 +591,7 @@ def test_to_dataframe_and_repr():
 
 
 def test_plot_has_labelled_axes():
-    axes = full_flight(n=200).plot()
+    axes = full_flight(n=200).plot().axes[:, 0]
     assert len(axes) == 3
     assert axes[0].get_ylabel() == "swing angle (deg)"
     assert axes[-1].get_xlabel() == "time (s)"

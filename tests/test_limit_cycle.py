@@ -261,5 +261,5 @@ def test_to_dict_and_plot(cycles):
     import matplotlib
 
     matplotlib.use("Agg")
-    ax = lc.plot()
+    ax = lc.plot().axes[0, 0]
     assert ax.get_xlabel() == "theta [rad]" and ax.get_ylabel() == "theta_dot [rad/s]"

@@ -337,7 +337,7 @@ def test_cdt311_json_and_plot(cdt311):
     assert d["paper_claim_holds"] is False and d["periodic_orbit_certified"] is True
     assert d["trapping_level"] == pytest.approx(an.trapping_level)
     assert len(d["counterexample"]) == 2
-    ax = an.plot(trajectory=np.array([[0.3, 0.0], [0.0, 0.1], [-0.3, 0.0]]))
+    ax = an.plot(trajectory=np.array([[0.3, 0.0], [0.0, 0.1], [-0.3, 0.0]])).axes[0, 0]
     assert ax.get_xlabel() == "theta [rad]" and ax.get_ylabel() == "theta_dot [rad/s]"
     assert len(ax.get_legend().get_texts()) >= 3
 

@@ -198,7 +198,7 @@ def test_twin_otter_result_presentation(twin_otter):
     payload = json.loads(json.dumps(fit.to_dict(), allow_nan=False))
     assert set(payload["parameters"]["Clp"]) >= {"estimate", "stderr", "stderr_colored"}
     assert payload["converged"] is False
-    fig = fit.plot()
+    fig = fit.plot().figure
     axes = fig.get_axes()
     assert len(axes) == 10
     assert axes[-1].get_xlabel() == "time (s)"

@@ -108,7 +108,7 @@ def test_bad_input_and_plot(rotational, comparison):
     import matplotlib
 
     matplotlib.use("Agg")
-    ax_theta, ax_alpha = rotational.plot()
+    ax_theta, ax_alpha = rotational.plot().axes.flat
     assert ax_theta.get_xlabel() == "theta [rad]" and ax_alpha.get_ylabel() == "alpha_dot [rad/s]"
-    assert comparison.plot().get_ylabel().startswith("limit-cycle amplitude")
+    assert comparison.plot().axes[0, 0].get_ylabel().startswith("limit-cycle amplitude")
     assert "CN_alpha -25%" in repr(comparison)

@@ -64,7 +64,7 @@ def test_to_dict_and_plot():
     import matplotlib
 
     matplotlib.use("Agg")
-    ax = sp.plot()
+    ax = sp.plot().axes[0, 0]
     assert ax.get_xlabel() == "frequency [Hz]" and "amplitude" in ax.get_ylabel()
 
 

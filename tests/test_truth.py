@@ -484,7 +484,7 @@ def test_run_plot_labels_its_axes():
 
     matplotlib.use("Agg")
     run = simulate_truth(P, {"sensor_bias": 0.5}, None, _still(), 20.0)
-    ax_theta, ax_v = run.plot()
+    ax_theta, ax_v = run.plot().axes.flat
     assert ax_theta.get_ylabel() == "swing angle [deg]" and ax_v.get_xlabel() == "time [s]"
     assert len(ax_theta.get_lines()) == 2 and "sensor_bias" in ax_theta.get_title()
     assert "sensor_bias" in repr(run)

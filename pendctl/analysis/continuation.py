@@ -44,8 +44,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from ..core.plotting import control_plot, panel_axes
 from ..models import rotational_coefficients
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from .limit_cycle import complex_step_jacobian, find_limit_cycle, vector_field
 from .linearization import equilibrium_state, linearize
 
@@ -244,6 +245,7 @@ def _nearest_root(fun, grid, p0):
     return brentq(fun, grid[k], grid[k + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)
 
 
+@parameter_set_argument()
 def hopf_point(
     params: Parameters,
     parameter: str = "CN_alphadot",
@@ -369,6 +371,19 @@ class ContinuationResult:
     params: Parameters = field(repr=False, default=None)
     eq11_sign: bool = False
 
+    def to_pandas(self):
+        """The branch: parameter value, amplitude, period and stability of each cycle."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                self.parameter: self.values,
+                "amplitude_rad": self.amplitudes_rad,
+                "period_s": self.periods_s,
+                "stable": np.asarray(self.stable, bool),
+            }
+        )
+
     def to_dict(self) -> dict:
         return {
             "parameter": self.parameter,
@@ -395,10 +410,7 @@ class ContinuationResult:
 
     def plot(self, ax=None):
         """Bifurcation diagram: cycle amplitude against the parameter, origin stability."""
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(7, 4.5))
+        (ax,) = panel_axes(ax, figsize=(7, 4.5)).flat
         v, A, st = self.values, self.amplitudes_rad, np.asarray(self.stable, bool)
         order = np.argsort(v)
         ax.plot(v[order], A[order], "-", color="C0", lw=1.2)
@@ -434,7 +446,7 @@ class ContinuationResult:
         ax.set_title(f"limit-cycle branch ({self.model} model)")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-        return ax
+        return control_plot(ax)
 
 
 _UNITS = {"CN_alphadot": "1/(rad/s)", "CN_alpha": "1/rad", "alpha_o": "rad"}
@@ -448,6 +460,7 @@ def _branch_values(p0, p_hopf, stop, n_points, closest_fraction):
     return p_hopf + (p0 - p_hopf) * s**2
 
 
+@parameter_set_argument()
 def continue_limit_cycle(
     params: Parameters,
     parameter: str = "CN_alphadot",

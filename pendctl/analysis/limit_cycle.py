@@ -42,6 +42,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from ..aero import unsteady_sign
+from ..core.plotting import control_plot, panel_axes
 from ..model.formulas import (
     axial_coefficient_cubic,
     external_force,
@@ -50,7 +51,7 @@ from ..model.formulas import (
     swing_acceleration,
     unsteady_normal_coefficient,
 )
-from ..params import G_FTPS2, Parameters
+from ..params import G_FTPS2, Parameters, parameter_set_argument
 
 __all__ = [
     "MODELS",
@@ -90,6 +91,7 @@ def _atan2_analytic(y, x):
     return 2.0 * np.arctan(y / (np.sqrt(x * x + y * y) + x))
 
 
+@parameter_set_argument()
 def vector_field(params: Parameters, model: str = "rotational", eq11_sign: bool = False):
     """The model's right-hand side as a vectorised, complex-safe function ``f(x)``.
 
@@ -517,12 +519,17 @@ class LimitCycle:
             out["mean_u_fps"], out["mean_w_fps"] = map(float, self.mean_velocity_fps)
         return out
 
-    def plot(self, ax=None):
-        """Phase portrait theta vs theta_dot of the orbit; returns the axes."""
-        import matplotlib.pyplot as plt
+    def to_pandas(self):
+        """One period of the orbit: time and every state."""
+        import pandas as pd
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(5, 4.5))
+        data = {"time_s": self.orbit.time_s}
+        data.update({k: self.orbit.states[:, i] for i, k in enumerate(self.orbit.state_names)})
+        return pd.DataFrame(data)
+
+    def plot(self, ax=None):
+        """Phase portrait theta vs theta_dot of the orbit; returns a control.ControlPlot."""
+        (ax,) = panel_axes(ax, figsize=(5, 4.5)).flat
         label = (
             f"{self.model} cycle: A = {self.amplitude_rad:.4f} rad, T = {self.period_s:.3f} s"
             f" ({'stable' if self.stable else 'unstable'})"
@@ -534,7 +541,7 @@ class LimitCycle:
         ax.set_title(f"{self.params.name}: limit cycle ({self.model} model)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center", fontsize=8)
-        return ax
+        return control_plot(ax)
 
 
 def _seed_from_simulation(params, model, eq11_sign, theta0=0.3, duration=None):
@@ -575,6 +582,7 @@ def _extrema_theta(sol, period, i_theta, n_samples=2001):
     return max(values), min(values)
 
 
+@parameter_set_argument()
 def find_limit_cycle(
     params: Parameters,
     model: str = "rotational",

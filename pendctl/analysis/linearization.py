@@ -39,7 +39,7 @@ from scipy.optimize import least_squares
 
 from ..model.formulas import airspeed_from_pressure, steady_descent_pressure
 from ..models import full_rhs, rotational_rhs
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 
 __all__ = [
     "EQUILIBRIUM_NAMES",
@@ -185,6 +185,7 @@ class Equilibrium:
         )
 
 
+@parameter_set_argument()
 def glide_velocity(params: Parameters, sign: int = +1) -> tuple[float, float]:
     """Closed-form CM velocity (u, w) of the glide equilibrium alpha = sign * alpha_o, ft/s."""
     if sign not in (+1, -1):
@@ -195,6 +196,7 @@ def glide_velocity(params: Parameters, sign: int = +1) -> tuple[float, float]:
     return -sign * V * math.sin(params.alpha_o), V * math.cos(params.alpha_o)
 
 
+@parameter_set_argument()
 def equilibrium_state(params: Parameters, name: str = "origin", model: str = "full",
                       eq11_sign: bool = False) -> np.ndarray:  # fmt: skip
     """Equilibrium state of the model, solved numerically from the force balance.
@@ -267,6 +269,7 @@ def _pack(name, model, state, A, B, C, D, state_names, inputs, outputs, params, 
     )
 
 
+@parameter_set_argument()
 def linearize(params: Parameters, name: str = "origin", model: str = "rotational",
               eq11_sign: bool = False) -> Equilibrium:  # fmt: skip
     """Linearise the rotational or full model about one of its equilibria.
@@ -319,6 +322,7 @@ def linearize(params: Parameters, name: str = "origin", model: str = "rotational
                  0.0, -math.atan2(u, w), math.hypot(u, w), neutral=("x_ft", "z_ft"))  # fmt: skip
 
 
+@parameter_set_argument()
 def equilibria(params: Parameters, eq11_sign: bool = False,
                models=("rotational", "full")) -> list[Equilibrium]:  # fmt: skip
     """All equilibria of the ``equilibria`` block of ``pendctl analyze``.

@@ -73,7 +73,8 @@ from ..certify import (
     factor_split,
     lie_derivative,
 )
-from ..params import Parameters
+from ..core.plotting import control_plot, panel_axes
+from ..params import Parameters, parameter_set_argument
 
 __all__ = [
     "SignVerdict",
@@ -117,6 +118,7 @@ class RotationalLyapunovModel:
     eq19_coefficients: dict
 
 
+@parameter_set_argument()
 def rotational_lyapunov_model(params: Parameters, eq11_sign: bool = False):
     """Exact sympy model of the rotational dynamics and its energy functions.
 
@@ -303,10 +305,7 @@ class LyapunovAnalysis:
         labels = ("theta [rad]", "theta_dot [rad/s]")
         if self.annulus is not None:
             return self.annulus.plot(ax=ax, trajectory=trajectory, labels=labels)
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 5))
+        (ax,) = panel_axes(ax, figsize=(6, 5)).flat
         V = sp.lambdify(self.model.states, self.energy_function, "numpy")
         X, Y = np.meshgrid(np.linspace(-1, 1, 201), np.linspace(-0.5, 0.5, 201))
         ax.contour(X, Y, V(X, Y), levels=8, colors="tab:blue", linewidths=0.8)
@@ -317,9 +316,10 @@ class LyapunovAnalysis:
         ax.set_xlabel(labels[0])
         ax.set_ylabel(labels[1])
         ax.legend(loc="best", fontsize=8)
-        return ax
+        return control_plot(ax)
 
 
+@parameter_set_argument()
 def lyapunov_analysis(params: Parameters, eq11_sign: bool = False, **annulus_kwargs):
     """Check Sec. IV.C for a parameter set and certify what does hold.
 

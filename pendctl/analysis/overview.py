@@ -68,8 +68,9 @@ from typing import Any
 import numpy as np
 
 from ..core.jsonsafe import to_json
+from ..core.plotting import control_plot, panel_axes
 from ..models import RotationalCoefficients, rotational_coefficients
-from ..params import Parameters, as_parameters
+from ..params import Parameters, as_parameters, parameter_set_argument
 from ..simulation import SimulationResult, simulate
 from .describing import DescribingFunctionResponse, parachute_describing_function
 from .limit_cycle import MODELS, LimitCycle, NoLimitCycleError, find_limit_cycle
@@ -411,7 +412,7 @@ class AnalysisResult:
         return f"AnalysisResult(preset={self.params.name!r}, eq11_sign={self.eq11_sign},\n{body})"
 
     # ------------------------------------------------------------------ picture
-    def plot(self, figsize=(17.0, 5.2)):
+    def plot(self, ax=None, figsize=(17.0, 5.2)):
         """Summary figure: DF Nyquist picture, phase portrait with the cycles, spectrum.
 
         Left: G(j omega) and the -1/N loci (Fig. 14). Middle: theta vs theta_dot of the exact
@@ -419,15 +420,25 @@ class AnalysisResult:
         the full model's 900-s simulation. Right: DFT of that theta (Fig. 15). Panels whose
         analysis is missing say so.
 
+        Parameters
+        ----------
+        ax : three matplotlib Axes, optional
+            The three panels (a new figure of ``figsize`` inches if None).
+
         Returns
         -------
         control.ControlPlot
+            ``axes`` of shape (1, 3).
         """
-        import control as ct
         import matplotlib.pyplot as plt
 
-        fig, axes = plt.subplots(1, 3, figsize=figsize, layout="constrained")
-        ax_df, ax_pp, ax_sp = axes
+        if ax is None:
+            fig = plt.figure(figsize=figsize, layout="constrained")
+            axes = panel_axes(None, (1, 3), fig=fig)
+        else:
+            axes = panel_axes(ax, (1, 3))
+            fig = axes[0, 0].figure
+        ax_df, ax_pp, ax_sp = axes.flat
 
         def unavailable(ax, what):
             ax.text(0.5, 0.5, f"{what}: not available\n(see notes)", ha="center",
@@ -471,10 +482,7 @@ class AnalysisResult:
         else:
             unavailable(ax_sp, "spectrum of theta")
         fig.suptitle(f"{self.params.name}: nonlinear analysis (eq11_sign={self.eq11_sign})")
-        lines = np.empty((1, 3), dtype=object)
-        for i, ax in enumerate(axes):
-            lines[0, i] = list(ax.get_lines())
-        return ct.ControlPlot(lines, axes[None, :], fig)
+        return control_plot(axes)
 
 
 _EQUILIBRIUM_ORDER = (("rotational", "origin"),) + tuple(("full", n) for n in EQUILIBRIUM_NAMES)
@@ -609,6 +617,7 @@ _RUNNERS = {
 }
 
 
+@parameter_set_argument()
 def analyze(
     params: Parameters,
     *,

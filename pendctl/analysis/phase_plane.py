@@ -35,8 +35,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..core.arguments import renamed_arguments
+from ..core.plotting import control_plot, panel_axes
 from ..models import rotational_coefficients, steady_descent_state
-from ..params import Parameters, preset
+from ..params import Parameters, parameter_set_argument, preset
 from ..simulation import simulate_batch
 from .limit_cycle import (
     NoLimitCycleError,
@@ -67,6 +68,7 @@ def _alpha_full(x, rc):
     return theta - _atan2_analytic(vx, vz)
 
 
+@parameter_set_argument()
 def alpha_and_rate(params: Parameters, states, model: str = "rotational", eq11_sign: bool = False):
     """alpha and d(alpha)/dt along the flow for states of shape (..., n).
 
@@ -130,6 +132,18 @@ class PhasePortrait:
     equilibria: list
     final_amplitude_rad: np.ndarray
 
+    def to_pandas(self):
+        """The trajectories, long format: ``trace`` (the label), time, theta, alpha and rates."""
+        import pandas as pd
+
+        n = self.time_s.size
+        return pd.DataFrame({
+            "trace": np.repeat(np.asarray(self.labels, dtype=object), n),
+            "time_s": np.tile(self.time_s, len(self.labels)),
+            "theta_rad": self.theta_rad.ravel(), "theta_dot_rad_s": self.theta_dot_rad_s.ravel(),
+            "alpha_rad": self.alpha_rad.ravel(), "alpha_dot_rad_s": self.alpha_dot_rad_s.ravel(),
+        })  # fmt: skip
+
     def to_dict(self) -> dict:
         return {
             "model": self.model,
@@ -140,13 +154,22 @@ class PhasePortrait:
             "equilibria": self.equilibria,
         }
 
-    def plot(self, axes=None):
-        """Two panels: theta vs theta_dot and alpha vs alpha_dot; returns the axes."""
-        import matplotlib.pyplot as plt
+    @renamed_arguments(axes="ax")
+    def plot(self, ax=None):
+        """Two panels: theta vs theta_dot and alpha vs alpha_dot.
 
-        if axes is None:
-            _, axes = plt.subplots(1, 2, figsize=(14, 4.8))
-        ax_t, ax_a = axes
+        Parameters
+        ----------
+        ax : pair of matplotlib Axes, optional
+            The two panels (a new figure if None).
+
+        Returns
+        -------
+        control.ControlPlot
+            ``axes`` of shape (1, 2).
+        """
+        axes = panel_axes(ax, (1, 2), figsize=(14, 4.8))
+        ax_t, ax_a = axes.flat
         panels = (
             (ax_t, self.theta_rad, self.theta_dot_rad_s, "theta", "theta_rad", "theta_dot_rad_s"),
             (ax_a, self.alpha_rad, self.alpha_dot_rad_s, "alpha", "alpha_rad", "alpha_dot_rad_s"),
@@ -181,7 +204,7 @@ class PhasePortrait:
         ax_a.legend(unique.values(), unique.keys(), fontsize=7, loc="upper left",
                     bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)  # fmt: skip
         ax_a.figure.tight_layout()
-        return axes
+        return control_plot(axes)
 
 
 def _default_initial_conditions(cycle):
@@ -252,6 +275,7 @@ def _half_peak_to_peak(theta, fraction=0.2):
 
 
 @renamed_arguments(duration="duration_s", dt="dt_s")
+@parameter_set_argument()
 def phase_portrait(
     params: Parameters,
     model: str = "rotational",
@@ -370,12 +394,15 @@ class ConfigurationComparison:
             )
         return "\n".join(lines) + "\n)"
 
-    def plot(self, ax=None):
-        """Bar chart of the amplitudes; returns the axes."""
-        import matplotlib.pyplot as plt
+    def to_pandas(self):
+        """One row per (configuration, model)."""
+        import pandas as pd
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(7, 4))
+        return pd.DataFrame(self.rows)
+
+    def plot(self, ax=None):
+        """Bar chart of the amplitudes; returns a control.ControlPlot."""
+        (ax,) = panel_axes(ax, figsize=(7, 4)).flat
         configs = list(dict.fromkeys(r["configuration"] for r in self.rows))
         models = list(dict.fromkeys(r["model"] for r in self.rows))
         width = 0.8 / len(models)
@@ -387,9 +414,10 @@ class ConfigurationComparison:
         ax.set_title("configurations of Figs. 10-12")
         ax.legend()
         ax.grid(True, axis="y", alpha=0.3)
-        return ax
+        return control_plot(ax)
 
 
+@parameter_set_argument("base", optional=True)
 def configuration_comparison(
     models=("rotational", "full"), eq11_sign: bool = False, base: Parameters | None = None
 ) -> ConfigurationComparison:

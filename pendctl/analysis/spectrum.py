@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.plotting import control_plot, panel_axes
 from ..core.validation import require_finite_array
 
 __all__ = ["ThetaSpectrum", "theta_spectrum"]
@@ -89,12 +90,15 @@ class ThetaSpectrum:
         out["third_detected"] = bool(self.third_detected)
         return out
 
-    def plot(self, ax=None, f_max_hz=None):
-        """Amplitude spectrum (log scale) with the three harmonics marked; returns the axes."""
-        import matplotlib.pyplot as plt
+    def to_pandas(self):
+        """The amplitude spectrum: frequency (Hz) and |DFT| amplitude of theta (rad)."""
+        import pandas as pd
 
-        if ax is None:
-            _, ax = plt.subplots(figsize=(7, 4))
+        return pd.DataFrame({"f_hz": self.f_hz, "amplitude_rad": self.amplitude})
+
+    def plot(self, ax=None, f_max_hz=None):
+        """Amplitude spectrum (log scale), the three harmonics marked; a control.ControlPlot."""
+        (ax,) = panel_axes(ax, figsize=(7, 4)).flat
         f_max_hz = 4.0 * self.fundamental_hz if f_max_hz is None else f_max_hz
         keep = self.f_hz <= f_max_hz
         floor = max(self.amplitude[keep].max() * 1e-9, 1e-300)
@@ -115,7 +119,7 @@ class ThetaSpectrum:
         ax.set_title("discrete Fourier transform of theta")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
-        return ax
+        return control_plot(ax)
 
     def __repr__(self):
         return (

@@ -151,7 +151,12 @@ class AnnulusCertificate:
             States to overlay (e.g. a simulated limit cycle).
         labels : (str, str), optional
             Axis labels with units; default the state names.
+
+        Returns
+        -------
+        control.ControlPlot
         """
+        import control as ct
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -183,8 +188,11 @@ class AnnulusCertificate:
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
         ax.set_title("Trapping annulus {c_in <= V <= c*}")
-        ax.legend(loc="best", fontsize=8)
-        return ax
+        legend = ax.legend(loc="best", fontsize=8)
+        # certify sits beside pendctl.core, so python-control's ControlPlot is built here
+        lines = np.empty((1, 1), dtype=object)
+        lines[0, 0] = list(ax.get_lines())
+        return ct.ControlPlot(lines, np.array([[ax]], dtype=object), ax.figure, legend)
 
 
 def certify_annulus(

@@ -11,6 +11,8 @@ jsonsafe
 oscillation
     Oscillation metrics of a sampled signal: zero crossings, periods, amplitude,
     turning points, dominant frequency.
+plotting
+    The plotting convention of every ``.plot()``: ``ax=`` in, ``control.ControlPlot`` out.
 validation
     Argument checks raising one-line ``ValueError`` messages that name the parameter.
 """

@@ -23,7 +23,7 @@ import numpy as np
 import sympy as sp
 
 from ..aero import unsteady_sign
-from ..params import G_FTPS2, Parameters
+from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .kane import kane_model
 from .symbols import PARAM_SYMBOLS, SYM
 
@@ -161,6 +161,7 @@ def _rot_rhs_lambda():
     return sp.lambdify((*args, *_LAMBDA_ARGS), list(rotational_model_rhs()), "math", cse=True)
 
 
+@parameter_set_argument()
 def full_rhs_function(params: Parameters, eq11_sign: bool = False):
     """The derived full-model right-hand side as a numeric callable.
 
@@ -192,6 +193,7 @@ def full_rhs_function(params: Parameters, eq11_sign: bool = False):
     return rhs
 
 
+@parameter_set_argument()
 def rotational_rhs_function(params: Parameters, eq11_sign: bool = False):
     """The derived rotational-model right-hand side as a numeric callable.
 

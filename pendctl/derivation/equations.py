@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from .closure import _LAMBDA_ARGS, _TABLE1_RC, CN_eq6, _param_values, _sign_subs, steady_descent
 from .kane import kane_model
 from .symbols import _CN_FUNC, SYM
@@ -175,6 +175,7 @@ def _eq19_lambda(eq11_sign: bool):
     return names, sp.lambdify(_LAMBDA_ARGS, exprs, "math", cse=True)
 
 
+@parameter_set_argument()
 def eq19_coefficients_numeric(params: Parameters, eq11_sign: bool = False) -> dict:
     """Numbers of :func:`eq19_coefficients` for ``params`` (lambdified sympy).
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.jsonsafe import to_json
+from ..core.plotting import control_plot, panel_axes
 
 __all__ = ["CandidateResult", "DiagnosisResult"]
 
@@ -77,6 +78,18 @@ class DiagnosisResult:
     holdout_overlay: dict = field(default_factory=dict, repr=False)
     notes: list = field(default_factory=list)
 
+    def to_pandas(self):
+        """The ranking: one row per candidate, best first (the JSON ``ranking`` numbers)."""
+        import pandas as pd
+
+        rows = []
+        for c in self.ranking:
+            row = {k: v for k, v in c.to_dict().items() if k not in ("parameters",)}
+            row["channel_gaps_holdout"] = list(c.channel_gaps_holdout)
+            row["holdout_score"] = c.holdout_score
+            rows.append(row)
+        return pd.DataFrame(rows).set_index("effect") if rows else pd.DataFrame()
+
     def to_dict(self) -> dict:
         """The docs/cli.md ``diagnose`` JSON."""
         return {
@@ -95,12 +108,14 @@ class DiagnosisResult:
             f"gap {v['gap_before']:.4f} -> {v['gap_after']:.4f} on the holdout)"
         )
 
-    def plot(self, fig=None):
-        """Residual map by time window, ranking with shrinkage bars, holdout overlay."""
-        import matplotlib.pyplot as plt
+    def plot(self, ax=None, fig=None):
+        """Residual map by time window, ranking with shrinkage bars, holdout overlay.
 
-        fig = fig or plt.figure(figsize=(11, 7))
-        axes = fig.subplots(2, 2)
+        ``ax``: the 2 x 2 panels (else drawn into ``fig``, or a new figure). Returns a
+        :class:`control.ControlPlot`.
+        """
+        axes = panel_axes(ax, (2, 2), fig=fig, figsize=(11, 7))
+        fig = axes[0, 0].figure
         ax = axes[0, 0]
         tw = self.localisation.get("time_windows", [])
         if tw:
@@ -154,4 +169,4 @@ class DiagnosisResult:
         ax.set_xlabel("time [s]")
         ax.set_title("how far: holdout before/after")
         fig.tight_layout()
-        return fig
+        return control_plot(axes)

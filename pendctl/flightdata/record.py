@@ -24,7 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.arguments import renamed_arguments
 from ..core.oscillation import oscillation_periods
+from ..core.plotting import control_plot, panel_axes
 from ..core.validation import format_value, is_finite_number
 from ..params import ParameterError, Parameters, preset
 from .errors import FlightDataError, require_positive_finite
@@ -310,6 +312,10 @@ class FlightData:
         return self._with_columns(columns)
 
     # ------------------------------------------------------------------ export
+    def to_pandas(self):
+        """A pandas DataFrame with one column per CSV column (docs/flight-data.md)."""
+        return self.to_dataframe()
+
     def to_dataframe(self):
         """A :class:`pandas.DataFrame` of all columns (internal units, file order)."""
         import pandas as pd
@@ -332,24 +338,23 @@ class FlightData:
         except ParameterError as exc:
             raise ParameterError(f"{self._label}: {exc}") from None
 
-    def plot(self, axes=None):
+    @renamed_arguments(axes="ax")
+    def plot(self, ax=None):
         """Time histories: theta (deg), air-relative velocities and winds (ft/s).
 
         Parameters
         ----------
-        axes : sequence of matplotlib Axes, optional
-            One axis per panel (3 for a parachute flight, 1 for a pendulum record).
+        ax : matplotlib Axes or sequence of them, optional
+            One per panel (3 for a parachute flight, 1 for a pendulum record).
 
         Returns
         -------
-        ndarray of matplotlib Axes
+        control.ControlPlot
+            ``axes`` of shape (panels, 1).
         """
-        import matplotlib.pyplot as plt
-
         panels = 3 if self.kind == "parachute" else 1
-        if axes is None:
-            _, axes = plt.subplots(panels, 1, sharex=True, figsize=(8, 2.2 * panels + 0.6))
-        axes = np.atleast_1d(axes)
+        grid = panel_axes(ax, (panels, 1), sharex=True, figsize=(8, 2.2 * panels + 0.6))
+        axes = grid[:, 0]
         axes[0].plot(self.time_s, np.degrees(self.theta_rad), label="theta")
         axes[0].set_ylabel("swing angle (deg)")
         if panels == 3:
@@ -365,7 +370,7 @@ class FlightData:
             ax.legend(loc="upper right")
         axes[-1].set_xlabel("time (s)")
         axes[0].set_title(self.name or "")
-        return axes
+        return control_plot(grid)
 
 
 def _float_array(value, label: str, column: str) -> np.ndarray:

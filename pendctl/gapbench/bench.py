@@ -82,6 +82,12 @@ class GapBenchResult:
     #: What the diagnosis was told beyond the flights.
     prior_label: str = "none (the flights alone)"
 
+    def to_pandas(self):
+        """One row per case: truth, magnitude, verdict, shrinkages, time."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows)
+
     def scores(self) -> dict:
         in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
         none = [r for r in self.rows if r["truth"] == "none"]

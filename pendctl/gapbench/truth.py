@@ -47,8 +47,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import lfilter, lfilter_zi
 
+from ..core.arguments import renamed_arguments
+from ..core.plotting import control_plot, panel_axes
 from ..flightdata import FlightData
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from ..simulation import Wind
 from ..synthetic import FlightRecipe, _gauss_markov
 from .effects import ALL_EFFECTS, resolve_effects
@@ -143,13 +145,31 @@ class TruthRun:
             rho_slug_ft3=self.params.rho_slug_ft3,
         )
 
-    def plot(self, axes=None):
-        """Measured and true swing angle, and V_n3,air, against time; returns the axes."""
-        import matplotlib.pyplot as plt
+    @renamed_arguments(axes="ax")
+    def to_pandas(self):
+        """Time, the measured channels, the winds, the true states and the truth channels."""
+        import pandas as pd
 
-        if axes is None:
-            _, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
-        ax_th, ax_v = axes
+        data = {
+            "time_s": self.time_s,
+            "theta_rad": self.theta_rad,
+            "v_down_air_fps": self.v_down_air_fps,
+            "v_lat_air_fps": self.v_lat_air_fps,
+            "wind_plane_fps": self.wind_plane_fps,
+            "altitude_ft": self.altitude_ft,
+        }
+        data.update({f"true_{k}": self.states[:, i] for i, k in enumerate(STATE_NAMES)})
+        data.update({k: v for k, v in self.truth.items() if np.ndim(v) == 1})
+        return pd.DataFrame(data)
+
+    def plot(self, ax=None):
+        """Measured and true swing angle, and V_n3,air, against time.
+
+        ``ax``: the two panels (a new figure if None). Returns a :class:`control.ControlPlot`
+        with ``axes`` of shape (2, 1).
+        """
+        axes = panel_axes(ax, (2, 1), figsize=(9, 5.5), sharex=True)
+        ax_th, ax_v = axes.flat
         ax_th.plot(self.time_s, np.degrees(self.theta_rad), lw=0.8, label="theta, measured")
         ax_th.plot(self.time_s, np.degrees(self.truth["theta_true_rad"]), lw=1.0,
                    label="theta, true")  # fmt: skip
@@ -159,10 +179,10 @@ class TruthRun:
         ax_v.set_xlabel("time [s]")
         on = ", ".join(self.settings) or "no effect"
         ax_th.set_title(f"truth flight ({on})")
-        for ax in axes:
-            ax.grid(True, alpha=0.3)
-            ax.legend(loc="upper right")
-        return axes
+        for panel in axes.flat:
+            panel.grid(True, alpha=0.3)
+            panel.legend(loc="upper right")
+        return control_plot(axes)
 
     def __repr__(self) -> str:
         on = ", ".join(self.settings) or "none"
@@ -172,6 +192,7 @@ class TruthRun:
         )
 
 
+@parameter_set_argument()
 def simulate_truth(
     params: Parameters,
     effects=None,

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..flightdata import FlightData
 from ..model.formulas import axial_coefficient_at_zero
-from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters
+from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, parameter_set_argument
 from ..simulation import Simulator, Wind
 from .output_error import OutputErrorEstimator, central_difference_sensitivities
 
@@ -68,6 +68,7 @@ class FlightModel:
         Longest integration step (see :mod:`pendctl.simulation`).
     """
 
+    @parameter_set_argument(optional=True)
     def __init__(
         self,
         flight: FlightData,

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..core.oscillation import oscillation_periods
 from ..flightdata import FlightData
-from ..params import AERO_NAMES, Parameters
+from ..params import AERO_NAMES, Parameters, parameter_set_argument
 from .flight_model import FlightModel
 
 __all__ = ["STAGE_MAX_ITERATIONS", "horizon_ends_s", "fit_growing_horizon"]
@@ -52,6 +52,7 @@ def horizon_ends_s(flight: FlightData, horizon_periods: float | None) -> list[fl
     return [*ends, t_last]
 
 
+@parameter_set_argument()
 def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, settings, progress=None):
     """Output-error fits on growing leading windows of ``flight``; the last on all of it.
 

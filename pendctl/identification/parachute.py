@@ -33,6 +33,7 @@ True
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -181,7 +182,7 @@ def predict(
     Parameters
     ----------
     flight : FlightData
-    estimates : IdentificationResult, Parameters, or dict
+    estimates : IdentificationResult, Parameters, preset name, TOML path or dict
         The parameters to predict with; a dict may be the ``identify`` JSON or
         ``{name: value}``.
     estimate_initial_state : bool
@@ -226,7 +227,7 @@ def prediction_parameters(flight: FlightData, estimates) -> Parameters:
     Parameters
     ----------
     flight : FlightData
-    estimates : IdentificationResult, Parameters or dict
+    estimates : IdentificationResult, Parameters, preset name, TOML path or dict
         A dict is the ``identify`` JSON (``{"parameters": {name: {"estimate": ...}}}``)
         or a plain ``{name: value}``.
 
@@ -246,6 +247,8 @@ def prediction_parameters(flight: FlightData, estimates) -> Parameters:
     """
     if isinstance(estimates, Parameters):
         return estimates
+    if isinstance(estimates, str | os.PathLike):  # a preset name or a TOML file
+        return as_parameters(estimates, "estimates")
     if isinstance(estimates, IdentificationResult):
         base = estimates.parameters
         aero = {k: float(getattr(base, k)) for k in AERO_NAMES}
@@ -253,7 +256,9 @@ def prediction_parameters(flight: FlightData, estimates) -> Parameters:
         aero = _aero_from_json(estimates)
         base = _table1_from_json(estimates)
     else:
-        raise TypeError("estimates: expected an IdentificationResult, Parameters or dict")
+        raise TypeError(
+            "estimates: expected an IdentificationResult, Parameters, preset, TOML file or dict"
+        )
     return flight.parameters(base=base).replace(**aero)
 
 

@@ -10,19 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.plotting import control_plot, panel_axes
 from ..flightdata import FlightData
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from .flight_model import OUTPUTS
 
 __all__ = ["plot_overlay", "plot_aero_curves"]
 
 
-def plot_overlay(flight: FlightData, simulated: dict, fig=None, title=None, label="model"):
-    """theta, V_n3,air and V_lat,air of a flight with a model's outputs overlaid."""
-    import matplotlib.pyplot as plt
+def plot_overlay(flight: FlightData, simulated: dict, fig=None, title=None, label="model", ax=None):
+    """theta, V_n3,air and V_lat,air of a flight with a model's outputs overlaid.
 
-    fig = fig or plt.figure(figsize=(9, 7))
-    axes = fig.subplots(3, 1, sharex=True)
+    ``ax``: the three panels (else drawn into ``fig``, or a new figure). Returns a
+    :class:`control.ControlPlot` with ``axes`` of shape (3, 1).
+    """
+    grid = panel_axes(ax, (3, 1), fig=fig, figsize=(9, 7), sharex=True)
+    axes, fig = grid[:, 0], grid[0, 0].figure
     t = flight.time_s
     labels = ("theta [deg]", "V_n3,air [ft/s]", "V_lat,air [ft/s]")
     for ax, key, ylabel in zip(axes, OUTPUTS, labels, strict=True):
@@ -38,23 +41,24 @@ def plot_overlay(flight: FlightData, simulated: dict, fig=None, title=None, labe
     if title:
         axes[0].set_title(title)
     fig.tight_layout()
-    return fig
+    return control_plot(grid)
 
 
-def plot_aero_curves(parameters: Parameters, database=None, fig=None):
+@parameter_set_argument("parameters")
+def plot_aero_curves(parameters: Parameters, database=None, fig=None, ax=None):
     """C_N, C_Nadot and C_A of ``parameters`` against alpha beside a database curve.
 
-    ``database`` defaults to :func:`pendctl.aero.example_database` (illustrative).
+    ``database`` defaults to :func:`pendctl.aero.example_database` (illustrative). ``ax``: the
+    three panels (else drawn into ``fig``, or a new figure). Returns a
+    :class:`control.ControlPlot` with ``axes`` of shape (1, 3).
     """
-    import matplotlib.pyplot as plt
-
     from ..aero import CubicAero, example_database
 
     database = example_database() if database is None else database
     ident = CubicAero.from_params(parameters)
     alpha = np.linspace(-0.8, 0.8, 401)
-    fig = fig or plt.figure(figsize=(11, 3.4))
-    axes = fig.subplots(1, 3)
+    grid = panel_axes(ax, (1, 3), fig=fig, figsize=(11, 3.4))
+    axes, fig = grid[0], grid[0, 0].figure
     deg = np.degrees(alpha)
     for ax, key, label in zip(
         axes, ("CN", "CNadot", "CA"), ("C_N", "C_Nadot [1/(rad/s)]", "C_A"), strict=True
@@ -66,4 +70,4 @@ def plot_aero_curves(parameters: Parameters, database=None, fig=None):
         ax.grid(True, alpha=0.3)
     axes[0].legend()
     fig.tight_layout()
-    return fig
+    return control_plot(grid)

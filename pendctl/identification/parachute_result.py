@@ -159,13 +159,37 @@ class IdentificationResult:
             "table1": self.parameters.to_dict(),
         }
 
-    def plot(self, fig=None, title=None):
-        """Identified model vs flight data: theta, V_n3,air, V_lat,air (Figs. 4 and 9)."""
-        return plot_overlay(self.flight, self.simulated, fig=fig, title=title)
+    def to_pandas(self):
+        """The estimates table (Table 2 of the flight): estimate and standard errors."""
+        import pandas as pd
 
-    def plot_curves(self, database=None, fig=None):
+        rows = {
+            name: dict(zip(("estimate", "stderr", "stderr_colored"), map(float, v), strict=True))
+            for name, v in self.estimates.items()
+        }
+        return pd.DataFrame.from_dict(rows, orient="index").rename_axis("parameter")
+
+    def plot(self, ax=None, fig=None, title=None):
+        """Identified model vs flight data: theta, V_n3,air, V_lat,air (Figs. 4 and 9).
+
+        ``ax``: the three panels. Returns a :class:`control.ControlPlot`.
+        """
+        return plot_overlay(self.flight, self.simulated, fig=fig, title=title, ax=ax)
+
+    def plot_curves(self, database=None, fig=None, ax=None):
         """Identified C_N, C_Nadot and C_A against alpha beside a database curve (Figs. 5-7)."""
-        return plot_aero_curves(self.parameters, database=database, fig=fig)
+        return plot_aero_curves(self.parameters, database=database, fig=fig, ax=ax)
+
+
+def _overlay_frame(flight, simulated):
+    """Time, then each measured channel of ``flight`` beside the model's (``<channel>_model``)."""
+    import pandas as pd
+
+    data = {"time_s": flight.time_s}
+    for key in OUTPUTS:
+        data[key] = getattr(flight, key)
+        data[f"{key}_model"] = simulated[key]
+    return pd.DataFrame(data)
 
 
 def _json_fit(fit):
@@ -203,8 +227,15 @@ class PredictionResult:
             out["message"] = self.result.message
         return out
 
-    def plot(self, fig=None, title=None):
-        return plot_overlay(self.flight, self.simulated, fig=fig, title=title, label="prediction")
+    def to_pandas(self):
+        """Time, then each measured channel beside the prediction (``<channel>_model``)."""
+        return _overlay_frame(self.flight, self.simulated)
+
+    def plot(self, ax=None, fig=None, title=None):
+        """Prediction vs flight data, as :meth:`IdentificationResult.plot`."""
+        return plot_overlay(
+            self.flight, self.simulated, fig=fig, title=title, label="prediction", ax=ax
+        )
 
     def __repr__(self):
         th = self.fit["theta_rad"]

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.plotting import control_plot, panel_axes
+
 __all__ = ["OutputErrorResult"]
 
 
@@ -283,30 +285,46 @@ class OutputErrorResult:
             "correlation": [[_json_float(c) for c in row] for row in self.correlation],
         }
 
-    def plot(self, *, time_s=None, fig=None):
+    def to_pandas(self):
+        """The parameter table: estimate, Cramer-Rao and colored-residual standard errors."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "estimate": self.parameters,
+                "stderr": self.stderr,
+                "stderr_colored": self.stderr_colored,
+                "at_bound": np.asarray(self.at_bound, bool),
+            },
+            index=pd.Index(list(self.names), name="parameter"),
+        )
+
+    def plot(self, ax=None, *, time_s=None, fig=None):
         """Measured and model outputs (left) and residuals (right), one row per output.
 
         Parameters
         ----------
         time_s : array_like, optional
             Sample times; default the ``time_s`` given to ``fit``, else sample index.
+        ax : array_like of matplotlib Axes, optional
+            The (n_outputs, 2) panels to draw on.
         fig : matplotlib.figure.Figure, optional
-            Figure to draw into.
+            Figure to draw into (with ``ax`` None).
 
         Returns
         -------
-        matplotlib.figure.Figure
+        control.ControlPlot
+            ``axes`` of shape (n_outputs, 2).
         """
-        import matplotlib.pyplot as plt
-
         n_samples, n_outputs = self.residuals.shape
         t = self.time_s if time_s is None else np.asarray(time_s, dtype=float)
         xlabel = "time (s)"
         if t is None:
             t, xlabel = np.arange(n_samples), "sample"
-        if fig is None:
-            fig = plt.figure(figsize=(10.0, 1.9 * n_outputs + 0.8))
-        axes = fig.subplots(n_outputs, 2, sharex=True, squeeze=False)
+        axes = panel_axes(
+            ax, (n_outputs, 2), fig=fig, figsize=(10.0, 1.9 * n_outputs + 0.8), sharex=True
+        )
+        fig = axes[0, 0].figure
         for k in range(n_outputs):
             name = self.output_names[k] if self.output_names else f"y{k}"
             unit = self.output_units[k] if self.output_units else ""
@@ -325,7 +343,7 @@ class OutputErrorResult:
         axes[0, 0].legend(loc="best", fontsize="small")
         axes[0, 0].set_title("measured vs model")
         axes[0, 1].set_title("residuals (measured - model)")
-        for ax in axes[-1]:
-            ax.set_xlabel(xlabel)
+        for panel in axes[-1]:
+            panel.set_xlabel(xlabel)
         fig.tight_layout()
-        return fig
+        return control_plot(axes)

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.plotting import control_plot, panel_axes
 from .dispersions import TOUCHDOWN_METRICS, Dispersions
 
 __all__ = [
@@ -340,13 +341,19 @@ class MonteCarloResult:
         }
 
     # ------------------------------------------------------------------ plots
-    def plot(self, fig=None):
-        """Touchdown distributions with their limits and a scatter of angle vs speed."""
-        import matplotlib.pyplot as plt
+    def to_pandas(self):
+        """The runs table (one row per run, the columns of ``results.parquet``)."""
+        return self.table.copy()
 
+    def plot(self, ax=None, fig=None):
+        """Touchdown distributions with their limits and a scatter of angle vs speed.
+
+        ``ax``: the 2 x 2 panels (else drawn into ``fig``, or a new figure). Returns a
+        :class:`control.ControlPlot`.
+        """
         landed = self.landed
-        fig = fig or plt.figure(figsize=(11, 7.5))
-        axes = fig.subplots(2, 2)
+        grid = panel_axes(ax, (2, 2), fig=fig, figsize=(11, 7.5))
+        axes, fig = grid, grid[0, 0].figure
         panels = (
             ("swing_angle_deg", "swing angle at touchdown [deg]"),
             ("horizontal_speed_fps", "capsule horizontal speed [ft/s]"),
@@ -381,16 +388,17 @@ class MonteCarloResult:
         ax.grid(True, alpha=0.3)
         fig.suptitle(f"Touchdown Monte Carlo: {len(landed)} runs, seed {self.seed}")
         fig.tight_layout()
-        return fig
+        return control_plot(grid)
 
-    def plot_sensitivity(self, fig=None):
-        """Rank correlation of each dispersed input with each exceedance indicator."""
-        import matplotlib.pyplot as plt
+    def plot_sensitivity(self, ax=None, fig=None):
+        """Rank correlation of each dispersed input with each exceedance indicator.
 
+        Returns a :class:`control.ControlPlot`.
+        """
         sens = self.sensitivity()
         inputs = self.sensitivity_inputs()
-        fig = fig or plt.figure(figsize=(9, 0.35 * len(inputs) + 2))
-        ax = fig.subplots()
+        (ax,) = panel_axes(ax, fig=fig, figsize=(9, 0.35 * len(inputs) + 2)).flat
+        fig = ax.figure
         y = np.arange(len(inputs))
         width = 0.8 / max(1, len(sens))
         for m, (name, block) in enumerate(sens.items()):
@@ -402,7 +410,7 @@ class MonteCarloResult:
         ax.legend(loc="lower right")
         ax.grid(True, axis="x", alpha=0.3)
         fig.tight_layout()
-        return fig
+        return control_plot(ax)
 
     def __repr__(self):
         ex = ", ".join(

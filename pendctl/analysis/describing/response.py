@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ...core.plotting import control_plot, panel_axes
 from .elements import as_element
 from .fourier import describing_function
 from .harmonic_balance import (
@@ -144,6 +145,22 @@ class DescribingFunctionResponse:
             body += "".join(f"\n  analytic: {s!r}" for s in self.analytic)
         return head + body + ")"
 
+    def to_pandas(self):
+        """The harmonic-balance solutions, one row each, by increasing amplitude."""
+        import pandas as pd
+
+        columns = (
+            "amplitude_rad",
+            "omega_rad_s",
+            "period_s",
+            "stable",
+            "loeb_determinant",
+            "residual",
+        )
+        return pd.DataFrame(
+            [{k: getattr(s, k) for k in columns} for s in self.solutions], columns=list(columns)
+        )
+
     def plot(self, ax=None, fixed_omega=None, n_frequency_marks=6, title=None):
         """Nyquist picture of Fig. 14: G(j omega) and the -1/N(A, omega) loci.
 
@@ -164,23 +181,16 @@ class DescribingFunctionResponse:
         -------
         control.ControlPlot
         """
-        import control as ct
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            fig, ax = plt.subplots(figsize=(7.5, 6.5))
-        fig = ax.figure
-        lines = _draw_linear_part(ax, self.G_vals, self.omega, n_frequency_marks)
-        lines += _draw_fixed_amplitude_loci(ax, self.A, self.minus_inverse_N)
+        (ax,) = panel_axes(ax, figsize=(7.5, 6.5)).flat
+        _draw_linear_part(ax, self.G_vals, self.omega, n_frequency_marks)
+        _draw_fixed_amplitude_loci(ax, self.A, self.minus_inverse_N)
         if fixed_omega is None:
             centre = self.omega_rad_s if self.solutions else float(np.median(self.omega))
             fixed_omega = centre * np.array([0.8, 0.9, 1.0, 1.1, 1.25])
-        lines += _draw_fixed_frequency_loci(ax, self.G, self.element, self.A, fixed_omega)
-        solution_lines, points = _draw_solutions(ax, self.G, self.solutions)
-        lines += solution_lines
+        _draw_fixed_frequency_loci(ax, self.G, self.element, self.A, fixed_omega)
+        _, points = _draw_solutions(ax, self.G, self.solutions)
         _frame(ax, [self.G_vals] + points, title or f"Describing function: {self.element.name}")
-        legend = ax.legend(fontsize=7, loc="best")
-        return ct.ControlPlot(np.array([lines], dtype=object), np.array([[ax]]), fig, legend)
+        return control_plot(ax, ax.legend(fontsize=7, loc="best"))
 
 
 def _draw_linear_part(ax, G, omega, n_frequency_marks):

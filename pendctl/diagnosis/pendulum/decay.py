@@ -11,7 +11,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import ellipk
 
+from ...core.arguments import renamed_arguments
 from ...core.jsonsafe import to_json
+from ...core.plotting import control_plot, panel_axes
 from ...flightdata import FlightData
 from .candidates import AMPLITUDE_BANDS_RAD, REGIME_PERIOD_RATIOS
 from .dynamics import loss_per_cycle_from_rest, period_law
@@ -181,12 +183,21 @@ class DecayEnvelope:
             f" ({self.overall.get('law')}); {laws})"
         )
 
-    def plot(self, axes=None):
-        """Loss per cycle and log-decrement against amplitude, data and model."""
-        import matplotlib.pyplot as plt
+    @renamed_arguments(axes="ax")
+    def to_pandas(self):
+        """The cycles table: time, amplitude, loss, log-decrement, period, record."""
+        import pandas as pd
 
-        if axes is None:
-            _, axes = plt.subplots(1, 2, figsize=(10, 4))
+        return pd.DataFrame({k: np.asarray(v) for k, v in self.cycles.items()})
+
+    def plot(self, ax=None):
+        """Loss per cycle and log-decrement against amplitude, data and model.
+
+        ``ax``: the two panels (a new figure if None). Returns a :class:`control.ControlPlot`
+        with ``axes`` of shape (1, 2).
+        """
+        grid = panel_axes(ax, (1, 2), figsize=(10, 4))
+        axes = grid[0]
         c = self.cycles
         mc = self.model_cycles
         ax = axes[0]
@@ -218,7 +229,7 @@ class DecayEnvelope:
             ax.xaxis.set_minor_formatter(NullFormatter())
         axes[0].yaxis.set_major_formatter(ScalarFormatter())
         axes[0].yaxis.set_minor_formatter(NullFormatter())
-        return axes
+        return control_plot(grid)
 
 
 def _law_summary(A, loss, omega0, lo=None, hi=None):

@@ -22,7 +22,7 @@ def continuation_subsection(rep: Report, ctx: BuildContext) -> dict:
         "amplitude grows as the square root of the distance from it.",
     )
     with styled():
-        ax = cont.plot()
+        ax = cont.plot().axes[0, 0]
         ax.set_title("limit-cycle branch in C_Nα̇ and the Hopf point (rotational model)")
     h = cont.hopf
     add_figure(

@@ -166,7 +166,7 @@ def _certificate(rep: Report, ly, lc):
         layout="records",
     )
     with styled():
-        ax = ly.plot(trajectory=np.column_stack([lc.theta_rad, lc.theta_dot_rad_s]))
+        ax = ly.plot(trajectory=np.column_stack([lc.theta_rad, lc.theta_dot_rad_s])).axes[0, 0]
         ax.set_title("trapping annulus c_in ≤ V ≤ c* with the limit cycle")
         ax.set_xlabel("swing angle θ [rad]")
         ax.set_ylabel("swing rate dθ/dt [rad/s]")
