@@ -36,6 +36,8 @@ _EXPORTS = {
     "identify": ".identification.parachute",
     "predict": ".identification.parachute",
     "analyze": ".analysis",
+    "transfer_function": ".analysis",
+    "describing_function_loop": ".analysis",
     "diagnose": ".diagnosis.api",
 }
 __all__ = [*_EXPORTS, "__version__"]

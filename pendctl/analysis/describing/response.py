@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ...core.plotting import control_plot, panel_axes
 from .elements import as_element
 from .fourier import describing_function
 from .harmonic_balance import (
@@ -144,6 +145,22 @@ class DescribingFunctionResponse:
             body += "".join(f"\n  analytic: {s!r}" for s in self.analytic)
         return head + body + ")"
 
+    def to_pandas(self):
+        """The harmonic-balance solutions, one row each, by increasing amplitude."""
+        import pandas as pd
+
+        columns = (
+            "amplitude_rad",
+            "omega_rad_s",
+            "period_s",
+            "stable",
+            "loeb_determinant",
+            "residual",
+        )
+        return pd.DataFrame(
+            [{k: getattr(s, k) for k in columns} for s in self.solutions], columns=list(columns)
+        )
+
     def plot(self, ax=None, fixed_omega=None, n_frequency_marks=6, title=None):
         """Nyquist picture of Fig. 14: G(j omega) and the -1/N(A, omega) loci.
 
@@ -164,23 +181,16 @@ class DescribingFunctionResponse:
         -------
         control.ControlPlot
         """
-        import control as ct
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            fig, ax = plt.subplots(figsize=(7.5, 6.5))
-        fig = ax.figure
-        lines = _draw_linear_part(ax, self.G_vals, self.omega, n_frequency_marks)
-        lines += _draw_fixed_amplitude_loci(ax, self.A, self.minus_inverse_N)
+        (ax,) = panel_axes(ax, figsize=(7.5, 6.5)).flat
+        _draw_linear_part(ax, self.G_vals, self.omega, n_frequency_marks)
+        _draw_fixed_amplitude_loci(ax, self.A, self.minus_inverse_N)
         if fixed_omega is None:
             centre = self.omega_rad_s if self.solutions else float(np.median(self.omega))
             fixed_omega = centre * np.array([0.8, 0.9, 1.0, 1.1, 1.25])
-        lines += _draw_fixed_frequency_loci(ax, self.G, self.element, self.A, fixed_omega)
-        solution_lines, points = _draw_solutions(ax, self.G, self.solutions)
-        lines += solution_lines
+        _draw_fixed_frequency_loci(ax, self.G, self.element, self.A, fixed_omega)
+        _, points = _draw_solutions(ax, self.G, self.solutions)
         _frame(ax, [self.G_vals] + points, title or f"Describing function: {self.element.name}")
-        legend = ax.legend(fontsize=7, loc="best")
-        return ct.ControlPlot(np.array([lines], dtype=object), np.array([[ax]]), fig, legend)
+        return control_plot(ax, ax.legend(fontsize=7, loc="best"))
 
 
 def _draw_linear_part(ax, G, omega, n_frequency_marks):
@@ -289,6 +299,7 @@ def describing_function_response(
     dedup_rtol=1e-6,
     loeb_step=1e-4,
     analytic=None,
+    try_method=True,
     **settle,
 ):
     """Describing-function analysis of H with the element F in its negative feedback path.
@@ -314,13 +325,17 @@ def describing_function_response(
     seed_grid : (int, int)
         Seed grid size in A and omega (log-spaced).
     num_points : int, optional
-        Phase samples per period of the DF.
+        Phase samples per period of the DF (default: adaptive, see
+        :func:`~pendctl.analysis.describing.describing_function`).
     residual_tol, dedup_rtol, loeb_step : float
         Acceptance of a root, duplicate merging, relative step of the Loeb differences.
     analytic : list of (A, omega), optional
         Closed-form solutions to grade and keep alongside (used by the parachute analysis).
+    try_method : bool
+        Use the nonlinearity's own ``describing_function`` method for N if it has one.
     **settle
-        ``settle_periods``, ``max_periods``, ``settle_rtol`` for elements with memory.
+        ``rtol`` of the adaptive quadrature; ``settle_periods``, ``max_periods``,
+        ``settle_rtol`` for elements with memory.
 
     Returns
     -------
@@ -331,10 +346,9 @@ def describing_function_response(
     >>> import control as ct
     >>> H = ct.tf([8], [1, 2, 2, 1])
     >>> resp = describing_function_response(
-    ...     H, ct.saturation_nonlinearity(1), np.linspace(1, 4, 10), np.linspace(0.5, 3, 50),
-    ...     num_points=4096)
-    >>> [(round(a, 4), round(w, 6)) for a, w in resp]   # N(A) = 3/8 at omega = sqrt(2)
-    [(3.344, 1.414214)]
+    ...     H, ct.saturation_nonlinearity(1), np.linspace(1, 4, 10), np.linspace(0.5, 3, 50))
+    >>> [(round(a, 6), round(w, 9)) for a, w in resp]   # N(A) = 3/8 at omega = sqrt(2)
+    [(3.343999, 1.414213562)]
     >>> resp.stable
     True
     """
@@ -354,6 +368,7 @@ def describing_function_response(
     omega_range = _check_range(
         "omega_range", omega_range if omega_range is not None else (omega.min(), omega.max())
     )
+    settle["try_method"] = bool(try_method)
     seed_grid = tuple(int(n) for n in seed_grid)
     if len(seed_grid) != 2 or min(seed_grid) < 2:
         raise ValueError("seed_grid: need two sizes >= 2")
