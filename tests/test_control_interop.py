@@ -59,9 +59,9 @@ RESOLVED_INSIDE = {
 PARAMETER_NAMES = ("params", "parameters", "base")
 
 
-# pendctl.montecarlo and pendctl.diagnosis take their parameter set as a Parameters object
-# (or None for their default) for now; they are left out of the check.
-NOT_CHECKED = ("pendctl.montecarlo", "pendctl.diagnosis")
+# pendctl.diagnosis takes its parameter set as a Parameters object (or None for its
+# default) for now; it is left out of the check.
+NOT_CHECKED = ("pendctl.diagnosis",)
 
 
 def _public_callables_with_a_parameter_set():

@@ -52,7 +52,7 @@ from ..model.spatial import (
     total_angle_of_attack,
 )
 from ..models import pack_params
-from ..params import G_FTPS2, Parameters
+from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .limit_cycle import LimitCycle, find_limit_cycle, shoot_periodic_orbit
 
 __all__ = [
@@ -86,6 +86,7 @@ def _check_params(params):
         raise ValueError(f"params: expected a Parameters object, got {type(params).__name__}")
 
 
+@parameter_set_argument()
 def spatial_vector_field(params: Parameters, eq11_sign: bool = False):
     """The reduced 3-D field in still air at constant density, vectorised and complex-safe.
 
@@ -219,6 +220,7 @@ class EmbeddedCycle:
         }
 
 
+@parameter_set_argument()
 def embedded_planar_cycle(
     params: Parameters, eq11_sign: bool = False, planar: LimitCycle | None = None
 ) -> EmbeddedCycle:
@@ -376,6 +378,7 @@ def _coning_seed(params, eq11_sign, duration_s=900.0):
     return np.array([beta, omega, u_r, v_r, s[2]])
 
 
+@parameter_set_argument()
 def coning_solution(
     params: Parameters, eq11_sign: bool = False, guess=None, tol: float = 1e-11
 ) -> Coning:
@@ -474,6 +477,7 @@ class TransverseGrowth:
     final_spin_rad_s: float = 0.0
 
 
+@parameter_set_argument()
 def transverse_growth_from_simulation(
     params: Parameters,
     cycle: EmbeddedCycle,

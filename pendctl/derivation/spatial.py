@@ -43,7 +43,7 @@ from sympy.physics.mechanics import (
     dynamicsymbols,
 )
 
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from .closure import _LAMBDA_ARGS, _TABLE1_RC, CA_eq5, CN_eq6, _param_values
 from .kane import _mass_centre_subs
 from .symbols import SYM
@@ -245,6 +245,7 @@ def _spatial_rhs_lambda():
     return sp.lambdify(args, list(spatial_model_rhs()), "math", cse=True)
 
 
+@parameter_set_argument()
 def spatial_rhs_function(params: Parameters, eq11_sign: bool = False):
     """The derived 3-D right-hand side as a numeric callable.
 

@@ -44,6 +44,7 @@ import math
 import numpy as np
 
 from ..core.oscillation import oscillation_periods
+from ..params import parameter_set_argument
 from .errors import FlightDataError
 from .units import ALTITUDE, THETA, TIME, V_DOWN, V_LAT, WIND_DOWN, WIND_PLANE
 
@@ -275,6 +276,7 @@ def _check_altitude(flight, refuse, names) -> None:
         )
 
 
+@parameter_set_argument()
 def check_against_parameters(flight, params, where: str | None = None) -> None:
     """The mean descent speed is near the steady descent V_ss of the parameter set.
 

@@ -75,7 +75,15 @@ from ..model.formulas import (
     axial_coefficient_at_zero,
     steady_descent_pressure,
 )
-from ..params import AERO_NAMES, DEFAULT_BOUNDS, G_FTPS2, RHO0_SLUG_FT3, Parameters, preset
+from ..params import (
+    AERO_NAMES,
+    DEFAULT_BOUNDS,
+    G_FTPS2,
+    RHO0_SLUG_FT3,
+    Parameters,
+    parameter_set_argument,
+    preset,
+)
 
 __all__ = [
     "DispersionError",
@@ -753,6 +761,7 @@ def _draw_aero(aero: AeroDispersion, mean, factor, rng):
     )
 
 
+@parameter_set_argument(optional=True)
 def draw_runs(
     dispersions: Dispersions,
     params: Parameters | None,

@@ -54,7 +54,7 @@ from ..core.atomicio import atomic_open
 from ..core.jsonsafe import dump_json
 from ..model.domain import ALPHA_LIMIT_RAD, THETA_LIMIT_RAD, VALIDITY_LIMITS, first_exit
 from ..model.planar import P_H0, P_RHO, full_deriv, planar_aux
-from ..params import AERO_NAMES, Parameters, preset
+from ..params import AERO_NAMES, Parameters, parameter_set_argument, preset
 from .dispersions import DispersionError, Dispersions, RunInputs, _check_seed, draw_runs
 
 __all__ = [
@@ -153,6 +153,7 @@ def _launch(sim, *args):
         return sim.run(*args)
 
 
+@parameter_set_argument()
 def simulate_runs(
     runs: RunInputs,
     params: Parameters,
@@ -759,6 +760,7 @@ def _dask_client(engine, scheduler, workers, client=None, scheduler_file=None, s
         cluster.close()
 
 
+@parameter_set_argument(optional=True)
 def run_montecarlo(
     runs: int,
     dispersions: Dispersions | None = None,
