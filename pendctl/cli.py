@@ -10,14 +10,24 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from pathlib import Path
 
-from .core.atomicio import atomic_write_text
-from .core.jsonsafe import dump_json
+from .core.atomicio import (
+    atomic_file_set,
+    atomic_write_text,
+    check_destination,
+    remove_stale_temps,
+)
+from .core.jsonsafe import dump_json, dumps
 from .params import PARAM_NAMES, ParameterError, Parameters, load_toml, preset
 
 __all__ = ["main"]
+
+
+#: Exit status of a command whose result is not to be trusted (docs/cli.md).
+EXIT_PARTIAL = 3
 
 
 class UsageError(ValueError):
@@ -29,9 +39,21 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message}")
 
 
+#: A decimal number as a user types it: no digit-group underscores (Python's float()
+#: reads "2_35" as 235), no hexadecimal, no "inf" or "nan".
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def _number(text: str) -> float:
+    """``float(text)`` for a plain decimal number, else ValueError."""
+    if not _NUMBER.fullmatch(text.strip()):
+        raise ValueError(text)
+    return float(text)
+
+
 def _finite_float(text: str) -> float:
     try:
-        value = float(text)
+        value = _number(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(value):
@@ -56,9 +78,13 @@ def _param_assignment(text: str):
             f"unknown parameter {key!r}; known: {', '.join(PARAM_NAMES)}"
         )
     try:
-        number = float(value)
+        number = _number(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{key}: expected a number, got {value!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"{key}: expected a number (plain decimal), got {value!r}"
+        ) from None
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"{key}: expected a finite number, got {value!r}")
     return key, int(number) if key == "n_chutes" and number.is_integer() else number
 
 
@@ -92,9 +118,19 @@ def _info(message: str):
     print(message, file=sys.stderr)
 
 
+def _prepare_outputs(args) -> None:
+    """Check every output's folder before the computation; clear killed runs' temps."""
+    outputs = [("--out", getattr(args, "out", None)), ("--json", getattr(args, "json", None))]
+    for option, path in outputs:
+        if path is not None:
+            check_destination(path, what=option)
+            remove_stale_temps(path)
+
+
 # --------------------------------------------------------------------------- simulate
 def _cmd_simulate(args) -> int:
     from .flightdata import FlightData, write_flight
+    from .flightdata.sidecar import sidecar_path
     from .simulation import Wind, simulate
 
     params = _params_from_args(args)
@@ -127,22 +163,25 @@ def _cmd_simulate(args) -> int:
         params=params.to_dict(),
     )
     amplitude, period = run.amplitude_rad, run.period_s
-    write_flight(flight, args.out)
+    summary = {
+        "model": args.model,
+        "preset": params.name,
+        "parameters": params.to_dict(),
+        "eq11_sign": args.eq11_sign,
+        "duration_s": args.duration,
+        "n_samples": int(run.time_s.size),
+        "amplitude_rad": amplitude,
+        "period_s": period,
+        "out": str(args.out),
+    }
+    # CSV, sidecar and JSON as one set: the CSV appears last, beside its own sidecar.
+    json_text = None if args.json is None else dumps(summary, indent=2, nonfinite="null") + "\n"
+    targets = [sidecar_path(args.out), *([args.json] if json_text else []), args.out]
+    with atomic_file_set(targets) as staged:
+        write_flight(flight, staged[-1])
+        if json_text is not None:
+            staged[1].write_text(json_text, encoding="utf-8")
     _info(f"wrote {args.out}: amplitude {amplitude:.4f} rad, period {period:.3f} s")
-    _write_json(
-        args.json,
-        {
-            "model": args.model,
-            "preset": params.name,
-            "parameters": params.to_dict(),
-            "eq11_sign": args.eq11_sign,
-            "duration_s": args.duration,
-            "n_samples": int(run.time_s.size),
-            "amplitude_rad": amplitude,
-            "period_s": period,
-            "out": str(args.out),
-        },
-    )
     return 0
 
 
@@ -286,9 +325,9 @@ def _flight_from_args(args):
 def _cmd_identify(args) -> int:
     """``pendctl identify``: fit report to stderr, the docs/cli.md JSON to ``--json``.
 
-    Exit status 0 also when the fit does not converge: the JSON then says
-    ``"converged": false`` and a warning goes to stderr (non-convergence is a result
-    about the data and the model, not bad input).
+    Exit status 0 only when the estimate can be trusted (``"status": "converged"``).
+    Otherwise the JSON still says what was found (``status``, ``warnings``), one warning
+    line goes to stderr and the exit status is 3, or 0 with ``--allow-partial``.
     """
     from .identification.parachute import identify
 
@@ -314,11 +353,12 @@ def _cmd_identify(args) -> int:
         **settings,
     )
     _info(est.report())
-    if not est.converged:
-        _info(f"pendctl identify: warning: the fit did not converge ({est.result.message})")
     _write_json(args.json, est.to_dict())
     if args.json is not None:
         _info(f"wrote {args.json}")
+    if est.status != "converged":
+        _info(f"pendctl identify: warning: status {est.status}: " + "; ".join(est.warnings))
+        return 0 if args.allow_partial else EXIT_PARTIAL
     return 0
 
 
@@ -471,13 +511,19 @@ def _build_parser() -> argparse.ArgumentParser:
         "identify",
         help="output-error estimate of the aerodynamic parameters from a flight",
         description="Estimate CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot (and the "
-        "initial state) by output error. Exit status 0 also when the fit does not "
-        'converge; the JSON then has "converged": false and a warning goes to stderr.',
+        "initial state) by output error. Exit status 3 when the estimate is not to be "
+        "trusted (not converged, not identifiable, at a bound or implausible; the JSON says "
+        "which in 'status' and a warning goes to stderr), unless --allow-partial.",
     )
     _add_flight_options(p)
     _add_params_options(p)
     p.add_argument(
         "--max-iterations", type=_count, help="Gauss-Newton iteration limit (default 100)"
+    )
+    p.add_argument(
+        "--allow-partial",
+        action="store_true",
+        help="exit 0 also when the status is not 'converged' (the JSON says which)",
     )
     p.set_defaults(func=_cmd_identify)
 
@@ -497,6 +543,7 @@ def main(argv=None) -> int:
 
     try:
         args = _build_parser().parse_args(argv)
+        _prepare_outputs(args)
         return args.func(args)
     except SystemExit as exc:  # --help and --version
         return int(exc.code or 0)

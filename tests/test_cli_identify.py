@@ -84,14 +84,15 @@ def test_identify_window_and_fixed_initial_state(files, tmp_path):
     assert set(data["parameters"]) == set(AERO_NAMES)
 
 
-def test_identify_not_converged_is_reported_with_status_zero(files, tmp_path, capsys):
+def test_identify_not_converged_exits_3_unless_partial_allowed(files, tmp_path, capsys):
     out = tmp_path / "est.json"
     argv = ["identify", str(files["train"]), "--max-iterations", "1", "--json", str(out)]
-    assert main(argv) == 0
+    assert main(argv) == 3
     data = json.loads(out.read_text())
-    assert data["converged"] is False
+    assert data["converged"] is False and data["status"] == "not_converged"
     assert "iteration limit" in data["message"]
-    assert "warning: the fit did not converge" in capsys.readouterr().err
+    assert "warning: status not_converged: the fit did not converge" in capsys.readouterr().err
+    assert main([*argv, "--allow-partial"]) == 0
 
 
 @pytest.mark.slow

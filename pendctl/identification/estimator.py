@@ -19,6 +19,7 @@ from .prior import GaussianPrior
 from .result import OutputErrorResult
 from .schedules import SCHEDULES, run_default, run_sidpac
 from .sensitivities import central_difference_sensitivities
+from .status import identifiability
 from .uncertainty import (
     automatic_max_lag,
     colored_residual_covariance,
@@ -509,6 +510,13 @@ class OutputErrorEstimator:
             converged = False
             message += "; non-finite sensitivities at the estimate (no standard errors)"
         at_bound = (p <= self.lower) | (p >= self.upper)
+        undetermined = identifiability(M, p, self.names, rcond=self._rcond)
+        if rank < n_params and not undetermined:
+            # Rank lost in the unscaled M only: name the members of its null directions.
+            _, _, vt = np.linalg.svd(M)
+            for vector in vt[rank:]:
+                for j in np.flatnonzero(np.abs(vector) > 0.2):
+                    undetermined[self.names[j]] = f"information rank {rank} of {n_params}"
         return OutputErrorResult(
             parameters=p.copy(),
             names=self.names,
@@ -539,4 +547,5 @@ class OutputErrorEstimator:
             colored_max_lag=max_lag,
             history=history,
             prior_chi2=self.prior_chi2(p),
+            not_identifiable=undetermined,
         )

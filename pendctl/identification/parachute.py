@@ -50,6 +50,7 @@ from .parachute_result import (
     PredictionResult,
     fit_block,
     outputs_dict,
+    plausibility_checks,
     transient_end_s,
 )
 
@@ -145,22 +146,31 @@ def identify(
     full = model.full_vectors(result.parameters)[0]
     identified = params.with_aero_vector(full[:5])
     y = result.y_fit
+    fit = fit_block(model, y)
     return IdentificationResult(
         parameters=identified,
         estimates=_aero_estimates(result),
         result=result,
-        fit=fit_block(model, y),
+        fit=fit,
         simulated=outputs_dict(y),
         flight=flight,
         model=model,
         stages=stages,
+        checks=plausibility_checks(model, result, fit),
     )
 
 
 def _aero_estimates(result: OutputErrorResult) -> dict:
-    """``name -> (estimate, stderr, stderr_colored)`` of the free aerodynamic parameters."""
+    """``name -> (estimate, stderr, stderr_colored)`` of the free aerodynamic parameters.
+
+    The errors of a parameter the data do not determine are NaN (``null`` in the JSON):
+    the pseudo-inverse's zero along a null direction is not a standard error.
+    """
     return {
-        n: (float(p), float(s), float(sc))
+        n: (
+            float(p),
+            *((math.nan, math.nan) if n in result.not_identifiable else (float(s), float(sc))),
+        )
         for n, p, s, sc in zip(
             result.names, result.parameters, result.stderr, result.stderr_colored, strict=True
         )

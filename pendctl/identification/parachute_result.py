@@ -21,6 +21,7 @@ from .flight_model import INITIAL_STATE_NAMES, OUTPUTS, FlightModel
 from .metrics import fit_metrics
 from .output_error import OutputErrorResult
 from .parachute_plots import plot_aero_curves, plot_overlay
+from .status import residual_checks
 
 __all__ = [
     "IdentificationResult",
@@ -28,7 +29,11 @@ __all__ = [
     "fit_block",
     "outputs_dict",
     "transient_end_s",
+    "plausibility_checks",
 ]
+
+#: Largest theta amplitude error (after the transient) of a plausible fit, %.
+MAX_AMPLITUDE_ERROR_PCT = 50.0
 
 
 def transient_end_s(time_s) -> float:
@@ -56,6 +61,33 @@ def fit_block(model: FlightModel, y) -> dict:
     )
 
 
+def plausibility_checks(model: FlightModel, result: OutputErrorResult, fit: dict) -> list[dict]:
+    """Post-fit checks that flag a fit which cannot be right, whatever the optimiser says.
+
+    The residual of every channel against the measured channel and its whiteness
+    (:func:`~pendctl.identification.status.residual_checks`), and the theta amplitude
+    error after the transient (at most :data:`MAX_AMPLITUDE_ERROR_PCT`; an undefined
+    amplitude of the model fails). That the estimates lie inside their physical ranges
+    is the ``at_bound`` part of the status.
+
+    Returns
+    -------
+    list of dict
+        ``check``, ``passed`` and the measured values of each check.
+    """
+    checks = residual_checks(model.z, result.residuals, OUTPUTS)
+    error_pct = float(fit["theta_rad"]["amplitude_error_pct"])
+    checks.append(
+        {
+            "check": "theta_amplitude",
+            "amplitude_error_pct": error_pct,
+            "limit_pct": MAX_AMPLITUDE_ERROR_PCT,
+            "passed": bool(np.isfinite(error_pct) and abs(error_pct) <= MAX_AMPLITUDE_ERROR_PCT),
+        }
+    )
+    return checks
+
+
 @dataclass(repr=False)
 class IdentificationResult:
     """The identified parachute model for one flight (the Table 2 of that flight).
@@ -78,6 +110,8 @@ class IdentificationResult:
     stages : list of dict
         The growing-horizon stages (``t_end_s``, ``iterations``, ``model_evaluations``,
         ``converged``, ``message``), the last one on the whole record.
+    checks : list of dict
+        The plausibility checks of :func:`plausibility_checks`.
     """
 
     parameters: Parameters
@@ -88,10 +122,56 @@ class IdentificationResult:
     flight: FlightData
     model: FlightModel = field(repr=False)
     stages: list = field(default_factory=list)
+    checks: list = field(default_factory=list)
 
     @property
     def converged(self) -> bool:
+        """True only if the optimiser's criteria held, the information matrix has full
+        rank, no estimate sits on a bound and every plausibility check passed (``status``
+        ``"converged"``)."""
+        return self.status == "converged"
+
+    @property
+    def optimizer_converged(self) -> bool:
+        """Whether the optimiser's own stopping criteria held."""
         return bool(self.result.converged)
+
+    @property
+    def plausible(self) -> bool:
+        """Whether every plausibility check passed."""
+        return all(c["passed"] for c in self.checks)
+
+    @property
+    def status(self) -> str:
+        """One of :data:`~pendctl.identification.status.STATUSES` (docs/cli.md)."""
+        status = self.result.status
+        return "implausible" if status == "converged" and not self.plausible else status
+
+    @property
+    def warnings(self) -> list[str]:
+        """One line per reason the estimate is not to be trusted (empty when it is)."""
+        out = []
+        for name, reason in self.result.not_identifiable.items():
+            out.append(f"{name} is not identifiable from this flight: {reason}")
+        if self.result.bound_names:
+            out.append("estimates at a bound: " + ", ".join(self.result.bound_names))
+        if not self.result.converged:
+            out.append(f"the fit did not converge ({self.result.message})")
+        for c in self.checks:
+            if c["passed"]:
+                continue
+            if c["check"] == "theta_amplitude":
+                out.append(
+                    f"implausible fit: theta amplitude error {c['amplitude_error_pct']:+.1f} % "
+                    f"(limit {c['limit_pct']:g} %)"
+                )
+            else:
+                out.append(
+                    f"implausible fit: {c['output']} residual is {c['rms_ratio']:.2f} times the "
+                    f"measured rms and correlated (lag-1 {c['lag1_autocorrelation']:.2f}); "
+                    "check the column names and units"
+                )
+        return out
 
     @property
     def iterations(self) -> int:
@@ -118,6 +198,8 @@ class IdentificationResult:
                 )
             )
         lines.append(self.result.report())
+        lines.append(f"Status: {self.status}")
+        lines += [f"  warning: {w}" for w in self.warnings]
         lines.append("")
         lines.append("Fit (after the transient):")
         th = self.fit["theta_rad"]
@@ -157,6 +239,16 @@ class IdentificationResult:
             ),
             "stages": self.stages,
             "table1": self.parameters.to_dict(),
+            "status": self.status,
+            "optimizer_converged": self.optimizer_converged,
+            "information_rank": int(self.result.rank),
+            "not_identifiable": dict(self.result.not_identifiable),
+            "at_bound": self.result.bound_names,
+            "plausibility": {
+                "passed": self.plausible,
+                "checks": to_json(self.checks, nonfinite="null"),
+            },
+            "warnings": self.warnings,
         }
 
     def plot(self, fig=None, title=None):

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .status import fit_status
+
 __all__ = ["OutputErrorResult"]
 
 
@@ -52,7 +54,7 @@ class OutputErrorResult:
         start values, nor the final one).
     converged : bool
         True only if the schedule's convergence criteria were met (also as
-        :attr:`success`).
+        :attr:`success`). Whether the estimate can be trusted is :attr:`status`.
     message : str
         Why the loop ended.
     residuals, y_fit : numpy.ndarray, shape (N, n_y)
@@ -67,6 +69,10 @@ class OutputErrorResult:
         Bartlett lag-window length behind ``stderr_colored`` (None: every lag).
     prior_chi2 : float
         ``sum ((p - mean) / sd)^2`` of the Gaussian prior at the estimate (0 without one).
+    not_identifiable : dict
+        ``name -> reason`` of the parameters the information matrix does not determine
+        (:func:`~pendctl.identification.status.identifiability`); their Cramer-Rao
+        errors are meaningless (the pseudo-inverse gives 0 along a null direction).
     """
 
     parameters: np.ndarray
@@ -98,6 +104,7 @@ class OutputErrorResult:
     colored_max_lag: int | None = None
     history: list[dict] = field(default_factory=list)
     prior_chi2: float = 0.0
+    not_identifiable: dict = field(default_factory=dict)
 
     # ---- derived views -------------------------------------------------------------
 
@@ -105,6 +112,23 @@ class OutputErrorResult:
     def success(self) -> bool:
         """Same as ``converged`` (the name :func:`scipy.optimize.least_squares` uses)."""
         return self.converged
+
+    @property
+    def bound_names(self) -> list[str]:
+        """Names of the estimates that sit on a bound."""
+        return [n for n, b in zip(self.names, self.at_bound, strict=True) if b]
+
+    @property
+    def status(self) -> str:
+        """``"converged"`` only if the optimiser's criteria held, the information matrix
+        has full rank and no estimate sits on a bound; otherwise ``"not_identifiable"``,
+        ``"at_bound"`` or ``"not_converged"``
+        (:func:`~pendctl.identification.status.fit_status`)."""
+        return fit_status(
+            optimizer_converged=self.converged,
+            not_identifiable=self.not_identifiable,
+            at_bound=self.bound_names,
+        )
 
     @property
     def measured(self) -> np.ndarray:
@@ -191,6 +215,7 @@ class OutputErrorResult:
         return [
             f"[[Output-error fit]]  schedule={self.schedule!r}",
             f"    converged          = {self.converged}",
+            f"    status             = {self.status}",
             f"    message            = {self.message}",
             f"    iterations         = {self.iterations}",
             f"    R updates          = {self.n_R_updates}",
@@ -217,6 +242,8 @@ class OutputErrorResult:
         ]
         for j in np.flatnonzero(mask):
             flag = "  (at bound)" if self.at_bound[j] else ""
+            if self.names[j] in self.not_identifiable:
+                flag += "  (not identifiable)"
             out.append(
                 f"    {self.names[j]:<16s}{self.parameters[j]:>16.8e}{self.stderr[j]:>12.4e}"
                 f"{self.stderr_colored[j]:>14.4e}{self.percent_error[j]:>9.2f}"
@@ -270,6 +297,8 @@ class OutputErrorResult:
                 )
             },
             "converged": bool(self.converged),
+            "status": self.status,
+            "not_identifiable": dict(self.not_identifiable),
             "message": self.message,
             "iterations": int(self.iterations),
             "n_R_updates": int(self.n_R_updates),
