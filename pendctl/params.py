@@ -38,6 +38,7 @@ __all__ = [
     "TABLE1_NAMES",
     "PARAM_NAMES",
     "DEFAULT_BOUNDS",
+    "PHYSICAL_RANGES",
     "Parameters",
     "ParameterError",
     "preset",
@@ -90,6 +91,48 @@ DEFAULT_BOUNDS = {
     "u_air0_fps": (-150.0, 150.0),
     # vertical CM speed relative to the air (ft/s): descending, below free-fall speeds.
     "w_air0_fps": (0.5, 300.0),
+}
+
+
+#: Accepted range (low, high) of every parameter: far outside any parachute system is
+#: refused up front (a 1e308 ft riser or a 1e-308 slug/ft^3 atmosphere only makes the
+#: integration overflow or stall). Each range is wide (decades beyond the paper's
+#: cluster) and contains the identification bounds of :data:`DEFAULT_BOUNDS`.
+PHYSICAL_RANGES = {
+    # one canopy: from a 1-ft^2 pilot chute to ten times the largest ever flown.
+    "S_ref_ft2": (0.1, 1.0e6),
+    # canopy to payload: from a small drogue's risers to a few thousand ft.
+    "L_ft": (0.5, 1.0e4),
+    # payload: from a sensor package to ten times the heaviest airdrop.
+    "W_L_lbf": (1.0e-3, 1.0e7),
+    "W_C_lbf": (1.0e-4, 1.0e6),
+    # canopy mass with entrapped air.
+    "m_C_slug": (1.0e-6, 1.0e6),
+    "R_L_ft": (0.0, 1.0e4),
+    # clusters of one to a few dozen canopies.
+    "n_chutes": (1, 50),
+    # air: from the thin air of 60 km (or Mars) to 40 times sea level.
+    "rho_slug_ft3": (1.0e-7, 0.1),
+    "CA0": (0.01, 10.0),
+    "CA_alpha": (-10.0, 10.0),
+    # alpha_o: strictly between 0 and 90 deg.
+    "alpha_o": (0.0, 1.5),
+    "CN_alpha": (-20.0, 20.0),
+    "CN_alphadot": (-50.0, 50.0),
+}
+
+_UNITS = {
+    "S_ref_ft2": " ft^2",
+    "L_ft": " ft",
+    "W_L_lbf": " lbf",
+    "W_C_lbf": " lbf",
+    "m_C_slug": " slug",
+    "R_L_ft": " ft",
+    "rho_slug_ft3": " slug/ft^3",
+    "CA_alpha": " 1/rad",
+    "alpha_o": " rad",
+    "CN_alpha": " 1/rad",
+    "CN_alphadot": " 1/(rad/s)",
 }
 
 
@@ -147,6 +190,10 @@ class Parameters:
             value = getattr(self, key)
             require_number(f"parameter {key}", value, error=ParameterError)
             require_finite(f"parameter {key}", value, error=ParameterError)
+            if key == "n_chutes" and not float(value).is_integer():
+                raise ParameterError(
+                    f"parameter n_chutes: expected a whole number of canopies, got {value!r}"
+                )
             object.__setattr__(self, key, int(value) if key == "n_chutes" else float(value))
         for key in (
             "S_ref_ft2",
@@ -166,6 +213,8 @@ class Parameters:
             raise ParameterError(f"parameter alpha_o: must be > 0 rad, got {self.alpha_o!r}")
         if self.n_chutes < 1:
             raise ParameterError(f"parameter n_chutes: must be >= 1, got {self.n_chutes!r}")
+        for key in PARAM_NAMES:
+            _check_range(key, getattr(self, key))
         if self.CA0 - 0.5 * self.CA_alpha * self.alpha_o <= 0.0:
             raise ParameterError(
                 "parameter CA0: the axial coefficient at alpha = 0, "
@@ -248,6 +297,19 @@ class Parameters:
         return f"Parameters(name={self.name!r}, {body})"
 
 
+def _check_range(key: str, value) -> None:
+    """Refuse a value outside :data:`PHYSICAL_RANGES`, naming the range."""
+    low, high = PHYSICAL_RANGES[key]
+    # Positive quantities exclude their lower end; the rest include both ends.
+    inside = low <= value <= high if low < 0.0 or key == "n_chutes" else low < value <= high
+    if not inside:
+        unit = _UNITS.get(key, "")
+        raise ParameterError(
+            f"parameter {key}: {value:g}{unit} is outside any parachute system; "
+            f"accepted range {low:g} to {high:g}{unit} (docs/cli.md, Parameter names)"
+        )
+
+
 def _cdt311() -> Parameters:
     return Parameters(name="cdt311")
 
@@ -312,21 +374,69 @@ def load_toml(path) -> Parameters:
     """Read a parameter set from TOML.
 
     The file may hold ``preset = "cdt311"`` (the base, default ``cdt311``),
-    ``name``, and the parameters either at top level or in a ``[params]`` table.
+    ``name``, and the parameters either at top level or in a ``[params]`` table (not
+    both for the same key). It must be UTF-8 (a byte-order mark is accepted). Every
+    error names the file and the key.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "cl.toml"
+    >>> _ = p.write_text('CA0 = 0.7\\n[params]\\nCA0 = 0.9\\n')
+    >>> load_toml(p)
+    Traceback (most recent call last):
+    ...
+    pendctl.params.ParameterError: ...cl.toml: key 'CA0' is given both at top level and in [params]
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ParameterError(f"{path}: cannot read parameter file ({exc})") from None
-    base = preset(data.pop("preset", "cdt311"))
+    data = _read_toml_table(path)
+    base_name = data.pop("preset", "cdt311")
+    if not isinstance(base_name, str):
+        raise ParameterError(
+            f"{path}: key 'preset': expected a preset name ({', '.join(PRESETS)}), "
+            f"got {type(base_name).__name__} {base_name!r}"
+        )
     name = data.pop("name", path.stem)
-    values = dict(data.pop("params", {}))
-    values.update(data)
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"{path}: key 'name': expected a non-empty string, got {name!r}")
+    table = data.pop("params", {})
+    if not isinstance(table, dict):
+        raise ParameterError(
+            f"{path}: key 'params': expected a table ([params]), got {type(table).__name__}"
+        )
+    both = sorted(set(table) & set(data))
+    if both:
+        raise ParameterError(f"{path}: key '{both[0]}' is given both at top level and in [params]")
+    values = {**table, **data}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            raise ParameterError(f"{path}: key '{key}': unknown table; parameters go in [params]")
     try:
-        return Parameters.from_dict(values, name=name, base=base)
+        return Parameters.from_dict(values, name=name, base=preset(base_name))
     except ParameterError as exc:
         raise ParameterError(f"{path}: {exc}") from None
+
+
+def _read_toml_table(path: Path) -> dict:
+    """The parsed TOML of ``path``; one-line errors naming the file (and line for bad bytes)."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ParameterError(
+            f"{path}: cannot read parameter file ({exc.strerror or type(exc).__name__})"
+        ) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ParameterError(
+            f"{path}: line {line}: not UTF-8 text (byte 0x{raw[exc.start]:02x}); "
+            "save the parameter file as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{path}: not valid TOML ({exc})") from None
 
 
 def save_toml(params: Parameters, path) -> None:

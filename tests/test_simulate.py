@@ -190,11 +190,22 @@ def test_angles_in_degrees_or_outside_the_domain_are_refused():
 
 
 def test_a_diverging_run_raises_naming_the_time_and_the_state():
-    """A huge axial coefficient blows the state up in the first step; nothing is returned."""
+    """A huge axial coefficient blows the state up in the first step; nothing is returned.
+
+    Parameter validation refuses such values (docs/cli.md); they are planted past it
+    here to check the simulator's own guard."""
     with pytest.raises(SimulationError, match=r"diverged: .*theta_rad.* non-finite at t = 0\.1 s"):
-        simulate(P.replace(CA0=1e308), "full", 20.0)
+        simulate(_unchecked(P, CA0=1e308), "full", 20.0)
     with pytest.raises(SimulationError, match=r"initial state is not finite \(w_fps\)"):
-        simulate(P.replace(rho_slug_ft3=1e-308), "full", 20.0)
+        simulate(_unchecked(P, rho_slug_ft3=1e-308), "full", 20.0)
+
+
+def _unchecked(params, **values):
+    """A copy of ``params`` with ``values`` set past the validation of Parameters."""
+    out = params.replace()
+    for key, value in values.items():
+        object.__setattr__(out, key, value)
+    return out
 
 
 def test_a_tumbling_run_raises_at_the_quarter_turn():
