@@ -34,6 +34,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..core.numbacache import NUMBA_CACHE
 from .formulas import (
     axial_coefficient_cubic,
     external_force,
@@ -77,7 +78,7 @@ N_Q = N_P + 12
 N_AUG = 9  # x, z, u, w, theta, theta_dot, cn_lag, e_ft, e_dot_fps
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def aug_deriv(t, s, p, u, aux, out):
     """The baseline full model plus every candidate term; writes ds/dt into ``out``."""
     th = s[4]
@@ -159,7 +160,7 @@ def aug_deriv(t, s, p, u, aux, out):
         out[8] = 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=NUMBA_CACHE)
 def start_lag_states(S0, P, U, aux):
     """Start each lag state at its quasi-steady C_N (out[6] = (C_N - s6) / TAU with s6 = 0).
 
@@ -175,7 +176,7 @@ def start_lag_states(S0, P, U, aux):
     return S
 
 
-@nb.njit(cache=True, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
 def run_augmented(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(aug_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 

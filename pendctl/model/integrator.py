@@ -42,6 +42,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ..core.numbacache import NUMBA_CACHE
+
 __all__ = ["integrate", "integrate_batch", "run_batch", "PARALLEL_MIN_BATCH", "PRANGE_ONLY"]
 
 # Dormand-Prince 5(4) tableau, used as a fixed-step 5th-order method (6 stages; the
@@ -65,7 +67,7 @@ _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
 PARALLEL_MIN_BATCH = 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=NUMBA_CACHE)
 def _stage_state(s, k, stage, h, tmp):
     for m in range(s.size):
         acc = s[m]
@@ -74,7 +76,7 @@ def _stage_state(s, k, stage, h, tmp):
         tmp[m] = acc
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=NUMBA_CACHE)
 def _step_update(s, k, h):
     for m in range(s.size):
         acc = 0.0

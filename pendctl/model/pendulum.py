@@ -30,6 +30,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..core.numbacache import NUMBA_CACHE
 from .integrator import PRANGE_ONLY, integrate_batch, run_batch
 
 __all__ = ["Q_OMEGA0", "Q_C", "Q_MU", "Q_Q", "Q_K3", "Q_EPS", "N_Q", "pendulum_deriv",
@@ -40,7 +41,7 @@ Q_OMEGA0, Q_C, Q_MU, Q_Q, Q_K3, Q_EPS = 0, 1, 2, 3, 4, 5
 N_Q = 6
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def pendulum_deriv(t, s, q, u, aux, out):
     """d(theta, theta_dot)/dt for the parameter row ``q``; writes into ``out``."""
     th = s[0]
@@ -55,7 +56,7 @@ def pendulum_deriv(t, s, q, u, aux, out):
     )
 
 
-@nb.njit(cache=True, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
 def run_pendulum(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(pendulum_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 

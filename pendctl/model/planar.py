@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from ..core.numbacache import NUMBA_CACHE
 from .formulas import (
     axial_coefficient_cubic,
     external_force,
@@ -52,7 +53,7 @@ FULL_STATES = ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s")
 ROT_STATES = ("theta_rad", "theta_dot_rad_s")
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def aerodynamic_coefficients(alpha, p, tab_a, tab_cn, tab_ca, tab_cnad):
     """(C_A, C_N, C_Nadot) at alpha: the cubic of Eqs. 5-6, or the tables when given."""
     if tab_a.size == 0:
@@ -66,7 +67,7 @@ def aerodynamic_coefficients(alpha, p, tab_a, tab_cn, tab_ca, tab_cnad):
     return ca, cn, cnad
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def wind_at(t, u, aux):
     """(W_x, W_z) at time t from the trajectory's wind tables ``u``; zero when absent."""
     if u.shape[0] == 0:
@@ -76,7 +77,7 @@ def wind_at(t, u, aux):
     )
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def canopy_flow(t, s, p, u, aux):
     """(cos theta, sin theta, W_x, W_z, v_x, v_z): the canopy's air-relative velocity.
 
@@ -89,7 +90,7 @@ def canopy_flow(t, s, p, u, aux):
     return cth, sth, wx, wz, vx, vz
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def full_deriv(t, s, p, u, aux, out):
     """Eqs. 1-2 with the aerodynamics of docs/conventions.md; writes ds/dt into ``out``."""
     th = s[4]
@@ -113,7 +114,7 @@ def full_deriv(t, s, p, u, aux, out):
     out[5] = swing_acceleration(p[P_MC] * p[P_G] - p[P_WC], sth, f_normal, p[P_MC] * p[P_L])
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def rot_deriv(t, s, p, u, aux, out):
     """Eq. 11 with the pinned sign: V held at steady descent, alpha from Eq. 13."""
     th = s[0]
@@ -175,12 +176,12 @@ class PlanarModel:
     prepare: Callable | None = None
 
 
-@nb.njit(cache=True, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
 def run_full(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 
 
-@nb.njit(cache=True, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
 def run_rotational(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(rot_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 
