@@ -8,10 +8,13 @@ file. Exit status: 0 success, 2 bad input or usage (one line, no traceback), 1 o
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import re
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from .core.atomicio import (
@@ -537,14 +540,39 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that temporary files are removed on the way out."""
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated
+
+
+@contextlib.contextmanager
+def _terminate_as_exception():
+    """SIGTERM unwinds the stack (``finally`` blocks run) instead of ending the process."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv=None) -> int:
     """Entry point of the ``pendctl`` console script."""
     from .flightdata import FlightDataError
 
     try:
-        args = _build_parser().parse_args(argv)
-        _prepare_outputs(args)
-        return args.func(args)
+        with _terminate_as_exception():
+            args = _build_parser().parse_args(argv)
+            _prepare_outputs(args)
+            return args.func(args)
+    except _Terminated:
+        print("pendctl: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except SystemExit as exc:  # --help and --version
         return int(exc.code or 0)
     except (UsageError, ParameterError, FlightDataError, ValueError, OSError) as exc:

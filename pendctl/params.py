@@ -301,12 +301,13 @@ def _check_range(key: str, value) -> None:
     """Refuse a value outside :data:`PHYSICAL_RANGES`, naming the range."""
     low, high = PHYSICAL_RANGES[key]
     # Positive quantities exclude their lower end; the rest include both ends.
-    inside = low <= value <= high if low < 0.0 or key == "n_chutes" else low < value <= high
-    if not inside:
+    closed = low < 0.0 or key == "n_chutes"
+    if not (low <= value <= high if closed else low < value <= high):
         unit = _UNITS.get(key, "")
+        interval = f"{'[' if closed else '('}{low:g}, {high:g}]"
         raise ParameterError(
             f"parameter {key}: {value:g}{unit} is outside any parachute system; "
-            f"accepted range {low:g} to {high:g}{unit} (docs/cli.md, Parameter names)"
+            f"accepted range {interval}{unit} (docs/cli.md, Parameter options)"
         )
 
 

@@ -1,10 +1,10 @@
 """`pendctl analyze` in-process: the JSON file, the stderr summary, and bad input (exit 2)."""
 
-import json
-
 import pytest
 
 from pendctl.cli import main
+
+from .strictjson import strict_load
 
 CLI_KEYS = {
     "describing_function": {"amplitude_rad", "omega_rad_s", "period_s", "stable", "analytic"},
@@ -27,7 +27,7 @@ def test_analyze_writes_the_cli_json_and_a_summary(tmp_path, capsys):
     assert (
         main(["analyze", "--preset", "cdt311", "--param", "CN_alpha=0.3", "--json", str(out)]) == 0
     )
-    d = json.loads(out.read_text())
+    d = strict_load(out)
     for block, keys in CLI_KEYS.items():
         assert keys <= set(d[block]), block
     assert set(d["describing_function"]["analytic"]) >= {"amplitude_rad", "omega_rad_s"}
@@ -48,7 +48,7 @@ def test_analyze_writes_the_cli_json_and_a_summary(tmp_path, capsys):
 def test_eq11_sign_flag_reaches_the_analysis(tmp_path, capsys):
     out = tmp_path / "printed.json"
     assert main(["analyze", "--eq11-sign", "--json", str(out)]) == 0
-    d = json.loads(out.read_text())
+    d = strict_load(out)
     assert d["eq11_sign"] is True
     assert d["limit_cycle"]["rotational"]["amplitude_rad"] is None
     assert d["limit_cycle"]["rotational"]["floquet_multipliers"] == []

@@ -1,8 +1,6 @@
 """``pendctl diagnose`` and ``pendctl gapbench``: JSON contract (docs/cli.md), the prior
 options, and bad input (exit 2, one line, nothing written)."""
 
-import json
-
 import pytest
 
 from pendctl.cli import main
@@ -10,6 +8,8 @@ from pendctl.flightdata import write_flight
 from pendctl.gapbench.bench import BenchCase, population_prior, run_gapbench
 from pendctl.gapbench.cases import VEHICLE_SPREAD, make_case
 from pendctl.params import preset
+
+from .strictjson import strict_load
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def test_diagnose_json_contract_with_a_prior(files):
     code = _run(files, "--effects", "capsule_drag,sensor_bias", "--prior", "cdt311",
                 "--prior-sd-pct", "10", "--json", str(out))  # fmt: skip
     assert code == 0
-    d = json.loads(out.read_text())
+    d = strict_load(out)
     assert {"baseline", "localisation", "ranking", "verdict"} <= set(d)
     assert d["verdict"]["effect"] == "capsule_drag"
     # The baseline's aerodynamic parameters against the prior, in prior sd.
@@ -54,7 +54,7 @@ def test_diagnose_prior_from_a_database_file(files):
     )
     out = files["dir"] / "gap_db.json"
     assert _run(files, "--effects", "capsule_drag", "--prior", str(db), "--json", str(out)) == 0
-    d = json.loads(out.read_text())
+    d = strict_load(out)
     cn = d["baseline"]["parameters"]["CN_alpha"]
     mean = 1.2 * preset("cdt311").CN_alpha
     assert d["baseline"]["prior_z"]["CN_alpha"] == pytest.approx((cn - mean) / (0.1 * mean))
@@ -97,7 +97,7 @@ def test_population_prior_is_the_vehicle_spread():
 
 
 @pytest.mark.slow
-def test_gapbench_scores_and_reports_the_prior():
+def test_gapbench_scores_and_reports_the_prior(tmp_path, monkeypatch):
     cases = [BenchCase("capsule_drag", 0.8, 11), BenchCase(None, 0.0, 12)]
     res = run_gapbench(cases=cases, duration_s=120.0, effects=["capsule_drag", "sensor_bias"])
     s = res.scores()
@@ -108,3 +108,11 @@ def test_gapbench_scores_and_reports_the_prior():
     assert "| capsule_drag | 0.80 | capsule_drag |" in text
     alone = run_gapbench(cases=cases[:1], duration_s=120.0, prior=None, effects=["capsule_drag"])
     assert "prior: none (the flights alone)" in alone.markdown()
+    # The gapbench CLI's JSON of this result, parsed strictly (no NaN/Infinity tokens).
+    import pendctl.gapbench.bench as bench
+
+    monkeypatch.setattr(bench, "run_gapbench", lambda **_: res)
+    out = tmp_path / "bench.json"
+    assert main(["gapbench", "--cases", "2", "--json", str(out)]) == 0
+    data = strict_load(out)
+    assert data["scores"]["n_cases"] == 2 and len(data["cases"]) == 2

@@ -84,7 +84,7 @@ def test_identify_window_and_fixed_initial_state(files, tmp_path):
     assert set(data["parameters"]) == set(AERO_NAMES)
 
 
-def test_identify_not_converged_exits_3_unless_partial_allowed(files, tmp_path, capsys):
+def test_identify_not_converged_exits_3(files, tmp_path, capsys):
     out = tmp_path / "est.json"
     argv = ["identify", str(files["train"]), "--max-iterations", "1", "--json", str(out)]
     assert main(argv) == 3
@@ -92,7 +92,7 @@ def test_identify_not_converged_exits_3_unless_partial_allowed(files, tmp_path, 
     assert data["converged"] is False and data["status"] == "not_converged"
     assert "iteration limit" in data["message"]
     assert "warning: status not_converged: the fit did not converge" in capsys.readouterr().err
-    assert main([*argv, "--allow-partial"]) == 0
+    # --allow-partial (exit 0 on the same status): tests/test_strict_json.py
 
 
 @pytest.mark.slow

@@ -156,3 +156,25 @@ def test_partner_left_unwritten_is_removed(tmp_path):
     with atomic_file_set([tmp_path / "a.toml", tmp_path / "a.csv"]) as (_, csv):
         csv.write_text("new")
     assert _snapshot(tmp_path) == {"a.csv": b"new"}
+
+
+def test_sigterm_while_writing_removes_the_temporaries(old_set, monkeypatch, capsys):
+    import signal
+    import time
+
+    import pendctl.flightdata
+
+    before = _snapshot(old_set)
+    handler = signal.getsignal(signal.SIGTERM)
+
+    def write_then_terminated(flight, path, **kwargs):
+        Path(path).write_text("time_s,theta_rad\n0.0,")  # half a file in the staging folder
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(10)  # the handler interrupts this
+        raise AssertionError("SIGTERM did not stop the write")
+
+    monkeypatch.setattr(pendctl.flightdata, "write_flight", write_then_terminated)
+    assert _simulate(old_set) == 128 + signal.SIGTERM
+    assert capsys.readouterr().err.strip().endswith("pendctl: terminated")
+    assert _snapshot(old_set) == before
+    assert signal.getsignal(signal.SIGTERM) is handler  # the caller's handler restored

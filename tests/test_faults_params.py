@@ -49,7 +49,7 @@ def test_every_parameter_has_a_range_that_holds_the_presets_and_the_bounds():
 )
 def test_values_far_outside_any_parachute_are_refused(key, value):
     low, high = PHYSICAL_RANGES[key]
-    with pytest.raises(ParameterError, match=rf"parameter {key}: .* accepted range {low:g} to"):
+    with pytest.raises(ParameterError, match=rf"parameter {key}: .* accepted range .{low:g}, "):
         preset("cdt311").replace(**{key: value})
 
 
