@@ -178,3 +178,19 @@ def test_sigterm_while_writing_removes_the_temporaries(old_set, monkeypatch, cap
     assert capsys.readouterr().err.strip().endswith("pendctl: terminated")
     assert _snapshot(old_set) == before
     assert signal.getsignal(signal.SIGTERM) is handler  # the caller's handler restored
+
+
+def test_staging_folders_are_named_after_a_target_in_their_folder(tmp_path):
+    # So that the next run's remove_stale_temps of either output finds a killed run's.
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    with atomic_file_set([b / "x.json", a / "x.csv"]) as (json_path, csv_path):
+        json_path.write_text("{}")
+        csv_path.write_text("time_s\n")
+        pid = os.getpid()
+        assert [p.name.startswith(f".x.csv.{pid}.") for p in a.iterdir()] == [True]
+        assert [p.name.startswith(f".x.json.{pid}.") for p in b.iterdir()] == [True]
+    assert [p.name for p in a.iterdir()] == ["x.csv"] and [p.name for p in b.iterdir()] == [
+        "x.json"
+    ]

@@ -247,7 +247,8 @@ def atomic_file_set(targets: Sequence) -> Iterator[list[Path]]:
     ------
     list of pathlib.Path
         Where to write each file: ``staged[i]`` has the name of ``targets[i]`` inside a
-        private staging folder (``.KEY.PID.XXXX.tmp``) next to the target, so a writer
+        private staging folder (``.NAME.PID.XXXX.tmp``, NAME that of the key file or, in
+        another folder, of the last target there) next to the target, so a writer
         that derives a partner's name from a file's (``x.csv`` -> ``x.toml``) still works.
         A staged file left unwritten means that target is to be absent from the set (an
         old file of that name is removed).
@@ -275,14 +276,15 @@ def atomic_file_set(targets: Sequence) -> Iterator[list[Path]]:
     targets = [Path(t) for t in targets]
     if not targets:
         raise ValueError("targets: expected at least one path")
-    key = targets[-1]
     stages: dict[Path, Path] = {}
     try:
-        for t in targets:
+        # Each folder's staging folder is named after its last target (the key file in
+        # the key's folder), so remove_stale_temps of that target finds it.
+        for t in reversed(targets):
             folder = t.parent if str(t.parent) else Path(".")
             if folder not in stages:
                 stages[folder] = Path(
-                    tempfile.mkdtemp(prefix=_temp_prefix(key), suffix=".tmp", dir=folder)
+                    tempfile.mkdtemp(prefix=_temp_prefix(t), suffix=".tmp", dir=folder)
                 )
         staged = [stages[t.parent if str(t.parent) else Path(".")] / t.name for t in targets]
         yield staged
