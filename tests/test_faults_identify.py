@@ -152,3 +152,17 @@ def test_identify_refuses_a_sidecar_mass_of_1e300(flight_dir, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "heavy" in err and "m_C_slug" in err and "accepted range" in err
     assert len(err.splitlines()) == 1 and not out.exists()
+
+
+@pytest.mark.slow
+def test_swapped_columns_that_diverge_are_refused_with_the_cause(tmp_path, capsys):
+    # On a 45-s record the swapped fit diverges when the horizon grows: exit 2, one line.
+    good = tmp_path / "good45.csv"
+    write_flight(synthetic_flight("cdt311", duration_s=45.0), good)
+    bad = tmp_path / "swapped45.csv"
+    _swap_header(good, bad, "v_down_air_fps", "v_lat_air_fps")
+    out = tmp_path / "est.json"
+    assert main(["identify", str(bad), "--max-iterations", "6", "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("pendctl: error: identify: the model diverges on swapped45")
+    assert "check the column names and units" in err[-1] and not out.exists()

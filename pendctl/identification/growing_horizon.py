@@ -104,7 +104,17 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
         model = FlightModel(piece, params, free=free, max_step_s=max_step_s)
         start = _checked_start(model, flight, params) if p is None else p
         estimator = model.estimator(start, **_stage_settings(settings, last))
-        result = estimator.fit(model.z, time_s=model.time_s)
+        try:
+            result = estimator.fit(model.z, time_s=model.time_s)
+        except ValueError as exc:
+            if p is None or "non-finite outputs at the start" not in str(exc):
+                raise
+            raise ValueError(
+                f"identify: the model diverges on {flight.name or 'the flight'} over "
+                f"{model.time_s[0]:g}-{model.time_s[-1]:g} s from the estimate of the first "
+                f"{stages[-1]['t_end_s']:g} s; the record does not behave like this model "
+                "(check the column names and units, and Table 1)"
+            ) from None
         p = result.parameters
         params = params.with_aero_vector(model.full_vectors(p)[0, :5])
         stages.append(_stage_record(model, result))
