@@ -45,6 +45,7 @@ import numba as nb
 import numpy as np
 from numba.extending import register_jitable
 
+from ..core.numbacache import NUMBA_CACHE
 from ..core.validation import require_finite, require_finite_array
 from .formulas import swing_acceleration, uniform_table_value
 from .integrator import PRANGE_ONLY, run_batch
@@ -188,7 +189,7 @@ def link_accelerations(force, e_theta, e_phi, gravity_moment, inertia, theta, ph
     return theta_ddot, phi_ddot
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def wind_profile_at(altitude_ft, aux):
     """(W_x, W_y, W_z) of the wind profile in ``aux`` at an altitude; zero when absent."""
     alt = aux[8]
@@ -201,7 +202,7 @@ def wind_profile_at(altitude_ft, aux):
     )
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def _wind(t, altitude_ft, u, aux):
     wx, wy, wz = wind_profile_at(altitude_ft, aux)
     if u.shape[0] == 0:
@@ -214,7 +215,7 @@ def _wind(t, altitude_ft, u, aux):
     )
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=NUMBA_CACHE, inline="always")
 def spatial_deriv(t, s, p, u, aux, out):
     """ds/dt of the 3-D dumbbell (module docstring); writes into ``out``."""
     cth, sth = math.cos(s[6]), math.sin(s[6])
@@ -316,7 +317,7 @@ def shear_veer_profile(
     return alt, speed * np.cos(direction), speed * np.sin(direction), wz
 
 
-@nb.njit(cache=True, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
 def run_spatial(S0, P, U, aux, h, nsteps, every, parallel):
     """The cached batch entry point of :func:`spatial_deriv`."""
     return run_batch(spatial_deriv, S0, P, U, aux, h, nsteps, every, parallel)
