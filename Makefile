@@ -11,9 +11,16 @@ LOW_VENV  := build/venv-lowest
 LOW_BIN   := $(LOW_VENV)/bin
 LOW_STAMP := $(LOW_VENV)/.pendctl-installed
 
+# The suite runs on every core (pytest-xdist), one test module per worker at a time. Each
+# worker keeps numba and BLAS to one thread, so that the workers do not compete for cores.
+XDIST := -n auto --dist loadfile
+test test-fast test-lowest: export NUMBA_NUM_THREADS := 1
+test test-fast test-lowest: export OPENBLAS_NUM_THREADS := 1
+test test-fast test-lowest: export OMP_NUM_THREADS := 1
+
 # pytest exits 5 when it ran no test; say so, and keep the exit code (a failure).
 define pytest
-$(1) -m pytest $(2) || { rc=$$?; \
+$(1) -m pytest $(XDIST) $(2) || { rc=$$?; \
   if [ $$rc -eq 5 ]; then echo "error: pytest ran no test (exit code 5)" >&2; fi; exit $$rc; }
 endef
 

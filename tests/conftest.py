@@ -26,10 +26,27 @@ SLOW_DOCTESTS = {
 }
 
 
+#: The longest test modules, longest first. `make test` runs the suite on every core with
+#: pytest-xdist, one module per worker at a time (``--dist loadfile``: module fixtures are
+#: built once); handing out the longest modules first keeps the workers equally loaded.
+LONGEST_MODULES = (
+    "test_report.py",
+    "test_truth.py",
+    "test_diagnosis_parachute.py",
+    "test_montecarlo.py",
+    "test_pendulum_diagnosis.py",
+    "test_parachute_identify.py",
+    "test_output_error.py",
+    "test_lyapunov.py",
+)
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if isinstance(item, pytest.DoctestItem) and item.name in SLOW_DOCTESTS:
             item.add_marker(pytest.mark.slow)
+    rank = {name: i for i, name in enumerate(LONGEST_MODULES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: order kept
 
 
 @pytest.fixture(scope="session")
