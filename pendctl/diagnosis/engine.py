@@ -84,10 +84,12 @@ from .evidence import (
     channel_effective_sizes,
     channel_gaps,
     delta_bic,
+    envelope,
     gap,
     holdout_score,
     localise,
     log_mse,
+    outside_structure,
     spectral_lines,
     swing_share,
 )
@@ -214,6 +216,9 @@ class GapDiagnosis:
         )  # fmt: skip
         ranking = self._rank(train, holdout, base, context)
         verdict, notes = self._verdict(ranking, base, loc, train)
+        env = self._envelope(train, holdout, base, ranking, verdict)
+        verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
+        notes.extend(self._envelope_notes(env))
         result = DiagnosisResult(
             family=self.family.name,
             baseline=self._baseline_summary(base),
@@ -222,6 +227,7 @@ class GapDiagnosis:
             verdict=verdict,
             holdout_overlay=self._overlay(holdout, base, ranking, verdict),
             notes=notes,
+            envelope=env,
         )
         self.result_ = result
         return result
@@ -444,6 +450,7 @@ class GapDiagnosis:
             holdout_fit=hres.y_fit[hprob.slices[0], 0],
             delta_bic_holdout=delta_bic(hres.residuals, base.hold_res.residuals, k_hold, n_hold),
             train_residuals=cres.residuals,
+            holdout_residuals=hres.residuals,
             holdout_score=holdout_score(gap_hold, n_hold, k_hold, d_chi2),
             delta_chi2_prior=d_chi2,
             prior_z=self._prior_z(shared),
@@ -506,6 +513,52 @@ class GapDiagnosis:
         loc = locs[0] if len(locs) == 1 else {"records": locs, **locs[0]}
         loc["significant"] = any(lc["significant"] for lc in locs)
         return loc
+
+    # ---------------------------------------------------------------- envelope
+    def _envelope(self, train, holdout, base: _Baseline, ranking, verdict) -> dict:
+        """What each side covers, and whether the holdout residual of the verdict's model
+        (the baseline's if no candidate is named) is significantly larger outside the
+        training amplitudes (:func:`~.evidence.envelope.outside_structure`)."""
+        osc = self.family.oscillation
+        env = {"train": envelope(train, osc), "holdout": envelope(holdout, osc)}
+        best = next((c for c in ranking if c.effect == verdict["effect"]), None)
+        res, res_train = base.hold_res.residuals, base.res.residuals
+        if best is not None and best.holdout_residuals is not None:
+            res, res_train = best.holdout_residuals, best.train_residuals
+        out = outside_structure(
+            holdout, osc, res, base.hold_prob.slices, res_train,
+            env["train"]["amplitude_rad"], alpha=self.alpha,
+        )  # fmt: skip
+        env["holdout_outside"] = out or {"significant": False}
+        return env
+
+    @staticmethod
+    def _envelope_notes(env) -> list:
+        """Notes on a holdout that leaves the training envelope."""
+        notes = []
+        tr, ho, out = env["train"], env["holdout"], env["holdout_outside"]
+        if out.get("significant"):
+            a, b = out["amplitude_rad"]
+            notes.append(
+                f"the holdout residual at amplitudes {a:.3g}-{b:.3g} rad, outside the "
+                f"training envelope {tr['amplitude_rad'][0]:.3g}-{tr['amplitude_rad'][1]:.3g} "
+                f"rad, is {out['power_ratio']:.1f} times larger than inside (p = "
+                f"{out['p_value']:.3g}): structure there is an effect the training records "
+                "cannot reveal; the verdict holds for the training envelope only"
+            )
+        elif out.get("fraction_outside", 0.0) > 0.5:
+            notes.append(
+                f"{100 * out['fraction_outside']:.0f} % of the holdout lies outside the "
+                "training amplitudes: the holdout scores an extrapolation"
+            )
+        if tr["altitude_ft"] and ho["altitude_ft"]:
+            (a0, a1), (b0, b1) = tr["altitude_ft"], ho["altitude_ft"]
+            if b0 < a0 - 0.1 * (a1 - a0) or b1 > a1 + 0.1 * (a1 - a0):
+                notes.append(
+                    f"holdout altitudes {b0:.0f}-{b1:.0f} ft reach outside the training "
+                    f"range {a0:.0f}-{a1:.0f} ft"
+                )
+        return notes
 
     # ---------------------------------------------------------------- verdict
     def _verdict(self, ranking, base: _Baseline, loc, train):

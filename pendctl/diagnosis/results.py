@@ -32,6 +32,8 @@ class CandidateResult:
     holdout_fit: np.ndarray | None = field(default=None, repr=False)
     delta_bic_holdout: float = math.nan
     train_residuals: np.ndarray | None = field(default=None, repr=False)
+    #: Residual on the holdout records (stacked as the holdout problem stacks them).
+    holdout_residuals: np.ndarray | None = field(default=None, repr=False)
     #: Holdout gap with the extras re-fitted on the holdout charged, and with a prior
     #: its chi-square change folded in (ranking key; module notes).
     holdout_score: float = math.nan
@@ -76,6 +78,9 @@ class DiagnosisResult:
     verdict: dict
     holdout_overlay: dict = field(default_factory=dict, repr=False)
     notes: list = field(default_factory=list)
+    #: What each side covers (amplitude, altitude, density, time) and whether the
+    #: holdout's residual holds structure outside the training envelope.
+    envelope: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The docs/cli.md ``diagnose`` JSON."""
@@ -85,6 +90,7 @@ class DiagnosisResult:
             "localisation": self.localisation,
             "ranking": [c.to_dict() for c in self.ranking],
             "verdict": self.verdict,
+            "envelope": self.envelope,
             "notes": list(self.notes),
         }
 

@@ -1,7 +1,8 @@
 """The evidence of the gap diagnosis: gap measures, effective sizes and Delta BIC
-(:mod:`.measures`), the localisation of a residual (:mod:`.localisation`) and narrow
-spectral lines (:mod:`.lines`)."""
+(:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
+spectral lines (:mod:`.lines`) and the training envelope (:mod:`.envelope`)."""
 
+from .envelope import envelope, local_amplitude, outside_structure
 from .lines import spectral_lines, swing_share
 from .localisation import localise
 from .measures import (
@@ -25,4 +26,7 @@ __all__ = [
     "localise",
     "spectral_lines",
     "swing_share",
+    "envelope",
+    "local_amplitude",
+    "outside_structure",
 ]

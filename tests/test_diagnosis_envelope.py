@@ -1,0 +1,92 @@
+"""The training envelope: what each side covers, and a holdout whose residual holds
+structure outside the training amplitudes (dry friction that large swings hide)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from pendctl.diagnosis import diagnose
+from pendctl.diagnosis.evidence import local_amplitude
+from pendctl.flightdata import FlightData
+
+OMEGA0, C_VISCOUS, DT = 7.0, 0.04, 0.01
+
+
+def _decay(theta0, duration_s, seed, mu=0.0, noise_rad=3e-3, noise_rad_s=0.03):
+    """Free decay with viscous damping and dry friction mu sign(theta_dot), released from
+    rest 0.1 s before the record (exact integration, half swing by half swing)."""
+
+    def rhs(_, s, sgn):
+        return [s[1], -(OMEGA0**2) * math.sin(s[0]) - C_VISCOUS * s[1] - mu * sgn]
+
+    def at_rest(_, s, sgn):
+        return s[1]
+
+    at_rest.terminal = True
+    t, s, sgn, pieces = -0.1, np.array([theta0, 0.0]), -math.copysign(1.0, theta0), []
+    while True:
+        at_rest.direction = -sgn
+        sol = solve_ivp(rhs, (t, duration_s + 0.1), s, args=(sgn,), method="DOP853",
+                        rtol=1e-10, atol=1e-12, dense_output=True, events=at_rest)  # fmt: skip
+        pieces.append((t, sol.t[-1], sol.sol))
+        if sol.status == 0:
+            break
+        t, s, sgn = sol.t[-1], sol.y[:, -1], -sgn
+    grid = np.arange(0.0, duration_s + 1e-9, DT)
+    state = np.empty((2, grid.size))
+    for a, b, f in pieces:
+        m = (grid >= a) & (grid <= b)
+        if np.any(m):
+            state[:, m] = f(grid[m])
+    rng = np.random.default_rng(seed)
+    return FlightData(
+        time_s=grid,
+        theta_rad=state[0] + rng.normal(0.0, noise_rad, grid.size),
+        extras={"theta_dot_rad_s": state[1] + rng.normal(0.0, noise_rad_s, grid.size)},
+        name=f"decay{seed}",
+    )
+
+
+def test_local_amplitude_of_a_known_decay():
+    t = np.arange(0.0, 20.0, 0.01)
+    x = 0.8 * np.exp(-0.05 * t) * np.cos(2 * np.pi * t) + 0.1  # a bias does not matter
+    a = local_amplitude(t, x)
+    inner = (t > 2.0) & (t < 18.0)
+    np.testing.assert_allclose(a[inner], 0.8 * np.exp(-0.05 * t[inner]), rtol=0.02)
+
+
+@pytest.mark.slow
+def test_holdout_below_the_training_amplitudes_with_dry_friction_is_flagged():
+    """Dry friction of 0.01 rad/s^2 costs 4e-4 rad per half swing: next to the viscous
+    loss of a 1.3-rad swing over 5 s (0.13 rad) it is below what the noise lets the
+    training fit see, while it stops a 0.04-rad swing within the 12-s holdout."""
+    mu = 0.01
+    train = [_decay(1.3, 5.0, 0, mu)]
+    holdout = [_decay(0.04, 12.0, 10, mu)]
+    result = diagnose(train, holdout, model="pendulum")
+    assert not any(c.supported for c in result.ranking if c.effect == "coulomb_friction")
+    env = result.envelope
+    lo, hi = env["train"]["amplitude_rad"]
+    # Viscous decay over 5 s (exp(-c t / 2) = 0.90) from the release amplitude.
+    assert hi == pytest.approx(1.3, rel=0.03) and lo == pytest.approx(1.3 * 0.90, rel=0.03)
+    assert env["holdout"]["amplitude_rad"][1] == pytest.approx(0.04, rel=0.05)
+    assert env["train"]["time_s"] == [0.0, 5.0] and env["train"]["duration_s"] == 5.0
+    out = env["holdout_outside"]
+    assert out["fraction_outside"] == 1.0 and out["reference"] == "training"
+    assert out["significant"] and out["p_value"] < 0.01
+    assert result.verdict["outside_training_envelope"]
+    assert any("outside the training envelope" in n for n in result.notes)
+    assert "envelope" in result.to_dict()
+
+
+@pytest.mark.slow
+def test_holdout_inside_the_training_amplitudes_is_not_flagged():
+    """The same physics without dry friction, holdout amplitude inside the training's."""
+    train = [_decay(a, 8.0, i) for i, a in enumerate((1.3, 0.9))]
+    holdout = [_decay(1.1, 8.0, 10)]
+    result = diagnose(train, holdout, model="pendulum", effects=["quadratic_drag"])
+    out = result.envelope["holdout_outside"]
+    assert out["fraction_outside"] < 0.1
+    assert not result.verdict["outside_training_envelope"]
