@@ -8,7 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pendctl.diagnosis import diagnose
-from pendctl.diagnosis.evidence import local_amplitude
+from pendctl.diagnosis.evidence import local_amplitude, outside_structure
 from pendctl.flightdata import FlightData
 
 OMEGA0, C_VISCOUS, DT = 7.0, 0.04, 0.01
@@ -65,7 +65,9 @@ def test_holdout_below_the_training_amplitudes_with_dry_friction_is_flagged():
     mu = 0.01
     train = [_decay(1.3, 5.0, 0, mu)]
     holdout = [_decay(0.04, 12.0, 10, mu)]
-    result = diagnose(train, holdout, model="pendulum")
+    result = diagnose(
+        train, holdout, model="pendulum", effects=["coulomb_friction", "quadratic_drag"]
+    )
     assert not any(c.supported for c in result.ranking if c.effect == "coulomb_friction")
     env = result.envelope
     lo, hi = env["train"]["amplitude_rad"]
@@ -81,12 +83,34 @@ def test_holdout_below_the_training_amplitudes_with_dry_friction_is_flagged():
     assert "envelope" in result.to_dict()
 
 
-@pytest.mark.slow
-def test_holdout_inside_the_training_amplitudes_is_not_flagged():
-    """The same physics without dry friction, holdout amplitude inside the training's."""
-    train = [_decay(a, 8.0, i) for i, a in enumerate((1.3, 0.9))]
-    holdout = [_decay(1.1, 8.0, 10)]
-    result = diagnose(train, holdout, model="pendulum", effects=["quadratic_drag"])
-    out = result.envelope["holdout_outside"]
-    assert out["fraction_outside"] < 0.1
-    assert not result.verdict["outside_training_envelope"]
+def _swing_record(amplitudes, dt=0.01, f_hz=1.0):
+    """A swing whose amplitude follows ``amplitudes`` (one value per sample)."""
+    t = np.arange(amplitudes.size) * dt
+    return FlightData(time_s=t, theta_rad=amplitudes * np.cos(2 * np.pi * f_hz * t), name="s")
+
+
+def _oscillation(record):
+    return record.time_s, record.theta_rad, None
+
+
+@pytest.mark.parametrize(("outside_gain", "flagged"), [(1.0, False), (1.6, True)])
+def test_outside_structure_against_the_inside_residual(outside_gain, flagged):
+    """Half a holdout at 1 rad (inside a 0.8-1.2 rad training range), half at 0.2 rad;
+    white residual of the same level on both halves, or 1.6 times larger outside."""
+    n = 4000
+    amps = np.where(np.arange(n) < n // 2, 1.0, 0.2)
+    rng = np.random.default_rng(3)
+    res = rng.standard_normal((n, 2))
+    res[n // 2 :] *= outside_gain
+    out = outside_structure(
+        [_swing_record(amps)], _oscillation, res, [slice(0, n)], res[: n // 2], [0.8, 1.2]
+    )
+    # The local amplitude switches over one swing at the middle: ~half the samples out.
+    assert out["fraction_outside"] == pytest.approx(0.5, abs=0.01)
+    assert out["reference"] == "holdout_inside"
+    # Outside: from 0.2 rad up to the lower edge of the range less its 10 % margin.
+    assert out["amplitude_rad"][0] == pytest.approx(0.2, abs=0.02)
+    assert out["amplitude_rad"][1] <= 0.8 * 0.9
+    assert out["significant"] is flagged
+    if flagged:
+        assert out["power_ratio"] == pytest.approx(1.6**2, rel=0.1)

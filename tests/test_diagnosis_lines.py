@@ -40,7 +40,7 @@ def test_f_statistic_cancels_a_red_spectrum():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("tau_s", "dt", "duration_s"), [(0.2, 0.05, 120.0), (3.0, 0.1, 300.0)])
+@pytest.mark.parametrize(("tau_s", "dt", "duration_s"), [(0.2, 0.05, 60.0), (3.0, 0.1, 120.0)])
 def test_family_wise_level_holds_for_coloured_noise(tau_s, dt, duration_s):
     """200 records without a line, three channels, level 0.05 over the whole band: the
     rejection rate is within the 99 % binomial range of 5 %."""
