@@ -211,3 +211,22 @@ def test_pendulum_signed_effects_both_signs(effect, sign):
     prob = PendulumFamily().problem(records, effect=effect)
     est = _fit(prob, _PIC + "|" + param)
     assert est[param] == pytest.approx(sign * value, abs=atol)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("area_fraction", [0.6, 1.4])
+def test_parachute_inflation_and_over_inflation(area_fraction):
+    """The drag area starts at f0 S and settles to S over 10 s (the truth's smootherstep):
+    the candidate's S (1 - r exp(-t / tau)) starts at (1 - r) S, so r ~ 1 - f0 of the
+    same sign: a canopy still filling (f0 < 1) or over-inflated (f0 > 1)."""
+    settings = {"fill_time_s": 10.0, "initial_area_fraction": area_fraction,
+                "rate_std_rad_s": 0.0, "lateral_std_fps": 0.0}  # fmt: skip
+    run = simulate_truth(TRUTH, {"initial_conditions": settings}, duration_s=DURATION,
+                         dt_s=DT, seed=5, noise=True)  # fmt: skip
+    prob = ParachuteFamily().problem([run.to_flight("opening")], effect="initial_conditions")
+    est = _fit(prob, _IC + "|inflation_ratio|inflation_tau_s")
+    r = est["inflation_ratio"]
+    # Different forms (exponential against smootherstep): the sign and the size within
+    # a factor of two.
+    assert math.copysign(1.0, r) == math.copysign(1.0, 1.0 - area_fraction)
+    assert 0.5 * abs(1.0 - area_fraction) < abs(r) < 2.0 * abs(1.0 - area_fraction)

@@ -375,5 +375,6 @@ def _check_settings(name: str, s: dict) -> None:
         )
     if name == "aero_lag" and not 0.0 < s["lagged_fraction"] <= 1.0:
         raise ValueError("effects['aero_lag']['lagged_fraction']: must be in (0, 1]")
-    if name == "initial_conditions" and s["initial_area_fraction"] > 1.0:
-        raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 1")
+    if name == "initial_conditions" and s["initial_area_fraction"] > 2.0:
+        # Above 1 the canopy over-inflates: its drag area overshoots, then settles.
+        raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 2")
