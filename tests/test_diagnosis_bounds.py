@@ -230,3 +230,18 @@ def test_parachute_inflation_and_over_inflation(area_fraction):
     # a factor of two.
     assert math.copysign(1.0, r) == math.copysign(1.0, 1.0 - area_fraction)
     assert 0.5 * abs(1.0 - area_fraction) < abs(r) < 2.0 * abs(1.0 - area_fraction)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dip_depth", [0.5, -0.5])
+def test_parachute_unsteady_term_dip_and_bump(dip_depth):
+    """The truth's C_Nadot (1 - d exp(-(alpha / alpha_o)^2)) dips (d > 0) or bumps (d < 0)
+    at alpha = 0; the candidate C_Nadot (1 + c2 alpha^2) must bend the same way: c2 of
+    the sign of d, and its value at alpha = 0 on the same side of the baseline's."""
+    effect = {"damping_alpha": {"dip_depth": dip_depth, "dip_width_ratio": 1.0}}
+    run = simulate_truth(TRUTH, effect, duration_s=DURATION, dt_s=DT, seed=6, noise=True)
+    prob = ParachuteFamily().problem([run.to_flight("dip")], effect="damping_alpha")
+    est = _fit(prob, _IC + "|CN_alphadot|CNadot_alpha2_per_rad2")
+    assert math.copysign(1.0, est["CNadot_alpha2_per_rad2"]) == math.copysign(1.0, dip_depth)
+    at_zero = est["CN_alphadot"] - TRUTH.CN_alphadot
+    assert math.copysign(1.0, at_zero) == -math.copysign(1.0, dip_depth)

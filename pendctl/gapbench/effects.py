@@ -365,7 +365,9 @@ def _check_settings(name: str, s: dict) -> None:
         if not s[key] > 0.0:
             raise ValueError(f"effects[{name!r}][{key!r}]: must be > 0, got {s[key]!r}")
     for key, value in s.items():
-        if key not in positive and key not in ("bias_deg", "drift_fraction", "yaw_deg"):
+        # Sign-free: a bias, a drift, a yaw, and the depth of a C_Nadot dip (d < 0: a bump).
+        signed = ("bias_deg", "drift_fraction", "yaw_deg", "dip_depth")
+        if key not in positive and key not in signed:
             if value < 0.0:
                 raise ValueError(f"effects[{name!r}][{key!r}]: must be >= 0, got {value!r}")
     if name == "cn_shape" and s["slope_ratio"] <= _SECH2_ONE:
