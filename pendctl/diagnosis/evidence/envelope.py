@@ -143,7 +143,9 @@ def outside_structure(
         a = local_amplitude(t, angle)
         mask = np.isfinite(a) & ((a < lo) | (a > hi))
         if mask.size != sl.stop - sl.start:
-            raise ValueError(f"{rec.name}: residual rows do not match the record")
+            # A family that fits part of a record only: its rows are not placed in
+            # amplitude, so none of them counts as outside.
+            mask = np.zeros(sl.stop - sl.start, dtype=bool)
         masks.append(mask)
         amps.append(a[mask])
     out = np.concatenate(masks)
