@@ -114,3 +114,11 @@ def test_outside_structure_against_the_inside_residual(outside_gain, flagged):
     assert out["significant"] is flagged
     if flagged:
         assert out["power_ratio"] == pytest.approx(1.6**2, rel=0.1)
+
+
+def test_rows_not_matching_the_record_never_count_as_outside():
+    n = 1000
+    rec = _swing_record(np.full(n, 0.2))
+    res = np.random.default_rng(1).standard_normal((n - 100, 1))
+    out = outside_structure([rec], _oscillation, res, [slice(0, n - 100)], res, [0.8, 1.2])
+    assert out["fraction_outside"] == 0.0 and not out["significant"]

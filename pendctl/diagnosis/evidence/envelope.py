@@ -145,7 +145,7 @@ def outside_structure(
         if mask.size != sl.stop - sl.start:
             # A family that fits part of a record only: its rows are not placed in
             # amplitude, so none of them counts as outside.
-            mask = np.zeros(sl.stop - sl.start, dtype=bool)
+            mask, a = np.zeros(sl.stop - sl.start, dtype=bool), np.zeros(sl.stop - sl.start)
         masks.append(mask)
         amps.append(a[mask])
     out = np.concatenate(masks)
