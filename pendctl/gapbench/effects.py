@@ -365,7 +365,9 @@ def _check_settings(name: str, s: dict) -> None:
         if not s[key] > 0.0:
             raise ValueError(f"effects[{name!r}][{key!r}]: must be > 0, got {s[key]!r}")
     for key, value in s.items():
-        if key not in positive and key not in ("bias_deg", "drift_fraction", "yaw_deg"):
+        # Sign-free: a bias, a drift, a yaw, and the depth of a C_Nadot dip (d < 0: a bump).
+        signed = ("bias_deg", "drift_fraction", "yaw_deg", "dip_depth")
+        if key not in positive and key not in signed:
             if value < 0.0:
                 raise ValueError(f"effects[{name!r}][{key!r}]: must be >= 0, got {value!r}")
     if name == "cn_shape" and s["slope_ratio"] <= _SECH2_ONE:
@@ -375,5 +377,6 @@ def _check_settings(name: str, s: dict) -> None:
         )
     if name == "aero_lag" and not 0.0 < s["lagged_fraction"] <= 1.0:
         raise ValueError("effects['aero_lag']['lagged_fraction']: must be in (0, 1]")
-    if name == "initial_conditions" and s["initial_area_fraction"] > 1.0:
-        raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 1")
+    if name == "initial_conditions" and s["initial_area_fraction"] > 2.0:
+        # Above 1 the canopy over-inflates: its drag area overshoots, then settles.
+        raise ValueError("effects['initial_conditions']['initial_area_fraction']: must be <= 2")

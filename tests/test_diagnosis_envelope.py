@@ -1,0 +1,124 @@
+"""The training envelope: what each side covers, and a holdout whose residual holds
+structure outside the training amplitudes (dry friction that large swings hide)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from pendctl.diagnosis import diagnose
+from pendctl.diagnosis.evidence import local_amplitude, outside_structure
+from pendctl.flightdata import FlightData
+
+OMEGA0, C_VISCOUS, DT = 7.0, 0.04, 0.01
+
+
+def _decay(theta0, duration_s, seed, mu=0.0, noise_rad=3e-3, noise_rad_s=0.03):
+    """Free decay with viscous damping and dry friction mu sign(theta_dot), released from
+    rest 0.1 s before the record (exact integration, half swing by half swing)."""
+
+    def rhs(_, s, sgn):
+        return [s[1], -(OMEGA0**2) * math.sin(s[0]) - C_VISCOUS * s[1] - mu * sgn]
+
+    def at_rest(_, s, sgn):
+        return s[1]
+
+    at_rest.terminal = True
+    t, s, sgn, pieces = -0.1, np.array([theta0, 0.0]), -math.copysign(1.0, theta0), []
+    while True:
+        at_rest.direction = -sgn
+        sol = solve_ivp(rhs, (t, duration_s + 0.1), s, args=(sgn,), method="DOP853",
+                        rtol=1e-10, atol=1e-12, dense_output=True, events=at_rest)  # fmt: skip
+        pieces.append((t, sol.t[-1], sol.sol))
+        if sol.status == 0:
+            break
+        t, s, sgn = sol.t[-1], sol.y[:, -1], -sgn
+    grid = np.arange(0.0, duration_s + 1e-9, DT)
+    state = np.empty((2, grid.size))
+    for a, b, f in pieces:
+        m = (grid >= a) & (grid <= b)
+        if np.any(m):
+            state[:, m] = f(grid[m])
+    rng = np.random.default_rng(seed)
+    return FlightData(
+        time_s=grid,
+        theta_rad=state[0] + rng.normal(0.0, noise_rad, grid.size),
+        extras={"theta_dot_rad_s": state[1] + rng.normal(0.0, noise_rad_s, grid.size)},
+        name=f"decay{seed}",
+    )
+
+
+def test_local_amplitude_of_a_known_decay():
+    t = np.arange(0.0, 20.0, 0.01)
+    x = 0.8 * np.exp(-0.05 * t) * np.cos(2 * np.pi * t) + 0.1  # a bias does not matter
+    a = local_amplitude(t, x)
+    inner = (t > 2.0) & (t < 18.0)
+    np.testing.assert_allclose(a[inner], 0.8 * np.exp(-0.05 * t[inner]), rtol=0.02)
+
+
+@pytest.mark.slow
+def test_holdout_below_the_training_amplitudes_with_dry_friction_is_flagged():
+    """Dry friction of 0.01 rad/s^2 costs 4e-4 rad per half swing: next to the viscous
+    loss of a 1.3-rad swing over 5 s (0.13 rad) it is below what the noise lets the
+    training fit see, while it stops a 0.04-rad swing within the 12-s holdout."""
+    mu = 0.01
+    train = [_decay(1.3, 5.0, 0, mu)]
+    holdout = [_decay(0.04, 12.0, 10, mu)]
+    result = diagnose(
+        train, holdout, model="pendulum", effects=["coulomb_friction", "quadratic_drag"]
+    )
+    assert not any(c.supported for c in result.ranking if c.effect == "coulomb_friction")
+    env = result.envelope
+    lo, hi = env["train"]["amplitude_rad"]
+    # Viscous decay over 5 s (exp(-c t / 2) = 0.90) from the release amplitude.
+    assert hi == pytest.approx(1.3, rel=0.03) and lo == pytest.approx(1.3 * 0.90, rel=0.03)
+    assert env["holdout"]["amplitude_rad"][1] == pytest.approx(0.04, rel=0.05)
+    assert env["train"]["time_s"] == [0.0, 5.0] and env["train"]["duration_s"] == 5.0
+    out = env["holdout_outside"]
+    assert out["fraction_outside"] == 1.0 and out["reference"] == "training"
+    assert out["significant"] and out["p_value"] < 0.01
+    assert result.verdict["outside_training_envelope"]
+    assert any("outside the training envelope" in n for n in result.notes)
+    assert "envelope" in result.to_dict()
+
+
+def _swing_record(amplitudes, dt=0.01, f_hz=1.0):
+    """A swing whose amplitude follows ``amplitudes`` (one value per sample)."""
+    t = np.arange(amplitudes.size) * dt
+    return FlightData(time_s=t, theta_rad=amplitudes * np.cos(2 * np.pi * f_hz * t), name="s")
+
+
+def _oscillation(record):
+    return record.time_s, record.theta_rad, None
+
+
+@pytest.mark.parametrize(("outside_gain", "flagged"), [(1.0, False), (1.6, True)])
+def test_outside_structure_against_the_inside_residual(outside_gain, flagged):
+    """Half a holdout at 1 rad (inside a 0.8-1.2 rad training range), half at 0.2 rad;
+    white residual of the same level on both halves, or 1.6 times larger outside."""
+    n = 4000
+    amps = np.where(np.arange(n) < n // 2, 1.0, 0.2)
+    rng = np.random.default_rng(3)
+    res = rng.standard_normal((n, 2))
+    res[n // 2 :] *= outside_gain
+    out = outside_structure(
+        [_swing_record(amps)], _oscillation, res, [slice(0, n)], res[: n // 2], [0.8, 1.2]
+    )
+    # The local amplitude switches over one swing at the middle: ~half the samples out.
+    assert out["fraction_outside"] == pytest.approx(0.5, abs=0.01)
+    assert out["reference"] == "holdout_inside"
+    # Outside: from 0.2 rad up to the lower edge of the range less its 10 % margin.
+    assert out["amplitude_rad"][0] == pytest.approx(0.2, abs=0.02)
+    assert out["amplitude_rad"][1] <= 0.8 * 0.9
+    assert out["significant"] is flagged
+    if flagged:
+        assert out["power_ratio"] == pytest.approx(1.6**2, rel=0.1)
+
+
+def test_rows_not_matching_the_record_never_count_as_outside():
+    n = 1000
+    rec = _swing_record(np.full(n, 0.2))
+    res = np.random.default_rng(1).standard_normal((n - 100, 1))
+    out = outside_structure([rec], _oscillation, res, [slice(0, n - 100)], res, [0.8, 1.2])
+    assert out["fraction_outside"] == 0.0 and not out["significant"]
