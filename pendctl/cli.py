@@ -364,6 +364,13 @@ def _cmd_predict(args) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    """``pendctl report``: the engineering report (docs/report.md)."""
+    from .report.__main__ import run_report
+
+    return run_report(args)
+
+
 def _add_flight_options(p: argparse.ArgumentParser):
     p.add_argument("flight", type=Path, metavar="FLIGHT.csv", help="flight-data CSV")
     p.add_argument(
@@ -488,6 +495,18 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     p.set_defaults(func=_cmd_predict)
+
+    from .report.__main__ import add_report_arguments
+
+    p = sub.add_parser(
+        "report",
+        help="the engineering report (HTML, PDF, figures, tables) for a flight",
+        description="Identify the flight from a stated start, predict the holdout, analyse "
+        "the identified parameters and diagnose the flight; without a flight, the built-in "
+        "CDT 3-11 / CDT 3-12 stand-ins (docs/report.md).",
+    )
+    add_report_arguments(p)
+    p.set_defaults(func=_cmd_report)
     return parser
 
 

@@ -38,6 +38,7 @@ from ..core.jsonsafe import dumps
 from .cache import ResultCache, _versions
 from .context import BuildContext, BuildSettings
 from .document import Report
+from .inputs import ReportInputs
 from .mathtex import disk_cache
 from .sections import SECTIONS, json_safe
 
@@ -73,6 +74,8 @@ FIGURES = (
 #: Every table (``tables/<name>.csv``), in reading order.
 TABLES = (
     "table1_system_parameters",
+    "identification_start",
+    "identification_convergence",
     "table2_estimates",
     "fit_metrics",
     "configurations_figs10_12",
@@ -130,32 +133,64 @@ class BuildResult:
 
 
 class _Progress:
-    """Progress lines on stderr: ``[i/n] step ... time`` and indented sub-steps."""
+    """Progress of the build on stderr.
+
+    On a terminal a tqdm bar over the steps, with the sub-steps written above it; otherwise
+    (a log, a pipe) one line per step, ``[i/n] step: time``, and the sub-steps indented.
+    ``enabled=False`` prints nothing.
+    """
 
     def __init__(self, total: int, enabled: bool = True, stream=None):
         self.total, self.enabled = total, enabled
         self.stream = stream or sys.stderr
         self.index = 0
-        self.t0 = time.perf_counter()
+        self.title = ""
+        self._bar = None
+        if enabled and _is_terminal(self.stream):
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=total, desc="report", unit="step", file=self.stream)
 
     def _print(self, text: str):
-        if self.enabled:
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.write(text, file=self.stream)
+        else:
             print(text, file=self.stream, flush=True)
 
     def start(self, title: str) -> float:
         self.index += 1
         self.title = title
-        self._print(f"[{self.index}/{self.total}] {title} ...")
+        if self._bar is not None:
+            self._bar.set_description_str(title)
+        else:
+            self._print(f"[{self.index}/{self.total}] {title} ...")
         return time.perf_counter()
 
     def done(self, start: float, cached: bool = False):
         dt = time.perf_counter() - start
         tag = "(cached)" if cached else f"{dt:.1f} s"
-        self._print(f"[{self.index}/{self.total}] {self.title}: {tag}")
+        if self._bar is not None:
+            self._bar.write(f"{self.title}: {tag}", file=self.stream)
+            self._bar.update(1)
+        else:
+            self._print(f"[{self.index}/{self.total}] {self.title}: {tag}")
         return dt
 
     def detail(self, message: str):
         self._print(f"        {message}")
+
+    def close(self):
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _is_terminal(stream) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):
+        return False
 
 
 def _report_sources() -> list[Path]:
@@ -164,10 +199,10 @@ def _report_sources() -> list[Path]:
     return sorted(Path(__file__).resolve().parent.rglob("*.py"))
 
 
-def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
+def _summary(rep: Report, numbers: dict, ctx: BuildContext) -> list[dict]:
     """Blocks of the opening summary (the key numbers of the sections)."""
     scratch = Report(rep.out_dir, rep.title)
-    t2 = numbers["identification"]["table2"]
+    ident = numbers["identification"]
     dfn = numbers["describing_function"]["describing_function"]
     rows = {
         r["method"] + "/" + r["model"]: r
@@ -184,10 +219,19 @@ def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
         "Two-Parachute System Undergoing Pendulum Motion (NASA) with pendctl, computes "
         "every number it shows, and adds what the paper leaves out: the exact limit cycles, "
         "the Hopf point, a Lyapunov certificate that holds, the equilibria, the errata and a "
-        "diagnosis of model-vs-data gaps. The paper's aerodynamic values are placeholders, "
-        "and so are the results here: the flight records are synthetic stand-ins.",
+        "diagnosis of model-vs-data gaps. "
+        + (
+            "The paper's aerodynamic values are placeholders, and so are the results here: "
+            "the flight records are synthetic stand-ins."
+            if ctx.demo
+            else f"It is built on the flight {ident['flights']['train']}"
+            + (
+                f" with the holdout {ident['flights']['holdout']}."
+                if ident["flights"]["holdout"]
+                else " (no holdout flight)."
+            )
+        ),
     )
-    truth = settings.params
     coupling_dominates = abs(gap["amplitude_coupling_pct"]) > abs(
         gap["amplitude_df_approximation_pct"]
     )
@@ -197,12 +241,16 @@ def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
     witness_text = (
         f" (V̇ > 0 at θ = {witness[0]:g} rad, θ̇ = {witness[1]:g} rad/s)" if witness else ""
     )
+    flights = dg["flights"]
+    diagnosis = (
+        f"the flights give {flights['verdict']['effect']}"
+        + (" (expected none)" if ctx.demo else "")
+        if flights is not None
+        else "no holdout flight, so the flight is not diagnosed"
+    )
     scratch.bullets(
         [
-            f"Identification (CDT 3-11 stand-in): C_Nα̇ = {t2['CN_alphadot']['estimate']:.4g} ± "
-            f"{t2['CN_alphadot']['stderr_colored']:.2g} 1/(rad/s), α_o = "
-            f"{t2['alpha_o']['estimate']:.4g} ± {t2['alpha_o']['stderr_colored']:.2g} rad (truth "
-            f"{truth.CN_alphadot:g} and {truth.alpha_o:g}); the CDT 3-12 stand-in is predicted.",
+            _identification_summary(ident),
             f"Limit cycle: describing function A = {dfn['amplitude_rad']:.4f} rad, T = "
             f"{dfn['period_s']:.3f} s; exact cycles A = {rot['amplitude [rad]']:.4f} rad "
             f"(rotational) and {full['amplitude [rad]']:.4f} rad (full model). Of the DF's "
@@ -219,12 +267,11 @@ def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
             f"Errata: {numbers['errata']['errata']['count']} rows, "
             f"{numbers['errata']['errata']['by_status'].get('erratum', 0)} of them errors in "
             "print (among them the sign of Eq. 11's C_Nα̇ term and of Eq. 14's linear stiffness).",
-            f"Diagnosis: the synthetic flights give {dg['flights']['verdict']['effect']} "
-            f"(expected none); the sealed {dg['case_answer'][0]} case gives {cv['effect']}, "
-            f"holdout gap {cv['gap_before']:.3f} → {cv['gap_after']:.3f}.",
+            f"Diagnosis: {diagnosis}; the sealed {dg['case_answer'][0]} case gives "
+            f"{cv['effect']}, holdout gap {cv['gap_before']:.3f} → {cv['gap_after']:.3f}.",
         ]
     )
-    if settings.fast:
+    if ctx.settings.fast:
         scratch.paragraph(
             "Fast build: the diagnosis tries two candidates on shorter records, the "
             "continuation has 5 points, the configuration comparison the rotational model "
@@ -232,6 +279,33 @@ def _summary(rep: Report, numbers: dict, settings: BuildSettings) -> list[dict]:
             "report."
         )
     return scratch.blocks
+
+
+def _identification_summary(ident: dict) -> str:
+    """The summary's identification line: start, estimates, convergence, the truth if known."""
+    t2, start, ref = ident["table2"], ident["start"], ident["reference"]
+    fit = ident["identification"]
+    parts = []
+    for name, unit in (("CN_alphadot", "1/(rad/s)"), ("alpha_o", "rad")):
+        text = (
+            f"{name} = {t2[name]['estimate']:.4g} ± {t2[name]['stderr_colored']:.2g} {unit} "
+            f"from {start[name]:.4g}"
+        )
+        if ref and name in ref:
+            text += f" (sidecar {ref[name]:g})"
+        parts.append(text)
+    status = (
+        f"converged in {fit['iterations']} iterations"
+        if fit["converged"]
+        else f"did not converge ({fit['iterations']} iterations)"
+    )
+    held = ident["flights"]["holdout"]
+    return (
+        f"Identification ({ident['flights']['train']}, start: {ident['start_source']}): "
+        + "; ".join(parts)
+        + f"; {status}"
+        + (f"; {held} is predicted." if held else "; no holdout flight.")
+    )
 
 
 def _reproduce(rep: Report, settings: BuildSettings, timings: dict, cached: dict):
@@ -277,6 +351,9 @@ def _reproduce(rep: Report, settings: BuildSettings, timings: dict, cached: dict
 def build_report(
     out_dir="reports",
     *,
+    flight=None,
+    holdout=None,
+    start: str = "database",
     fast: bool = False,
     use_cache: bool = True,
     pdf: bool = True,
@@ -288,6 +365,14 @@ def build_report(
     ----------
     out_dir : path
         Output folder (created); ``figures/`` and ``tables/`` in it are rewritten.
+    flight, holdout : path, optional
+        Training and holdout flight CSVs (docs/flight-data.md); without ``flight`` the
+        report is built on the synthetic CDT 3-11 and CDT 3-12 stand-ins. Without
+        ``holdout`` the prediction and the diagnosis of the flight say so.
+    start : str
+        Start of the identification: ``"database"`` (Eqs. 5-6 fitted to the aerodynamic
+        database, the default), a preset name or a parameter TOML
+        (:mod:`pendctl.report.inputs`).
     fast : bool
         Smaller problems (see :class:`~pendctl.report.context.BuildSettings`); every
         figure and table is still written.
@@ -296,28 +381,44 @@ def build_report(
     pdf : bool
         Also write the PDF.
     progress : bool
-        Progress lines on stderr.
+        Progress bars (tqdm) on stderr when it is a terminal, progress lines otherwise.
 
     Returns
     -------
     BuildResult
+
+    Raises
+    ------
+    ValueError
+        A missing or unreadable flight, a bad start (before anything is computed).
     """
+    sources = ReportInputs(
+        flight=None if flight is None else str(flight),
+        holdout=None if holdout is None else str(holdout),
+        start=str(start),
+    )
+    settings = BuildSettings(fast=bool(fast), sources=sources)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     math_cache = disk_cache(out / ".cache" / "math") if use_cache else contextlib.nullcontext()
     with math_cache:
-        return _build(out, fast=fast, use_cache=use_cache, pdf=pdf, progress=progress)
+        return _build(out, settings, use_cache=use_cache, pdf=pdf, progress=progress)
 
 
-def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
+def _build(out: Path, settings: BuildSettings, *, use_cache, pdf, progress) -> BuildResult:
     wall0 = time.perf_counter()
-    for sub in ("figures", "tables"):  # exactly this build's files, nothing left from before
-        shutil.rmtree(out / sub, ignore_errors=True)
-    settings = BuildSettings(fast=bool(fast))
+    fast = settings.fast
     cache = ResultCache(out / ".cache", enabled=use_cache)
-    steps = len(SECTIONS) + (3 if pdf else 2)
+    steps = len(SECTIONS) + (4 if pdf else 3)
     bar = _Progress(steps, enabled=progress)
     ctx = BuildContext(settings, cache, log=bar.detail)
+    numbers, timings, cached = {}, {}, {}
+    start = bar.start("flights and identification")
+    # Every section shows or analyses the identified parameters: they enter every key.
+    identified = ctx.params.to_dict()
+    timings["identification"] = bar.done(start, ctx.cached_results.get("identification", False))
+    for sub in ("figures", "tables"):  # exactly this build's files, nothing left from before
+        shutil.rmtree(out / sub, ignore_errors=True)
     rep = Report(
         out,
         TITLE,
@@ -325,13 +426,13 @@ def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
         "with the diagnosis and the errata" + (" (fast build)" if fast else ""),
     )
     rep.figure_dpi = settings.figure_dpi
-    sources = _report_sources()
-    numbers, timings, cached = {}, {}, {}
+    report_files = _report_sources()
+    inputs = {**settings.inputs(), "identified": identified}
     for section in SECTIONS:
         start = bar.start(section.title)
         tag = f"{section.name}-fast" if fast else section.name
-        key = cache.key(f"section-{tag}", settings.inputs(), section.modules, files=sources)
-        entry = cache.load_section(tag, key, out)
+        key = cache.key(f"section-{tag}", inputs, section.modules, files=report_files)
+        entry = cache.load_section(tag, key, out, note=bar.detail)
         if entry is not None:
             rep.extend(entry["blocks"])
             numbers[section.name] = entry["numbers"]
@@ -344,7 +445,7 @@ def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
         timings[section.name] = bar.done(start, cached[section.name])
 
     start = bar.start("summary, reproduction notes, HTML")
-    rep.blocks[0:0] = _summary(rep, numbers, settings)
+    rep.blocks[0:0] = _summary(rep, numbers, ctx)
     _reproduce(rep, settings, dict(timings), cached)
     html_path = rep.write(REPORT_NAME)
     timings["html"] = bar.done(start)
@@ -357,7 +458,13 @@ def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
     start = bar.start("numbers (JSON)")
     wall = time.perf_counter() - wall0
     summary = {
-        "settings": {"fast": settings.fast, "preset": settings.preset},
+        "settings": {
+            "fast": settings.fast,
+            "preset": settings.start.name,
+            "start": settings.sources.start,
+            "flight": settings.sources.flight,
+            "holdout": settings.sources.holdout,
+        },
         "versions": _versions(),
         "sections": numbers,
         "cached": cached,
@@ -366,6 +473,7 @@ def _build(out: Path, *, fast, use_cache, pdf, progress) -> BuildResult:
     }
     atomic_write_text(json_path, dumps(summary, indent=1, nonfinite="null"))
     bar.done(start)
+    bar.close()
     if progress:
         print(f"report: {html_path} ({wall:.1f} s)", file=sys.stderr, flush=True)
     return BuildResult(

@@ -16,6 +16,12 @@ Two kinds of entries live under ``<root>``:
   neither recomputes nor redraws it (:meth:`ResultCache.load_section` /
   :meth:`ResultCache.store_section`).
 
+Every entry is verified on read: a result file carries the SHA-256 of its pickle, a
+section's ``section.json`` the SHA-256 of its blocks and numbers and of each of its files.
+An entry that fails the check (an altered number, a replaced table, a truncated figure, a
+malformed or unreadable file) is removed and recomputed, with a one-line note; no state of
+the cache can stop the build or change what it shows.
+
 Examples
 --------
 >>> import tempfile
@@ -27,6 +33,13 @@ True
 True
 >>> cache.load_result("demo", key)
 [1, 2, 3]
+>>> path = cache.root / "results" / f"demo-{key}.pkl"
+>>> _ = path.write_bytes(path.read_bytes()[:-1] + b"!")    # one byte altered
+>>> notes = []
+>>> cache.load_result("demo", key, note=notes.append) is None
+True
+>>> notes[0].endswith("(content does not match its hash); recomputing")
+True
 >>> key != cache.key("demo", {"n": 4}, modules=("pendctl.params",))
 True
 """
@@ -42,10 +55,61 @@ import shutil
 import sys
 from pathlib import Path
 
-__all__ = ["ResultCache", "module_closure", "source_digest"]
+__all__ = [
+    "CacheEntryError",
+    "ResultCache",
+    "module_closure",
+    "source_digest",
+    "read_verified",
+    "write_verified",
+]
 
 _PACKAGE_ROOT = Path(__file__).resolve().parents[1]  # .../pendctl
 _VERSIONED = ("numpy", "scipy", "sympy", "control", "matplotlib", "numba", "pandas")
+#: First line of every verified file; the second is the SHA-256 of the rest.
+_MAGIC = b"pendctl-cache 1\n"
+
+
+class CacheEntryError(ValueError):
+    """A cache entry that fails verification (the message says why)."""
+
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def write_verified(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically, after a header with its SHA-256."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_bytes(_MAGIC + _sha256(data).encode() + b"\n" + data)
+    tmp.replace(path)
+
+
+def read_verified(path) -> bytes:
+    """The content :func:`write_verified` wrote to ``path``.
+
+    Raises
+    ------
+    CacheEntryError
+        When the file is unreadable, lacks the header or its content does not match the
+        hash (altered, truncated, replaced).
+    """
+    try:
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise CacheEntryError(f"unreadable ({exc.strerror or exc})") from None
+    head, digest, data = (
+        raw[: len(_MAGIC)],
+        raw[len(_MAGIC) : len(_MAGIC) + 64],
+        raw[len(_MAGIC) + 65 :],
+    )
+    if head != _MAGIC or raw[len(_MAGIC) + 64 : len(_MAGIC) + 65] != b"\n":
+        raise CacheEntryError("not a pendctl cache file")
+    if digest.decode("ascii", "replace") != _sha256(data):
+        raise CacheEntryError("content does not match its hash")
+    return data
 
 
 def _module_file(name: str) -> Path | None:
@@ -177,32 +241,59 @@ class ResultCache:
         )
         return hashlib.sha256(payload.encode()).hexdigest()[:20]
 
+    def _drop(self, path: Path, reason: str, note) -> None:
+        """Remove a bad entry and say so in one line."""
+        try:
+            rel = path.relative_to(self.root)
+        except ValueError:
+            rel = path
+        if note is not None:
+            note(f"cache: dropped {rel} ({reason}); recomputing")
+        try:
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)
+        except OSError:
+            pass  # a read-only cache: the entry is ignored all the same
+
     # ------------------------------------------------------------------ results
     def _result_path(self, name, key) -> Path:
         return self.root / "results" / f"{name}-{key}.pkl"
 
-    def load_result(self, name: str, key: str):
-        """The stored object, or None when absent, disabled or unreadable."""
+    def load_result(self, name: str, key: str, note=None):
+        """The stored object, or None when absent, disabled or failing verification.
+
+        Parameters
+        ----------
+        note : callable, optional
+            ``note(message)`` is told, in one line, of an entry that was dropped.
+        """
         path = self._result_path(name, key)
-        if not self.enabled or not path.is_file():
+        if not self.enabled or not (path.exists() or path.is_symlink()):
             return None
         try:
-            with path.open("rb") as f:
-                return pickle.load(f)
-        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+            data = read_verified(path)
+        except CacheEntryError as exc:
+            self._drop(path, str(exc), note)
+            return None
+        try:
+            return pickle.loads(data)
+        except Exception as exc:  # noqa: BLE001 - a verified pickle of an older class
+            self._drop(path, f"cannot be unpickled: {type(exc).__name__}", note)
             return None
 
     def store_result(self, name: str, key: str, obj) -> bool:
-        """Pickle ``obj``; False (nothing stored) when it cannot be pickled."""
+        """Pickle ``obj``; False (nothing stored) when it cannot be pickled or written."""
         path = self._result_path(name, key)
         try:
             data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
         except (pickle.PicklingError, TypeError, AttributeError):
             return False
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_bytes(data)
-        tmp.replace(path)
+        try:
+            write_verified(path, data)
+        except OSError:
+            return False
         _prune(path.parent, name, keep=path.name)
         return True
 
@@ -210,40 +301,89 @@ class ResultCache:
     def _section_dir(self, name, key) -> Path:
         return self.root / "sections" / f"{name}-{key}"
 
-    def load_section(self, name: str, key: str, out_dir) -> dict | None:
-        """Restore a section's files into ``out_dir``; its ``{"blocks", "numbers"}`` or None."""
+    def load_section(self, name: str, key: str, out_dir, note=None) -> dict | None:
+        """Restore a section's files into ``out_dir``; its ``{"blocks", "numbers"}`` or None.
+
+        The entry's blocks, numbers and every file are checked against their hashes before
+        anything is copied; an entry that fails is removed (``note`` is told) and None
+        returned, so the section is computed again.
+        """
         folder = self._section_dir(name, key)
-        index = folder / "section.json"
-        if not self.enabled or not index.is_file():
+        if not self.enabled or not (folder.exists() or folder.is_symlink()):
             return None
         try:
-            entry = json.loads(index.read_text(encoding="utf-8"))
-            for rel in entry["files"]:
+            entry, files = _verified_section(folder)
+            for rel, data in files.items():
                 target = Path(out_dir) / rel
                 target.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(folder / "files" / rel, target)
-        except (OSError, ValueError, KeyError):
+                target.write_bytes(data)
+        except CacheEntryError as exc:
+            self._drop(folder, str(exc), note)
+            return None
+        except OSError as exc:
+            self._drop(folder, f"cannot be restored: {exc.strerror or exc}", note)
             return None
         return entry
 
-    def store_section(self, name: str, key: str, blocks: list, numbers: dict, out_dir):
-        """Keep a section's blocks, numbers and the files its blocks name."""
+    def store_section(self, name: str, key: str, blocks: list, numbers: dict, out_dir) -> bool:
+        """Keep a section's blocks, numbers and the files its blocks name, with their hashes.
+
+        Returns False (nothing kept) when the entry cannot be written.
+        """
         folder = self._section_dir(name, key)
         tmp = folder.with_name(folder.name + ".part")
-        shutil.rmtree(tmp, ignore_errors=True)
-        files = []
-        for block in blocks:
-            files += [block[k] for k in ("png", "svg", "csv") if k in block]
-        for rel in files:
-            target = tmp / "files" / rel
-            target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(Path(out_dir) / rel, target)
-        tmp.mkdir(parents=True, exist_ok=True)
-        entry = {"blocks": blocks, "numbers": numbers, "files": files}
-        (tmp / "section.json").write_text(json.dumps(entry), encoding="utf-8")
-        shutil.rmtree(folder, ignore_errors=True)
-        tmp.replace(folder)
+        try:
+            shutil.rmtree(tmp, ignore_errors=True)
+            files = {}
+            for block in blocks:
+                for k in ("png", "svg", "csv"):
+                    if k in block:
+                        rel = block[k]
+                        data = (Path(out_dir) / rel).read_bytes()
+                        target = tmp / "files" / rel
+                        target.parent.mkdir(parents=True, exist_ok=True)
+                        target.write_bytes(data)
+                        files[rel] = _sha256(data)
+            tmp.mkdir(parents=True, exist_ok=True)
+            entry = {"blocks": blocks, "numbers": numbers, "files": files}
+            write_verified(tmp / "section.json", json.dumps(entry, sort_keys=True).encode())
+            shutil.rmtree(folder, ignore_errors=True)
+            tmp.replace(folder)
+        except (OSError, TypeError, ValueError):
+            shutil.rmtree(tmp, ignore_errors=True)
+            return False
         _prune(folder.parent, name, keep=folder.name)
+        return True
+
+
+def _verified_section(folder: Path) -> tuple[dict, dict]:
+    """The entry of a section folder and its files' bytes, all checked against their hashes."""
+    data = read_verified(folder / "section.json")
+    try:
+        entry = json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError):
+        raise CacheEntryError("section.json is not JSON") from None
+    if not (
+        isinstance(entry, dict)
+        and isinstance(entry.get("blocks"), list)
+        and all(isinstance(b, dict) for b in entry["blocks"])
+        and isinstance(entry.get("numbers"), dict)
+        and isinstance(entry.get("files"), dict)
+    ):
+        raise CacheEntryError("section.json lacks its blocks, numbers or files")
+    files = {}
+    for rel, digest in entry["files"].items():
+        path = folder / "files" / rel
+        if not isinstance(digest, str) or ".." in Path(rel).parts or Path(rel).is_absolute():
+            raise CacheEntryError(f"bad file entry {rel!r}")
+        try:
+            content = path.read_bytes()
+        except OSError:
+            raise CacheEntryError(f"{rel} is missing") from None
+        if _sha256(content) != digest:
+            raise CacheEntryError(f"{rel} does not match its hash")
+        files[rel] = content
+    return entry, files
 
 
 def _prune(folder: Path, name: str, keep: str):

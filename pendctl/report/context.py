@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 from ..params import Parameters, preset
 from .cache import ResultCache
+from .inputs import ReportInputs, reference_values
 
 __all__ = ["BuildSettings", "BuildContext", "CASE_EFFECT", "CASE_MAGNITUDE", "CASE_SEED"]
 
@@ -36,22 +37,24 @@ class BuildSettings:
     ----------
     fast : bool
         Smaller problems for a quick check: the diagnosis tries two candidates, on the
-        first 150 s of the synthetic flights and on a 100-s sealed case; the continuation
-        uses 5 points, the configuration comparison the rotational model only, the PNG
-        figures 90 dpi. Every figure and table is still produced.
-    preset : str
-        Parameter set of the analysis (Tables 1 and 2).
+        first 150 s of the flights and on a 100-s sealed case; the continuation uses 5
+        points, the configuration comparison the rotational model only, the PNG figures
+        90 dpi. Every figure and table is still produced.
+    sources : ReportInputs
+        The flights and the identification's start (default: the built-in stand-ins,
+        started from the aerodynamic database).
     """
 
     fast: bool = False
-    preset: str = "cdt311"
+    sources: ReportInputs = field(default_factory=ReportInputs)
 
     @property
-    def params(self) -> Parameters:
-        return preset(self.preset)
+    def start(self) -> Parameters:
+        """The start parameter set as given (before the flight's sidecar)."""
+        return self.sources.start_parameters()[0]
 
     def inputs(self) -> dict:
-        return {"fast": self.fast, "preset": self.preset, "params": self.params.to_dict()}
+        return {"fast": self.fast, **self.sources.key()}
 
     @property
     def diagnosis_effects(self):
@@ -106,14 +109,20 @@ class BuildContext:
     cached_results: dict = field(default_factory=dict)
 
     @property
+    def demo(self) -> bool:
+        """True when the report is built on the built-in stand-ins."""
+        return self.settings.sources.demo
+
+    @property
     def params(self) -> Parameters:
-        return self.settings.params
+        """The identified parameters: the nonlinear analysis is of these."""
+        return self.identification.parameters
 
     def _cached(self, name: str, modules, compute, inputs=None):
         """``compute()`` through the result cache (name, settings, ``inputs``, sources)."""
         tag = f"{name}-fast" if self.settings.fast else name
         key = self.cache.key(tag, {**self.settings.inputs(), **(inputs or {})}, modules)
-        obj = self.cache.load_result(tag, key)
+        obj = self.cache.load_result(tag, key, note=self.log)
         if obj is not None:
             self.cached_results[name] = True
             self.log(f"{name}: cached result")
@@ -129,35 +138,60 @@ class BuildContext:
 
     # ------------------------------------------------------------------ flights
     @_lazy
-    def flights(self) -> dict:
-        """The synthetic stand-ins of CDT 3-11 and CDT 3-12 (built-in recipes)."""
-        from ..synthetic import synthetic_flight
+    def _records(self) -> tuple:
+        return self.settings.sources.load()
 
-        return {name: synthetic_flight(name) for name in ("cdt311", "cdt312")}
+    @property
+    def train(self):
+        """The training flight (the CDT 3-11 stand-in in the demonstration build)."""
+        return self._records[0]
+
+    @property
+    def holdout(self):
+        """The holdout flight, or None when none was given."""
+        return self._records[1]
+
+    @property
+    def reference(self) -> dict | None:
+        """The aerodynamic values the training flight's sidecar records (its truth), or None."""
+        return reference_values(self.train)
 
     # ------------------------------------------------------------------ identification
     @_lazy
+    def start(self) -> Parameters:
+        """The identification's start: Table 1 from the start set with the training flight's
+        sidecar over it, the five aerodynamic parameters the stated start values."""
+        given = self.settings.start
+        params = self.train.parameters(base=given).with_aero_vector(given.aero_vector())
+        return params.replace(name=given.name)
+
+    @property
+    def start_description(self) -> str:
+        return self.settings.sources.start_parameters()[1]
+
+    @_lazy
     def identification(self):
-        """Output-error identification on the CDT 3-11 stand-in (Table 2, Fig. 4)."""
+        """Output-error identification on the training flight from :attr:`start`."""
         from ..identification.parachute import identify
 
-        flight = self.flights["cdt311"]
+        flight, start = self.train, self.start
         return self._cached(
             "identification",
-            ("pendctl.identification.parachute", "pendctl.synthetic"),
-            lambda: identify(flight, self.params),
+            ("pendctl.identification.parachute", "pendctl.synthetic", "pendctl.report.inputs"),
+            lambda: identify(flight, start),
         )
 
     @_lazy
     def prediction(self):
-        """The CDT 3-11 estimates predicting the CDT 3-12 stand-in (Fig. 9)."""
+        """The estimates predicting the holdout flight (Fig. 9), or None without one."""
         from ..identification.parachute import predict
 
-        est = self.identification
-        flight = self.flights["cdt312"]
+        if self.holdout is None:
+            return None
+        est, flight = self.identification, self.holdout
         return self._cached(
             "prediction",
-            ("pendctl.identification.parachute", "pendctl.synthetic"),
+            ("pendctl.identification.parachute", "pendctl.synthetic", "pendctl.report.inputs"),
             lambda: predict(flight, est),
         )
 
@@ -184,7 +218,7 @@ class BuildContext:
         """(label, parameters) of Figs. 10-12, as :func:`configuration_comparison` has them."""
         base = self.params
         return (
-            ("cdt311", base),
+            ("identified", base),
             ("CN_alpha -25%", base.replace(CN_alpha=0.75 * base.CN_alpha, name="cdt311_CNalpha75")),
             ("stable", base.replace(alpha_o=preset("stable").alpha_o, name="stable")),
         )
@@ -233,17 +267,20 @@ class BuildContext:
 
     @_lazy
     def diagnosis_flights(self):
-        """The synthetic CDT 3-11 (train) against CDT 3-12 (holdout): verdict expected none."""
+        """The training flight against the holdout (the stand-ins: verdict expected none);
+        None without a holdout."""
         from ..diagnosis import diagnose
 
-        train, holdout = self.flights["cdt311"], self.flights["cdt312"]
+        if self.holdout is None:
+            return None
+        train, holdout = self.train, self.holdout
         if self.settings.fast:
             train = train.window(0.0, FAST_FLIGHT_WINDOW_S)
             holdout = holdout.window(0.0, FAST_FLIGHT_WINDOW_S)
         effects = self.settings.diagnosis_effects
         return self._cached(
             "diagnosis_flights",
-            self._DIAGNOSIS_MODULES,
+            (*self._DIAGNOSIS_MODULES, "pendctl.report.inputs"),
             lambda: diagnose(train, holdout, effects=effects, progress=self._step),
             inputs={"effects": effects},
         )

@@ -114,16 +114,20 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
 
 
 def winds_figure(flight, title: str):
-    """Figs. 3 and 8: north/east winds, the in-plane component and the wind hodograph."""
+    """Figs. 3 and 8: north/east winds, the in-plane component and the wind hodograph.
+
+    A record without north/east columns gets the in-plane wind alone.
+    """
+    t = flight.time_s
+    plane = flight.wind_plane_fps
+    has_map = "wind_north_fps" in flight.extras and "wind_east_fps" in flight.extras
     fig = _new((10.5, 3.9))
     gs = fig.add_gridspec(1, 3)
-    ax_t = fig.add_subplot(gs[0, :2])
-    ax_h = fig.add_subplot(gs[0, 2])
-    t = flight.time_s
-    north, east = flight.extras["wind_north_fps"], flight.extras["wind_east_fps"]
-    plane = flight.wind_plane_fps
-    ax_t.plot(t, north, color="C0", label="toward north")
-    ax_t.plot(t, east, color="C2", label="toward east")
+    ax_t = fig.add_subplot(gs[0, :2] if has_map else gs[0, :])
+    if has_map:
+        north, east = flight.extras["wind_north_fps"], flight.extras["wind_east_fps"]
+        ax_t.plot(t, north, color="C0", label="toward north")
+        ax_t.plot(t, east, color="C2", label="toward east")
     ax_t.plot(
         t,
         plane,
@@ -135,10 +139,18 @@ def winds_figure(flight, title: str):
     ax_t.set_ylabel("horizontal wind [ft/s]")
     ax_t.set_title(title)
     ax_t.legend(loc="best")
+    if has_map:
+        _hodograph(fig.add_subplot(gs[0, 2]), north, east, flight.plane_azimuth_deg)
+    fig.tight_layout()
+    return fig
+
+
+def _hodograph(ax_h, north, east, azimuth_deg: float):
+    """The tip of the wind vector in map view, with the trace of the oscillation plane."""
     ax_h.plot(east, north, color="0.5", lw=0.8, label="wind vector tip")
     ax_h.plot(east[0], north[0], "o", color="C1", label="start of record")
-    psi = math.radians(flight.plane_azimuth_deg)
-    r = 1.1 * float(np.max(np.hypot(north, east)))
+    psi = math.radians(azimuth_deg)
+    r = 1.1 * float(np.max(np.hypot(north, east))) or 1.0
     ax_h.plot(
         [-r * math.sin(psi), r * math.sin(psi)],
         [-r * math.cos(psi), r * math.cos(psi)],
@@ -155,8 +167,6 @@ def winds_figure(flight, title: str):
     ax_h.set_ylabel("wind toward north [ft/s]")
     ax_h.set_title("hodograph (map view)")
     ax_h.legend(loc="lower left", fontsize=7)
-    fig.tight_layout()
-    return fig
 
 
 _AERO_LABELS = {
@@ -166,7 +176,9 @@ _AERO_LABELS = {
 }
 
 
-def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: float = 0.8):
+def aero_vs_database_figure(
+    identified, database, quantity: str, alpha_max_rad: float = 0.8, label="identified model"
+):
     """Figs. 5-7: one identified coefficient against the database curve.
 
     Parameters
@@ -176,6 +188,10 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
     database : TabulatedAero
         E.g. :func:`pendctl.aero.example_database`.
     quantity : {"CN", "CNadot", "CA"}
+    alpha_max_rad : float
+        Half-width of the plotted range, rad.
+    label : str
+        Legend entry of the identified curve.
     """
     from ..aero import CubicAero
 
@@ -192,7 +208,7 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
         getattr(model, quantity)(alpha),
         color=MODEL_COLOR,
         lw=1.8,
-        label="identified model (CDT 3-11 stand-in)",
+        label=label,
     )
     ax.plot(
         deg,
@@ -210,7 +226,7 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
         ":",
         color=MODEL_COLOR,
         lw=0.7,
-        label=f"±α_o identified = ±{identified.alpha_o:.3f} rad",
+        label=f"±α_o identified = ±{np.degrees(identified.alpha_o):.1f} deg",
     )
     if quantity == "CN":
         ax.axhline(0.0, color="k", lw=0.6)

@@ -23,6 +23,7 @@ import functools
 import hashlib
 import io
 import re
+import shutil
 from pathlib import Path
 
 __all__ = [
@@ -113,9 +114,10 @@ def _render(tex: str, size_pt: float, fmt: str, dpi: float | None) -> bytes:
             f"{tex}|{size_pt}|{fmt}|{dpi}|{MATH_FONTSET}|{mpl_version}".encode()
         ).hexdigest()[:32]
         path = folder / f"{digest}.{fmt}"
-        if path.is_file():
-            return path.read_bytes()
-        if path.with_suffix(".fail").is_file():
+        cached = _read_cached(path)
+        if cached is not None:
+            return cached
+        if _read_cached(path.with_suffix(".fail")) is not None:
             raise ValueError(f"mathtext cannot parse {tex[:60]!r} (cached)")
     buf = io.BytesIO()
     try:
@@ -125,16 +127,43 @@ def _render(tex: str, size_pt: float, fmt: str, dpi: float | None) -> bytes:
             math_to_image(f"${tex}$", buf, prop=FontProperties(size=size_pt), dpi=dpi, format=fmt)
     except ValueError:
         if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.with_suffix(".fail").write_bytes(b"")
+            _write_cached(path.with_suffix(".fail"), b"")
         raise
     data = buf.getvalue()
     if fmt == "svg":  # drop the metadata (creation date): the same formula, the same bytes
         data = re.sub(rb"<metadata>.*?</metadata>", b"", data, flags=re.S)
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(data)
+        _write_cached(path, data)
     return data
+
+
+def _read_cached(path: Path) -> bytes | None:
+    """A verified cache file's content; None when absent or failing its hash (then removed)."""
+    from .cache import CacheEntryError, read_verified
+
+    if not (path.exists() or path.is_symlink()):
+        return None
+    try:
+        return read_verified(path)
+    except CacheEntryError:
+        try:
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)
+        except OSError:
+            pass
+        return None
+
+
+def _write_cached(path: Path, data: bytes) -> None:
+    """Keep ``data`` with its hash; a cache that cannot be written is simply not used."""
+    from .cache import write_verified
+
+    try:
+        write_verified(path, data)
+    except OSError:
+        pass
 
 
 @functools.lru_cache(maxsize=4096)

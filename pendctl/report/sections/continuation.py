@@ -17,7 +17,7 @@ def continuation_subsection(rep: Report, ctx: BuildContext) -> dict:
     hopf_rot, hopf_full = an.hopf, ctx.hopf_full
     rep.subsection(
         "Continuation and the Hopf point",
-        "The cycle followed in C_Nα̇ from Table 2's value down to where it is born: the "
+        "The cycle followed in C_Nα̇ from the identified value down to where it is born: the "
         "origin's complex pair crosses the imaginary axis (Hopf point) and the cycle "
         "amplitude grows as the square root of the distance from it.",
     )
@@ -33,8 +33,9 @@ def continuation_subsection(rep: Report, ctx: BuildContext) -> dict:
         f"cycles, filled = stable). The origin loses stability at the Hopf point "
         f"C_Nα̇ = {h.value:.5g} (star), {h.criticality}: a small "
         f"{'stable' if h.criticality == 'supercritical' else 'unstable'} cycle is born "
-        f"{h.cycle_side} it and follows the normal-form √ law (dotted). Table 2's "
-        f"C_Nα̇ = {ctx.params.CN_alphadot:g} lies far along the branch.",
+        f"{h.cycle_side} it and follows the normal-form √ law (dotted). The identified "
+        f"C_Nα̇ = {ctx.params.CN_alphadot:.4g} lies {ctx.params.CN_alphadot - h.value:+.3g} "
+        "1/(rad/s) from it.",
     )
     rows = []
     for hp in (hopf_rot, hopf_full):

@@ -27,7 +27,7 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     )
     rep.equation(d["eq11"], "Eq. 11 (derived; pinned sign of the C_Nα̇ term)")
     rep.paragraph(
-        "The printed Eq. 11 has +C_Nα̇ θ̇: with Table 2's positive C_Nα̇ that damps the swing "
+        "The printed Eq. 11 has +C_Nα̇ θ̇: with a positive C_Nα̇ (Table 2's) that damps the swing "
         "and removes the limit cycle (erratum E7). Substituting Eq. 6 and Eq. 13 and keeping "
         "the full sin θ:"
     )
@@ -39,8 +39,8 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     rep.paragraph(
         f"The derived linear stiffness has −n q S C_Nα/(2 m_C L) where the paper prints "
         f"+q S C_Nα/(m_C L) (erratum E11): the unstable C_N weakens the restoring moment. For "
-        f"Table 2, b = {co.b:.4g} 1/s (negative: the origin is an unstable focus that feeds "
-        f"the cycle) and k1 = {co.k1:.4g} 1/s². The nonlinear part is passed through Eqs. "
+        f"the identified parameters, b = {co.b:.4g} 1/s ({_origin_text(co.b, co.k1)}) and "
+        f"k1 = {co.k1:.4g} 1/s². The nonlinear part is passed through Eqs. "
         "15-18 numerically to get N(A, ω); G(s) = 1/(s² + b s + k1).",
     )
     df = an.describing_function
@@ -110,3 +110,15 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     numbers.update(limit_cycle_subsection(rep, an))
     numbers.update(continuation_subsection(rep, ctx))
     return numbers
+
+
+def _origin_text(b: float, k1: float) -> str:
+    """What the linear part θ̈ + b θ̇ + k1 θ says about the origin."""
+    if k1 <= 0:
+        return "k1 ≤ 0: the origin is a saddle of the linear part"
+    kind = "focus" if b * b < 4 * k1 else "node"
+    if b < 0:
+        return f"negative: the origin is an unstable {kind} that feeds the cycle"
+    if b > 0:
+        return f"positive: the origin is a stable {kind}"
+    return "zero: the linear part is undamped"

@@ -28,6 +28,7 @@ def _ranking_rows(diagnosis):
 def diagnosis_section(rep: Report, ctx: BuildContext) -> dict:
     """The sim-to-real gap diagnosis of the synthetic flights and of one sealed case."""
     flights_dg, case, case_dg = ctx.diagnosis_flights, ctx.case, ctx.diagnosis_case
+    train, holdout = ctx.train.name, None if ctx.holdout is None else ctx.holdout.name
     rep.section(
         "Sim-to-real gap diagnosis",
         "Where does the baseline model miss the data, which unmodelled effect causes it, and "
@@ -40,29 +41,39 @@ def diagnosis_section(rep: Report, ctx: BuildContext) -> dict:
         "root-mean normalised squared output error (0 = perfect, 1 = no better than the mean)."
         + (
             " Fast build: only the candidates capsule_drag and sensor_bias, on the first "
-            "150 s of the synthetic flights and a 100-s sealed case."
+            "150 s of the flights and a 100-s sealed case."
             if ctx.settings.fast
             else ""
         ),
     )
-    _flights_subsection(rep, flights_dg)
+    if flights_dg is None:
+        rep.subsection(
+            f"The flight {train}",
+            "No holdout flight was given (--holdout): the diagnosis judges each candidate by "
+            f"how much it shrinks the gap on a holdout record, so {train} is not diagnosed. "
+            "The method is shown on the sealed case below.",
+        )
+    else:
+        _flights_subsection(rep, flights_dg, train, holdout, ctx.demo)
     _case_subsection(rep, case, case_dg)
-    _verdicts_table(rep, flights_dg.verdict, case, case_dg.verdict)
+    _verdicts_table(rep, flights_dg, train, holdout, ctx.demo, case, case_dg.verdict)
     return {
         "diagnosis": {
-            "flights": flights_dg.to_dict(),
+            "flights": None if flights_dg is None else flights_dg.to_dict(),
             "case": case_dg.to_dict(),
             "case_answer": [case.effect, case.magnitude],
         }
     }
 
 
-def _flights_subsection(rep: Report, flights_dg):
-    """The synthetic flights, whose right answer is none: verdict, Figs. R5 and R6, ranking."""
+def _flights_subsection(rep: Report, flights_dg, train: str, holdout: str, demo: bool):
+    """The flights (the stand-ins' right answer is none): verdict, Figs. R5 and R6, ranking."""
     rep.subsection(
-        "The synthetic flights: CDT 3-11 (train) against CDT 3-12 (holdout)",
+        f"The flights: {train} (train) against {holdout} (holdout)",
         "Both stand-ins come from the baseline model itself, so the right answer is none: "
-        "nothing beyond noise is left to explain.",
+        "nothing beyond noise is left to explain."
+        if demo
+        else "The answer is not known: the verdict is the diagnosis' finding on these records.",
     )
     v = flights_dg.verdict
     rep.paragraph(
@@ -70,13 +81,13 @@ def _flights_subsection(rep: Report, flights_dg):
         f"{v['gap_before']:.4f}. " + " ".join(flights_dg.notes)
     )
     with styled():
-        fig = localisation_figure(flights_dg, "CDT 3-11 stand-in")
+        fig = localisation_figure(flights_dg, train)
     quiet = not flights_dg.localisation.get("significant")
     add_figure(
         rep,
         fig,
         "diagnosis_flights_localisation",
-        "Fig. R5. Localisation map of the baseline residual on the CDT 3-11 stand-in. "
+        f"Fig. R5. Localisation map of the baseline residual on {train}. "
         + (
             "No bar stands out against the noise null (black ticks, dashed limit): the "
             "residual is noise, spread evenly over time, harmonics and swing phase."
@@ -87,11 +98,17 @@ def _flights_subsection(rep: Report, flights_dg):
     rep.table(
         _ranking_rows(flights_dg),
         "diagnosis_flights_ranking",
-        "Candidates on the synthetic flights (none supported).",
+        f"Candidates on {train} against {holdout}, best first ("
+        + (
+            "supported: " + ", ".join(c.effect for c in flights_dg.ranking if c.supported)
+            if any(c.supported for c in flights_dg.ranking)
+            else "none supported"
+        )
+        + ").",
         "{:.4g}",
     )
     with styled():
-        fig = shrinkage_figure(flights_dg, "CDT 3-11 (train) vs CDT 3-12 (holdout)")
+        fig = shrinkage_figure(flights_dg, f"{train} (train) vs {holdout} (holdout)")
     supported = [c.effect for c in flights_dg.ranking if c.supported]
     add_figure(
         rep,
@@ -112,6 +129,7 @@ def _case_subsection(rep: Report, case, case_dg):
     """The sealed case with a known effect: verdict, Figs. R7 and R8, ranking."""
     rep.subsection(
         f"A sealed case with a known effect: {CASE_EFFECT}, magnitude {CASE_MAGNITUDE}",
+        f"A check of the method independent of the flights above: "
         f"pendctl.gapbench.cases.make_case({CASE_EFFECT!r}, {CASE_MAGNITUDE}, seed={CASE_SEED}) "
         "makes a training and a holdout flight of one vehicle (Table 2 varied by up to ±10 %) "
         "with a drag force on the capsule that the baseline ignores (Sec. II); the truth-side "
@@ -172,18 +190,23 @@ def _case_localisation_figure(rep: Report, case_dg):
     )
 
 
-def _verdicts_table(rep: Report, v: dict, case, cv: dict):
-    """Both verdicts (flights ``v``, sealed case ``cv``) against the known answers."""
-    verdicts = [
-        {
-            "run": "synthetic CDT 3-11 vs CDT 3-12",
-            "answer": "none",
-            "verdict": v["effect"],
-            "confidence": v["confidence"],
-            "gap before": v["gap_before"],
-            "gap after": v["gap_after"],
-            "shrink holdout [%]": v["shrink_holdout_pct"],
-        },
+def _verdicts_table(rep: Report, flights_dg, train, holdout, demo, case, cv: dict):
+    """Both verdicts (the flights', the sealed case ``cv``) against the known answers."""
+    verdicts = []
+    if flights_dg is not None:
+        v = flights_dg.verdict
+        verdicts.append(
+            {
+                "run": f"{train} vs {holdout}",
+                "answer": "none" if demo else "unknown",
+                "verdict": v["effect"],
+                "confidence": v["confidence"],
+                "gap before": v["gap_before"],
+                "gap after": v["gap_after"],
+                "shrink holdout [%]": v["shrink_holdout_pct"],
+            }
+        )
+    verdicts.append(
         {
             "run": f"sealed case {CASE_EFFECT} {CASE_MAGNITUDE} (seed {CASE_SEED})",
             "answer": case.effect,
@@ -192,8 +215,8 @@ def _verdicts_table(rep: Report, v: dict, case, cv: dict):
             "gap before": cv["gap_before"],
             "gap after": cv["gap_after"],
             "shrink holdout [%]": cv["shrink_holdout_pct"],
-        },
-    ]
+        }
+    )
     rep.table(
         verdicts, "diagnosis_verdicts", "Diagnosis verdicts against the known answers.", "{:.4g}"
     )

@@ -55,7 +55,12 @@ def _coefficients_table(rep: Report, num: dict, num_printed: dict):
         }
         for k in _COEF_UNITS
     ]
-    rep.table(rows, "eq19_coefficients", "Eq. 19 coefficients for Table 1 and Table 2.", "{:.5g}")
+    rep.table(
+        rows,
+        "eq19_coefficients",
+        "Eq. 19 coefficients of the identified parameters (Table 1 and the estimates).",
+        "{:.5g}",
+    )
 
 
 def _paper_claim(rep: Report, ly):
@@ -84,7 +89,7 @@ def _what_holds(rep: Report, ly, b: float):
         else f"b = {b:.4g} 1/s > 0, so Eq. 25 alone would be negative semi-definite"
     )
     rep.paragraph(
-        f"that is Eq. 25 plus the dropped term below, odd in θ̇; and with Table 2's values "
+        f"that is Eq. 25 plus the dropped term below, odd in θ̇; and with the identified values "
         f"{sign_note}:"
     )
     rep.equation(r"\dot{V} - \dot{V}_{Eq.\,25} = " + display_tex(sp.latex(ly.dropped_terms)))
@@ -93,16 +98,17 @@ def _what_holds(rep: Report, ly, b: float):
 def _eq25_detail(verdict, b: float) -> str:
     """Why Eq. 25 as printed, ``-b θ̇² - k2 a1 θ² θ̇² - k2 a3 θ̇⁴ <= 0``, holds or fails.
 
-    Near the origin its ``-b θ̇²`` term rules, so with ``b < 0`` it is positive there.
+    Near the origin its ``-b θ̇²`` term rules, so with ``b < 0`` it is positive there; the
+    verdict's counterexample, when it has one, is quoted.
     """
     if verdict.holds is None:
         return "undecided"
     if verdict.holds:
         return f"holds (b = {b:.4g} 1/s)"
-    if b < 0:
-        return "fails because b < 0"
     ce = verdict.counterexample_float()
-    where = f": counterexample θ = {ce[0]:g} rad, θ̇ = {ce[1]:g} rad/s" if ce else ""
+    where = f"; counterexample θ = {ce[0]:g} rad, θ̇ = {ce[1]:g} rad/s" if ce else ""
+    if b < 0:
+        return f"fails: b = {b:.4g} 1/s < 0, so −b θ̇² > 0 rules near the origin{where}"
     return f"fails although b = {b:.4g} 1/s ≥ 0{where}"
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ...params import AERO_NAMES, PARAM_NAMES
 from ..context import BuildContext
 from ..document import Report
 from ..figures import aero_coefficients_figure, styled
@@ -15,7 +16,8 @@ def model_section(rep: Report, ctx: BuildContext) -> dict:
     from ...params import preset
 
     p = ctx.params
-    stable = preset("stable")
+    # the paper's stable configuration: the identified set with the stable trim angle
+    stable = p.replace(alpha_o=preset("stable").alpha_o, name="stable")
     rep.section(
         "II. Planar model and parameters",
         "The planar dumbbell of Fig. 2: the canopies as one particle of mass m_C (dry mass "
@@ -55,7 +57,8 @@ def model_section(rep: Report, ctx: BuildContext) -> dict:
     rep.table(
         rows,
         "table1_system_parameters",
-        "Table 1. System parameters (preset cdt311) and the quantities derived from them.",
+        f"Table 1. System parameters ({_table1_source(ctx)}) and the quantities derived "
+        "from them, with the identified aerodynamic parameters.",
         formats={"value": "{:.6g}"},
         math_columns=("symbol",),
     )
@@ -66,8 +69,9 @@ def model_section(rep: Report, ctx: BuildContext) -> dict:
         rep,
         fig,
         "fig01_cn_ca_stable_unstable",
-        f"Fig. 1. C_N and C_A against α for the unstable configuration (red, Table 2: "
-        f"α_o = {p.alpha_o:g} rad) and the stable one (blue, α_o = {stable.alpha_o:g} rad). "
+        f"Fig. 1. C_N and C_A against α for the unstable configuration (red, the identified "
+        f"parameters: α_o = {p.alpha_o:.4g} rad) and the stable one (blue, α_o = "
+        f"{stable.alpha_o:g} rad). "
         f"The unstable C_N has a negative slope at α = 0 ({slope0:g} per rad) and two stable "
         f"trim points at ±α_o; the stable configuration moves them towards α = 0 and makes "
         f"the well {p.alpha_o / stable.alpha_o:.0f} times shallower (zoom), but keeps the "
@@ -81,3 +85,14 @@ def model_section(rep: Report, ctx: BuildContext) -> dict:
         "V_ss_fps": p.V_ss_fps,
         "q_ss_psf": p.q_ss_psf,
     }
+
+
+def _table1_source(ctx: BuildContext) -> str:
+    """Where Table 1 comes from: the start set, and what the flight's sidecar changes in it."""
+    given, used = ctx.settings.start, ctx.start
+    changed = [
+        n for n in PARAM_NAMES if n not in AERO_NAMES and getattr(given, n) != getattr(used, n)
+    ]
+    if changed:
+        return f"{given.name}, with {', '.join(changed)} from the sidecar of {ctx.train.name}"
+    return f"{given.name}; the sidecar of {ctx.train.name} changes none of them"

@@ -23,9 +23,9 @@ def phase_plane_section(rep: Report, ctx: BuildContext) -> dict:
         "is the exact cycle found by shooting.",
     )
     what = {
-        "cdt311": (10, "fig10_phase_cdt311", "Table 2 (identified) values"),
+        "identified": (10, "fig10_phase_cdt311", "the identified parameters"),
         "CN_alpha -25%": (11, "fig11_phase_cnalpha_minus25", "C_Nα reduced by 25 %"),
-        "stable": (12, "fig12_phase_stable", "the stable configuration (α_o = 0.1 rad)"),
+        "stable": (12, "fig12_phase_stable", "the stable configuration"),
     }
     numbers = {}
     for label, pp in portraits.items():
@@ -45,12 +45,16 @@ def phase_plane_section(rep: Report, ctx: BuildContext) -> dict:
             f"right α.",
         )
         numbers[label] = {"cycle_amplitude_rad": amp, "final_amplitudes_rad": final.tolist()}
-    rows = [dict(r) for r in cc.rows]
+    # the comparison names its base configuration after the preset; here it is identified
+    rows = [
+        {k: ("identified" if v == "cdt311" and k == "configuration" else v) for k, v in r.items()}
+        for r in cc.rows
+    ]
     rep.table(
         rows,
         "configurations_figs10_12",
         "Limit-cycle amplitude and period of the configurations of Figs. 10-12 "
-        "(shooting), and the amplitude relative to Table 2's.",
+        "(shooting), and the amplitude relative to the identified configuration's.",
         "{:.4g}",
     )
     lines = []
