@@ -25,9 +25,15 @@ $(STAMP): pyproject.toml setup.cfg
 	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
-## The engineering report on the built-in default (cdt311), written to reports/.
+## The engineering report, written to $(OUT) (default reports/): on the built-in default
+## (the CDT 3-11 / 3-12 stand-ins), or on a flight:
+##   make reports FLIGHT=drop.csv HOLDOUT=drop2.csv PARAMS=my.toml OUT=reports/drop
+## PARAMS is the start of the identification: database (default), a preset or a TOML.
+OUT ?= reports
+REPORT_ARGS := $(if $(FLIGHT),"$(FLIGHT)") $(if $(HOLDOUT),--holdout "$(HOLDOUT)") \
+  $(if $(PARAMS),--params "$(PARAMS)") --out "$(OUT)"
 reports: $(STAMP)
-	$(BIN)/python -m pendctl.report --out reports
+	$(BIN)/python -m pendctl.report $(REPORT_ARGS)
 
 ## Style checks, then the whole test suite.
 test: $(STAMP) lint

@@ -26,7 +26,7 @@ from pendctl.report.mathtex import is_renderable, split_inline_math, to_mathtext
 from pendctl.report.sections import TABLE2_FORMATS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-P = pendctl.preset("cdt311")
+P = pendctl.preset("cdt311")  # the truth behind the built-in stand-in flights
 
 
 @pytest.fixture(scope="module")
@@ -36,6 +36,32 @@ def built(tmp_path_factory):
     first = build_report(out, fast=True, progress=False)
     second = build_report(out, fast=True, progress=False, pdf=False)
     return out, first, second
+
+
+@pytest.fixture(scope="module")
+def start():
+    """The default start: Eqs. 5-6 fitted to the example database, written out here."""
+    from scipy.optimize import curve_fit
+
+    from pendctl.aero import CA_cubic, CN_cubic, example_database
+
+    db = example_database()
+    keep = np.abs(db.alpha_rad) <= 0.6
+    a = db.alpha_rad[keep]
+    (cn_alpha, alpha_o), _ = curve_fit(CN_cubic, a, db.CN_table[keep], p0=(0.3, 0.35))
+    (ca0, ca_alpha), _ = curve_fit(
+        lambda x, c0, c1: CA_cubic(x, c0, c1, alpha_o), a, db.CA_table[keep], p0=(0.8, -0.1)
+    )
+    cn_alphadot = float(np.mean(db.CNadot_table[keep]))
+    return P.replace(
+        CA0=ca0, CA_alpha=ca_alpha, alpha_o=alpha_o, CN_alpha=cn_alpha, CN_alphadot=cn_alphadot
+    )
+
+
+@pytest.fixture(scope="module")
+def identified(cdt311_flight, start):
+    """identify on the stand-in from the default start: what the report must show."""
+    return pendctl.identify(cdt311_flight, start)
 
 
 def _csv_rows(path):
@@ -151,16 +177,17 @@ def test_sections_in_the_papers_order(page):
 
 # ----------------------------------------------------------------------------- numbers
 @pytest.mark.slow
-def test_table2_equals_identify(built, page, cdt311_flight):
-    out, _, _ = built
+def test_table2_equals_identify(built, page, identified, start):
+    out, first, _ = built
     _, tables = page
-    est = pendctl.identify(cdt311_flight, P)
+    est = identified
     rows = {r["parameter"]: r for r in _csv_rows(out / "tables" / "table2_estimates.csv")}
     html_rows = {
         r[0]: dict(zip(tables["table2_estimates"][0], r, strict=True))
         for r in tables["table2_estimates"][1:]
     }
-    assert set(rows) == set(est.estimates) == set(pendctl.params.AERO_NAMES)
+    starts = {r["parameter"]: r for r in _csv_rows(out / "tables" / "identification_start.csv")}
+    assert set(rows) == set(est.estimates) == set(pendctl.params.AERO_NAMES) == set(starts)
     for name, (e, s, sc) in est.estimates.items():
         csv_row = rows[name]
         # the CSV keeps full precision
@@ -171,16 +198,29 @@ def test_table2_equals_identify(built, page, cdt311_flight):
         cell = html_rows[name]
         assert cell["estimate"] == TABLE2_FORMATS["estimate"].format(e)
         assert cell["s (colored residuals)"] == TABLE2_FORMATS["s (colored residuals)"].format(sc)
+        # the stated start is the database fit, not the truth that made the flight
+        assert float(starts[name]["start"]) == pytest.approx(getattr(start, name), rel=1e-6)
+        assert float(starts[name]["sidecar value"]) == getattr(P, name)
         # and the synthetic truth (Table 2 of the paper) lies within 4 colored errors
         assert abs(e - getattr(P, name)) < 4.0 * sc, name
         assert sc > s > 0.0
+    # the start is far from the truth in units of the final errors: the fit had work to do
+    away = [abs(getattr(start, n) - getattr(P, n)) / est.estimates[n][2] for n in est.estimates]
+    assert min(away) > 5.0 and max(away) > 50.0
+    # the convergence history: stages ending on the whole record, the last one converged
+    stages = _csv_rows(out / "tables" / "identification_convergence.csv")
+    assert [int(r["stage"]) for r in stages] == list(range(1, len(est.stages) + 1))
+    assert float(stages[-1]["window end [s]"]) == pytest.approx(est.flight.time_s[-1])
+    assert stages[-1]["converged"] == "True" and est.converged
 
 
 @pytest.mark.slow
-def test_limit_cycle_table_equals_the_analysis_api(built):
+def test_limit_cycle_table_equals_the_analysis_api(built, identified):
+    """The analysis is of the identified parameters (not of the truth)."""
     out, _, _ = built
     from pendctl.analysis import find_limit_cycle, parachute_describing_function
 
+    P = identified.parameters
     rows = {
         (r["method"], r["model"]): r
         for r in _csv_rows(out / "tables" / "limit_cycle_three_ways.csv")
@@ -206,10 +246,11 @@ def test_limit_cycle_table_equals_the_analysis_api(built):
 
 
 @pytest.mark.slow
-def test_eq19_and_table1_equal_the_derivation(built, page):
+def test_eq19_and_table1_equal_the_derivation(built, page, identified):
     out, _, _ = built
     from pendctl.derivation import eq19_coefficients_numeric
 
+    P = identified.parameters
     co = eq19_coefficients_numeric(P)
     rows = {r["coefficient"]: r for r in _csv_rows(out / "tables" / "eq19_coefficients.csv")}
     for key in ("b", "k1", "k2", "a1", "a2", "a3"):

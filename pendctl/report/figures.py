@@ -176,6 +176,51 @@ _AERO_LABELS = {
 }
 
 
+#: The measured channels of a fit figure: key, what, unit (θ in degrees throughout).
+_FIT_CHANNELS = (
+    ("theta_rad", "swing angle θ", "deg"),
+    ("v_down_air_fps", "V_n3,air", "ft/s"),
+    ("v_lat_air_fps", "V_lat,air", "ft/s"),
+)
+
+
+def fit_residual_figure(flight, simulated: dict, title: str, label: str = "model"):
+    """Figs. 4 and 9: each measured channel with the model over it, and its residual below.
+
+    Parameters
+    ----------
+    flight : FlightData
+    simulated : dict of str to ndarray
+        The model's outputs on the flight's time grid (``theta_rad`` in rad, velocities in
+        ft/s), as ``IdentificationResult.simulated`` and ``PredictionResult.simulated``.
+    title : str
+    label : str
+        Legend entry of the model curve.
+    """
+    fig = _new((9.5, 8.2))
+    axes = fig.subplots(6, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1.2] * 3})
+    t = flight.time_s
+    for k, (key, what, unit) in enumerate(_FIT_CHANNELS):
+        data, model = np.asarray(getattr(flight, key)), np.asarray(simulated[key])
+        if unit == "deg":
+            data, model = np.degrees(data), np.degrees(model)
+        ax, ax_r = axes[2 * k], axes[2 * k + 1]
+        ax.plot(t, data, color=DATA_COLOR, lw=0.8, label="flight data")
+        ax.plot(t, model, color=MODEL_COLOR, lw=1.1, label=label)
+        ax.set_ylabel(f"{what} [{unit}]")
+        residual = data - model
+        rms = float(np.sqrt(np.mean(residual**2)))
+        ax_r.plot(t, residual, color="0.3", lw=0.6, label=f"residual (rms {rms:.3g} {unit})")
+        ax_r.axhline(0.0, color=MODEL_COLOR, lw=0.6)
+        ax_r.set_ylabel(f"data − {label} [{unit}]", fontsize=7)
+        ax_r.legend(loc="upper right", fontsize=7)
+    axes[0].legend(loc="upper right")
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return fig
+
+
 def aero_vs_database_figure(
     identified, database, quantity: str, alpha_max_rad: float = 0.8, label="identified model"
 ):

@@ -46,16 +46,20 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     df = an.describing_function
     with styled():
         plotted = df.plot(title="Describing function: G(jω) and −1/N(A, ω)")
+        _legend_every_marker(plotted)
     add_figure(
         rep,
         plotted,
         "fig14_describing_function",
         f"Fig. 14. Nyquist picture of Eq. 10: G(jω) (black, frequency marks in rad/s) and the "
-        f"loci −1/N(A, ω) for A in {df.A_range[0]:g}–{df.A_range[1]:g} rad (colour bar). Of "
-        f"the many crossings only the one with matched frequency, where a fixed-ω locus "
-        f"(dashed) passes through its own G(jω) square, is a limit-cycle prediction: "
-        f"A = {df.amplitude_rad:.4f} rad, ω = {df.omega_rad_s:.4f} rad/s (red star; "
-        f"{'stable' if df.stable else 'unstable'} by Loeb's criterion).",
+        f"loci −1/N(A, ω) over ω for the {len(df.A)} plotted amplitudes A = "
+        f"{float(df.A.min()):g}–{float(df.A.max()):g} rad (colour bar). Of the many crossings "
+        f"only the one with matched frequency, where a fixed-ω locus (dashed) passes through "
+        f"its own G(jω) square, is a limit-cycle prediction: A = {df.amplitude_rad:.4f} rad, "
+        f"ω = {df.omega_rad_s:.4f} rad/s (red star; {'stable' if df.stable else 'unstable'} "
+        f"by Loeb's criterion), found by harmonic balance in the search box A = "
+        f"{df.A_range[0]:g}–{df.A_range[1]:g} rad, ω = {df.omega_range[0]:.3g}–"
+        f"{df.omega_range[1]:.3g} rad/s.",
     )
     df_rows = []
     for kind, sols in (
@@ -122,3 +126,11 @@ def _origin_text(b: float, k1: float) -> str:
     if b > 0:
         return f"positive: the origin is a stable {kind}"
     return "zero: the linear part is undamped"
+
+
+def _legend_every_marker(plotted):
+    """Legend entries for the markers the describing-function plot draws unlabelled."""
+    ax = plotted.axes.flat[0]
+    ax.plot([], [], "ko", ms=4, label="frequency marks on G(jω)")
+    ax.plot([], [], "s", color="0.75", mec="k", ms=6, label="G(jω) at each dashed locus' ω")
+    ax.legend(fontsize=7, loc="best")

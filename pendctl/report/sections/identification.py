@@ -8,7 +8,7 @@ import numpy as np
 
 from ..context import BuildContext
 from ..document import Report
-from ..figures import aero_vs_database_figure, styled, winds_figure
+from ..figures import aero_vs_database_figure, fit_residual_figure, styled, winds_figure
 from .formatting import add_figure
 
 __all__ = ["identification_section", "TABLE2_FORMATS"]
@@ -208,8 +208,8 @@ def _convergence(rep: Report, est) -> list[dict]:
     ]
     history = [h["cost"] for h in est.result.history]
     if history:
-        costs = ", ".join(f"{c:.5g}" for c in history)
-        tail = f"; the cost of the last stage by iteration: {costs} → {est.cost:.5g}"
+        costs = ", ".join(f"{c:.8g}" for c in history)
+        tail = f"; the cost of the last stage by iteration: {costs} → {est.cost:.8g}"
     else:
         tail = ""
     status = "converged" if est.converged else f"did not converge ({est.result.message})"
@@ -242,13 +242,16 @@ def _identification_figures(rep: Report, ctx: BuildContext):
         else f"Did not converge after {est.iterations} iterations ({est.result.message})."
     )
     with styled():
-        plotted = est.plot(title=f"{flight.name}: identified model vs flight data")
+        plotted = fit_residual_figure(
+            flight, est.simulated, f"{flight.name}: identified model vs flight data"
+        )
     add_figure(
         rep,
         plotted,
         "fig04_fit_cdt311",
         f"Fig. 4. Output-error model (red) against {flight.name} (grey): swing angle θ, "
-        f"air-relative down velocity V_n3,air and lateral velocity V_lat,air. After the "
+        f"air-relative down velocity V_n3,air and lateral velocity V_lat,air, each with its "
+        f"residual (data − model) below. After the "
         f"transient the amplitude error is {th['amplitude_error_pct']:+.2f} %, the frequency "
         f"error {th['frequency_error_pct']:+.2f} % and the θ rms residual "
         f"{math.degrees(th['rms']):.2f} deg. {status}",
@@ -404,13 +407,18 @@ def _prediction_figures(rep: Report, flight, pred, train_name: str):
     )
     pth = pred.fit["theta_rad"]
     with styled():
-        plotted = pred.plot(title=f"{flight.name}: prediction with the {train_name} model")
+        plotted = fit_residual_figure(
+            flight,
+            pred.simulated,
+            f"{flight.name}: prediction with the {train_name} model",
+            label="prediction",
+        )
     add_figure(
         rep,
         plotted,
         "fig09_prediction_cdt312",
         f"Fig. 9. The model identified from {train_name} predicting {flight.name} (only its "
-        f"initial state fitted). The swing starts at "
+        f"initial state fitted), with the residuals below each channel. The swing starts at "
         f"{math.degrees(abs(flight.theta_rad[0])):.0f} deg; after the transient the amplitude "
         f"error is {pth['amplitude_error_pct']:+.2f} % and the frequency error "
         f"{pth['frequency_error_pct']:+.2f} %.",
