@@ -292,6 +292,32 @@ def test_rerun_comes_from_the_cache(built):
         assert (out / "figures" / f"{name}.png").stat().st_size > 0
 
 
+@pytest.mark.slow
+def test_a_damaged_cache_is_recomputed_to_the_same_numbers(built, capsys):
+    """An altered number and a truncated figure in the cache: dropped, redone, same report."""
+    out, first, _ = built
+    sections = out / ".cache" / "sections"
+    (errata,) = sections.glob("errata-fast-*")
+    index = errata / "section.json"
+    count = str(first.numbers["errata"]["errata"]["count"]).encode()
+    raw = index.read_bytes()
+    assert b'"count": ' + count in raw
+    index.write_bytes(raw.replace(b'"count": ' + count, b'"count": 99', 1))
+    (model,) = sections.glob("model-fast-*")
+    png = model / "files" / "figures" / "fig01_cn_ca_stable_unstable.png"
+    png.write_bytes(png.read_bytes()[:200])
+    capsys.readouterr()
+    third = build_report(out, fast=True, progress=False, pdf=False)
+    notes = [line for line in capsys.readouterr().err.splitlines() if line.startswith("cache:")]
+    assert len(notes) == 2, notes
+    assert any("errata-fast-" in n and "does not match its hash" in n for n in notes)
+    assert any("fig01_cn_ca_stable_unstable.png does not match its hash" in n for n in notes)
+    assert third.cached["errata"] is False and third.cached["model"] is False
+    assert sum(third.cached.values()) == len(third.cached) - 2
+    assert json.dumps(third.numbers, sort_keys=True) == json.dumps(first.numbers, sort_keys=True)
+    assert mpimg.imread(out / "figures" / "fig01_cn_ca_stable_unstable.png").shape[0] > 200
+
+
 def test_cache_key_follows_inputs_and_sources(tmp_path):
     cache = ResultCache(tmp_path / "cache")
     src = tmp_path / "module.py"
@@ -384,3 +410,49 @@ def test_readme_shows_a_report_figure_and_the_two_commands():
     setup = readme.split("## Set-up", 1)[1].split("##", 1)[0]
     commands = re.findall(r"^make \w+", setup, flags=re.M)
     assert commands == ["make reports", "make test"]
+
+
+class _Stream:
+    """A text stream that says whether it is a terminal."""
+
+    def __init__(self, tty: bool):
+        self.tty, self.parts = tty, []
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, text):
+        self.parts.append(text)
+
+    def flush(self):
+        pass
+
+    @property
+    def text(self):
+        return "".join(self.parts)
+
+
+def test_progress_bar_on_a_terminal_lines_in_a_log_nothing_when_quiet():
+    from pendctl.report.build import _Progress
+
+    def run(stream, enabled=True):
+        bar = _Progress(2, enabled=enabled, stream=stream)
+        for title in ("first step", "second step"):
+            start = bar.start(title)
+            bar.detail("a sub-step")
+            bar.done(start)
+        bar.warn("cache: dropped x (reason); recomputing")
+        bar.close()
+        return stream.text
+
+    terminal = run(_Stream(tty=True))
+    assert (
+        "second step: 100%" in terminal and "2/2 [" in terminal and "first step: 0.0 s" in terminal
+    )
+    assert "\r" in terminal and "[1/2]" not in terminal  # a redrawn bar, not step lines
+    log = run(_Stream(tty=False))
+    assert "\r" not in log
+    assert log.splitlines()[:2] == ["[1/2] first step ...", "        a sub-step"]
+    assert "[2/2] second step: " in log
+    quiet = run(_Stream(tty=True), enabled=False)
+    assert quiet == "cache: dropped x (reason); recomputing\n"  # only the cache note

@@ -181,6 +181,13 @@ class _Progress:
     def detail(self, message: str):
         self._print(f"        {message}")
 
+    def warn(self, message: str):
+        """A one-line note that is printed even without progress (a dropped cache entry)."""
+        if self._bar is not None:
+            self._bar.write(message, file=self.stream)
+        else:
+            print(message, file=self.stream, flush=True)
+
     def close(self):
         if self._bar is not None:
             self._bar.close()
@@ -294,8 +301,10 @@ def _identification_summary(ident: dict) -> str:
         if ref and name in ref:
             text += f" (sidecar {ref[name]:g})"
         parts.append(text)
+    total = sum(s["iterations"] for s in fit["stages"])
     status = (
-        f"converged in {fit['iterations']} iterations"
+        f"converged ({total} iterations over {len(fit['stages'])} stages, "
+        f"{fit['iterations']} on the whole record)"
         if fit["converged"]
         else f"did not converge ({fit['iterations']} iterations)"
     )
@@ -411,7 +420,7 @@ def _build(out: Path, settings: BuildSettings, *, use_cache, pdf, progress) -> B
     cache = ResultCache(out / ".cache", enabled=use_cache)
     steps = len(SECTIONS) + (4 if pdf else 3)
     bar = _Progress(steps, enabled=progress)
-    ctx = BuildContext(settings, cache, log=bar.detail)
+    ctx = BuildContext(settings, cache, log=bar.detail, warn=bar.warn)
     numbers, timings, cached = {}, {}, {}
     start = bar.start("flights and identification")
     # Every section shows or analyses the identified parameters: they enter every key.
@@ -432,7 +441,7 @@ def _build(out: Path, settings: BuildSettings, *, use_cache, pdf, progress) -> B
         start = bar.start(section.title)
         tag = f"{section.name}-fast" if fast else section.name
         key = cache.key(f"section-{tag}", inputs, section.modules, files=report_files)
-        entry = cache.load_section(tag, key, out, note=bar.detail)
+        entry = cache.load_section(tag, key, out, note=bar.warn)
         if entry is not None:
             rep.extend(entry["blocks"])
             numbers[section.name] = entry["numbers"]

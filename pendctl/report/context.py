@@ -100,11 +100,14 @@ class BuildContext:
     cache : ResultCache
     log : callable, optional
         ``log(message)`` for sub-steps (the build prints them indented on stderr).
+    warn : callable, optional
+        ``warn(message)`` for a dropped cache entry (printed even without progress).
     """
 
     settings: BuildSettings
     cache: ResultCache
     log: Callable[[str], None] = field(default=lambda message: None)
+    warn: Callable[[str], None] = field(default=lambda message: None)
     _values: dict = field(default_factory=dict, repr=False)
     cached_results: dict = field(default_factory=dict)
 
@@ -122,7 +125,7 @@ class BuildContext:
         """``compute()`` through the result cache (name, settings, ``inputs``, sources)."""
         tag = f"{name}-fast" if self.settings.fast else name
         key = self.cache.key(tag, {**self.settings.inputs(), **(inputs or {})}, modules)
-        obj = self.cache.load_result(tag, key, note=self.log)
+        obj = self.cache.load_result(tag, key, note=self.warn)
         if obj is not None:
             self.cached_results[name] = True
             self.log(f"{name}: cached result")

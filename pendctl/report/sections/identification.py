@@ -206,19 +206,22 @@ def _convergence(rep: Report, est) -> list[dict]:
         }
         for k, s in enumerate(est.stages)
     ]
-    history = [h["cost"] for h in est.result.history]
-    if history:
-        costs = ", ".join(f"{c:.8g}" for c in history)
-        tail = f"; the cost of the last stage by iteration: {costs} → {est.cost:.8g}"
-    else:
-        tail = ""
+    r_changes = [h["R_change_pct"] for h in est.result.history if "R_change_pct" in h]
+    tail = (
+        "; over its iterations the noise covariance R changed by "
+        + ", ".join(f"{c:.2g}" for c in r_changes)
+        + " %"
+        if r_changes
+        else ""
+    )
+    total = sum(s["iterations"] for s in est.stages)
     status = "converged" if est.converged else f"did not converge ({est.result.message})"
     rep.table(
         stages,
         "identification_convergence",
         f"Convergence history: each stage fits a longer window from the previous stage's "
         f"estimate; the last fits the whole record and {status} after {est.iterations} "
-        f"iterations{tail}.",
+        f"iterations{tail}; {total} iterations over the {len(stages)} stages.",
         "{:.4g}",
     )
     return stages
@@ -236,8 +239,10 @@ def _identification_figures(rep: Report, ctx: BuildContext):
         f"Fig. 3. Winds of {flight.name}: {_wind_summary(flight)}",
     )
     th = est.fit["theta_rad"]
+    total = sum(s["iterations"] for s in est.stages)
     status = (
-        f"Converged in {est.iterations} iterations."
+        f"Converged: {total} iterations over {len(est.stages)} growing-horizon stages, "
+        f"{est.iterations} on the whole record."
         if est.converged
         else f"Did not converge after {est.iterations} iterations ({est.result.message})."
     )
