@@ -40,22 +40,11 @@ def built(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def start():
-    """The default start: Eqs. 5-6 fitted to the example database, written out here."""
-    from scipy.optimize import curve_fit
+    """The default start: Eqs. 5-6 fitted to the example database (checked against an
+    independent fit in test_report_inputs.py)."""
+    from pendctl.report.inputs import database_start
 
-    from pendctl.aero import CA_cubic, CN_cubic, example_database
-
-    db = example_database()
-    keep = np.abs(db.alpha_rad) <= 0.6
-    a = db.alpha_rad[keep]
-    (cn_alpha, alpha_o), _ = curve_fit(CN_cubic, a, db.CN_table[keep], p0=(0.3, 0.35))
-    (ca0, ca_alpha), _ = curve_fit(
-        lambda x, c0, c1: CA_cubic(x, c0, c1, alpha_o), a, db.CA_table[keep], p0=(0.8, -0.1)
-    )
-    cn_alphadot = float(np.mean(db.CNadot_table[keep]))
-    return P.replace(
-        CA0=ca0, CA_alpha=ca_alpha, alpha_o=alpha_o, CN_alpha=cn_alpha, CN_alphadot=cn_alphadot
-    )
+    return database_start()
 
 
 @pytest.fixture(scope="module")

@@ -408,7 +408,7 @@ def localisation_figure(diagnosis, title: str):
     sig = ("C3", "C0")
 
     def bars(
-        ax, labels, shares, flags, expected=None, xlabel="", ylabel="share of squared residual"
+        ax, labels, shares, flags, expected=None, xlabel="", ylabel="share of squared residual [–]"
     ):
         x = np.arange(len(labels))
         ax.bar(x, shares, color=[sig[0] if f else sig[1] for f in flags], edgecolor="k", lw=0.5)
@@ -451,7 +451,7 @@ def localisation_figure(diagnosis, title: str):
         ax.set_ylim(0.0, 1.3 * max([w["share"] for w in tw] + [null or 0.0]))
         ax.legend(loc="upper left", fontsize=7, ncols=2)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("share of squared residual")
+        ax.set_ylabel("share of squared residual [–]")
     axes[0, 1].set_title("by time window")
     fr = loc.get("frequency", [])
     if fr:
@@ -462,7 +462,7 @@ def localisation_figure(diagnosis, title: str):
             [f["significant"] for f in fr],
             expected=[f["null_share"] for f in fr],
             xlabel="harmonic of the swing",
-            ylabel="share of residual power",
+            ylabel="share of residual power [–]",
         )
     axes[0, 2].set_title("by frequency")
     pp = loc.get("phase_plane", {})
