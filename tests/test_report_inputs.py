@@ -110,7 +110,8 @@ def test_identification_section_on_a_users_flight_without_holdout(users_flight, 
     sources = ReportInputs(
         flight=str(users_flight / "drop_A.csv"), start=str(users_flight / "my.toml")
     )
-    ctx = BuildContext(BuildSettings(fast=True, sources=sources), ResultCache("", enabled=False))
+    cache = ResultCache(users_flight / "cache", enabled=False)
+    ctx = BuildContext(BuildSettings(fast=True, sources=sources), cache)
     rep = Report(users_flight / "out", "test")
     monkeypatch.setattr(Report, "figure", _record_figures)
     numbers = identification_section(rep, ctx)
