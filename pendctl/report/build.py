@@ -323,11 +323,25 @@ def _reproduce(rep: Report, settings: BuildSettings, timings: dict, cached: dict
         "How to reproduce",
         "On a machine with Python 3.11 and pip, from a checkout of the repository:",
     )
-    rep.code(
+    src = settings.sources
+    this = " ".join(
+        [".venv/bin/python -m pendctl.report"]
+        + ([src.flight] if src.flight else [])
+        + (["--holdout", src.holdout] if src.holdout else [])
+        + (["--params", src.start] if src.start != "database" else [])
+        + (["--fast"] if settings.fast else [])
+        + ["--out reports"]
+    )
+    make = (
         "make reports     # creates .venv, installs pendctl, builds this report in reports/\n"
-        "make test        # style checks and the test suite\n\n"
-        "# the same build by hand, or a quick one, or from scratch:\n"
-        ".venv/bin/python -m pendctl.report --out reports\n"
+        if src.demo
+        else "make reports FLIGHT=... HOLDOUT=... PARAMS=...   # this report, from a fresh clone\n"
+    )
+    rep.code(
+        make + "make test        # style checks and the test suite\n\n"
+        "# this build by hand, the default one, a quick one, or from scratch:\n"
+        + this
+        + "\n.venv/bin/python -m pendctl.report --out reports\n"
         ".venv/bin/python -m pendctl.report --out /tmp/quick --fast\n"
         ".venv/bin/python -m pendctl.report --out reports --no-cache\n\n"
         "# the console examples (each runs in seconds)\n"

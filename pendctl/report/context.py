@@ -116,10 +116,10 @@ class BuildContext:
         """True when the report is built on the built-in stand-ins."""
         return self.settings.sources.demo
 
-    @property
+    @_lazy
     def params(self) -> Parameters:
-        """The identified parameters: the nonlinear analysis is of these."""
-        return self.identification.parameters
+        """The identified parameters, named ``identified``: the nonlinear analysis is of these."""
+        return self.identification.parameters.replace(name="identified")
 
     def _cached(self, name: str, modules, compute, inputs=None):
         """``compute()`` through the result cache (name, settings, ``inputs``, sources)."""
@@ -222,7 +222,7 @@ class BuildContext:
         base = self.params
         return (
             ("identified", base),
-            ("CN_alpha -25%", base.replace(CN_alpha=0.75 * base.CN_alpha, name="cdt311_CNalpha75")),
+            ("CN_alpha -25%", base.replace(CN_alpha=0.75 * base.CN_alpha, name="CNalpha_minus25")),
             ("stable", base.replace(alpha_o=preset("stable").alpha_o, name="stable")),
         )
 

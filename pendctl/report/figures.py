@@ -67,7 +67,7 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
     Parameters
     ----------
     unstable, stable : Parameters
-        E.g. the ``cdt311`` and ``stable`` presets.
+        E.g. the identified set and its stable variant (their names label the curves).
     """
     from ..aero import CubicAero
 
@@ -77,7 +77,8 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
     deg = np.degrees(alpha)
     for p, color, tag in ((unstable, UNSTABLE_COLOR, "unstable"), (stable, STABLE_COLOR, "stable")):
         aero = CubicAero.from_params(p)
-        label = f"{tag} configuration (preset {p.name}, α_o = {p.alpha_o:g} rad)"
+        # the set's own name: a preset's, or "identified", never a preset the values left
+        label = f"{tag} configuration ({p.name}, α_o = {np.degrees(p.alpha_o):.1f} deg)"
         ax_n.plot(deg, aero.CN(alpha), color=color, label=label)
         ax_a.plot(deg, aero.CA(alpha), color=color, label=label)
         for sign in (-1, 1):

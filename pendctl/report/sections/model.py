@@ -17,7 +17,7 @@ def model_section(rep: Report, ctx: BuildContext) -> dict:
 
     p = ctx.params
     # the paper's stable configuration: the identified set with the stable trim angle
-    stable = p.replace(alpha_o=preset("stable").alpha_o, name="stable")
+    stable = p.replace(alpha_o=preset("stable").alpha_o, name="identified, α_o of preset stable")
     rep.section(
         "II. Planar model and parameters",
         "The planar dumbbell of Fig. 2: the canopies as one particle of mass m_C (dry mass "
