@@ -30,17 +30,26 @@ BLOCKS = [
 ]
 
 
+@pytest.fixture(scope="module")
+def figure_files(tmp_path_factory):
+    """A small figure as PNG and SVG bytes (drawn once)."""
+    folder = tmp_path_factory.mktemp("figure")
+    fig, ax = plt.subplots(figsize=(2, 1.5))
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(folder / "demo.png", dpi=50)
+    fig.savefig(folder / "demo.svg")
+    plt.close(fig)
+    return {ext: (folder / f"demo.{ext}").read_bytes() for ext in ("png", "svg")}
+
+
 @pytest.fixture
-def stored(tmp_path):
+def stored(tmp_path, figure_files):
     """A section entry (a PNG, an SVG, a CSV) as a build stores it, and its paths."""
     out = tmp_path / "out"
     (out / "figures").mkdir(parents=True)
     (out / "tables").mkdir()
-    fig, ax = plt.subplots(figsize=(2, 1.5))
-    ax.plot([0, 1], [0, 1])
-    fig.savefig(out / "figures" / "demo.png", dpi=50)
-    fig.savefig(out / "figures" / "demo.svg")
-    plt.close(fig)
+    for ext, data in figure_files.items():
+        (out / "figures" / f"demo.{ext}").write_bytes(data)
     (out / "tables" / "demo_table.csv").write_text("parameter,estimate\nCN_alpha,0.40123456789\n")
     cache = ResultCache(tmp_path / "cache")
     key = cache.key("demo", {"n": 1})
