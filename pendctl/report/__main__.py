@@ -13,8 +13,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from .build import build_report
-
 __all__ = ["main", "add_report_arguments", "run_report"]
 
 
@@ -60,6 +58,8 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run_report(args) -> int:
     """Build the report from parsed :func:`add_report_arguments` options."""
+    from .build import build_report
+
     build_report(
         args.out,
         flight=args.flight,
