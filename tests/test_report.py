@@ -26,7 +26,7 @@ from pendctl.report.mathtex import is_renderable, split_inline_math, to_mathtext
 from pendctl.report.sections import TABLE2_FORMATS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-P = pendctl.preset("cdt311")
+P = pendctl.preset("cdt311")  # the truth behind the built-in stand-in flights
 
 
 @pytest.fixture(scope="module")
@@ -36,6 +36,21 @@ def built(tmp_path_factory):
     first = build_report(out, fast=True, progress=False)
     second = build_report(out, fast=True, progress=False, pdf=False)
     return out, first, second
+
+
+@pytest.fixture(scope="module")
+def start():
+    """The default start: Eqs. 5-6 fitted to the example database (checked against an
+    independent fit in test_report_inputs.py)."""
+    from pendctl.report.inputs import database_start
+
+    return database_start()
+
+
+@pytest.fixture(scope="module")
+def identified(cdt311_flight, start):
+    """identify on the stand-in from the default start: what the report must show."""
+    return pendctl.identify(cdt311_flight, start)
 
 
 def _csv_rows(path):
@@ -151,16 +166,17 @@ def test_sections_in_the_papers_order(page):
 
 # ----------------------------------------------------------------------------- numbers
 @pytest.mark.slow
-def test_table2_equals_identify(built, page, cdt311_flight):
-    out, _, _ = built
+def test_table2_equals_identify(built, page, identified, start):
+    out, first, _ = built
     _, tables = page
-    est = pendctl.identify(cdt311_flight, P)
+    est = identified
     rows = {r["parameter"]: r for r in _csv_rows(out / "tables" / "table2_estimates.csv")}
     html_rows = {
         r[0]: dict(zip(tables["table2_estimates"][0], r, strict=True))
         for r in tables["table2_estimates"][1:]
     }
-    assert set(rows) == set(est.estimates) == set(pendctl.params.AERO_NAMES)
+    starts = {r["parameter"]: r for r in _csv_rows(out / "tables" / "identification_start.csv")}
+    assert set(rows) == set(est.estimates) == set(pendctl.params.AERO_NAMES) == set(starts)
     for name, (e, s, sc) in est.estimates.items():
         csv_row = rows[name]
         # the CSV keeps full precision
@@ -171,16 +187,29 @@ def test_table2_equals_identify(built, page, cdt311_flight):
         cell = html_rows[name]
         assert cell["estimate"] == TABLE2_FORMATS["estimate"].format(e)
         assert cell["s (colored residuals)"] == TABLE2_FORMATS["s (colored residuals)"].format(sc)
+        # the stated start is the database fit, not the truth that made the flight
+        assert float(starts[name]["start"]) == pytest.approx(getattr(start, name), rel=1e-6)
+        assert float(starts[name]["sidecar value"]) == getattr(P, name)
         # and the synthetic truth (Table 2 of the paper) lies within 4 colored errors
         assert abs(e - getattr(P, name)) < 4.0 * sc, name
         assert sc > s > 0.0
+    # the start is far from the truth in units of the final errors: the fit had work to do
+    away = [abs(getattr(start, n) - getattr(P, n)) / est.estimates[n][2] for n in est.estimates]
+    assert min(away) > 5.0 and max(away) > 50.0
+    # the convergence history: stages ending on the whole record, the last one converged
+    stages = _csv_rows(out / "tables" / "identification_convergence.csv")
+    assert [int(r["stage"]) for r in stages] == list(range(1, len(est.stages) + 1))
+    assert float(stages[-1]["window end [s]"]) == pytest.approx(est.flight.time_s[-1])
+    assert stages[-1]["converged"] == "True" and est.converged
 
 
 @pytest.mark.slow
-def test_limit_cycle_table_equals_the_analysis_api(built):
+def test_limit_cycle_table_equals_the_analysis_api(built, identified):
+    """The analysis is of the identified parameters (not of the truth)."""
     out, _, _ = built
     from pendctl.analysis import find_limit_cycle, parachute_describing_function
 
+    P = identified.parameters
     rows = {
         (r["method"], r["model"]): r
         for r in _csv_rows(out / "tables" / "limit_cycle_three_ways.csv")
@@ -206,10 +235,11 @@ def test_limit_cycle_table_equals_the_analysis_api(built):
 
 
 @pytest.mark.slow
-def test_eq19_and_table1_equal_the_derivation(built, page):
+def test_eq19_and_table1_equal_the_derivation(built, page, identified):
     out, _, _ = built
     from pendctl.derivation import eq19_coefficients_numeric
 
+    P = identified.parameters
     co = eq19_coefficients_numeric(P)
     rows = {r["coefficient"]: r for r in _csv_rows(out / "tables" / "eq19_coefficients.csv")}
     for key in ("b", "k1", "k2", "a1", "a2", "a3"):
@@ -249,6 +279,32 @@ def test_rerun_comes_from_the_cache(built):
     assert second.numbers["identification"] == first.numbers["identification"]
     for name in FIGURES:
         assert (out / "figures" / f"{name}.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_a_damaged_cache_is_recomputed_to_the_same_numbers(built, capsys):
+    """An altered number and a truncated figure in the cache: dropped, redone, same report."""
+    out, first, _ = built
+    sections = out / ".cache" / "sections"
+    (errata,) = sections.glob("errata-fast-*")
+    index = errata / "section.json"
+    count = str(first.numbers["errata"]["errata"]["count"]).encode()
+    raw = index.read_bytes()
+    assert b'"count": ' + count in raw
+    index.write_bytes(raw.replace(b'"count": ' + count, b'"count": 99', 1))
+    (model,) = sections.glob("model-fast-*")
+    png = model / "files" / "figures" / "fig01_cn_ca_stable_unstable.png"
+    png.write_bytes(png.read_bytes()[:200])
+    capsys.readouterr()
+    third = build_report(out, fast=True, progress=False, pdf=False)
+    notes = [line for line in capsys.readouterr().err.splitlines() if line.startswith("cache:")]
+    assert len(notes) == 2, notes
+    assert any("errata-fast-" in n and "does not match its hash" in n for n in notes)
+    assert any("fig01_cn_ca_stable_unstable.png does not match its hash" in n for n in notes)
+    assert third.cached["errata"] is False and third.cached["model"] is False
+    assert sum(third.cached.values()) == len(third.cached) - 2
+    assert json.dumps(third.numbers, sort_keys=True) == json.dumps(first.numbers, sort_keys=True)
+    assert mpimg.imread(out / "figures" / "fig01_cn_ca_stable_unstable.png").shape[0] > 200
 
 
 def test_cache_key_follows_inputs_and_sources(tmp_path):
@@ -343,3 +399,49 @@ def test_readme_shows_a_report_figure_and_the_two_commands():
     setup = readme.split("## Set-up", 1)[1].split("##", 1)[0]
     commands = re.findall(r"^make \w+", setup, flags=re.M)
     assert commands == ["make reports", "make test"]
+
+
+class _Stream:
+    """A text stream that says whether it is a terminal."""
+
+    def __init__(self, tty: bool):
+        self.tty, self.parts = tty, []
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, text):
+        self.parts.append(text)
+
+    def flush(self):
+        pass
+
+    @property
+    def text(self):
+        return "".join(self.parts)
+
+
+def test_progress_bar_on_a_terminal_lines_in_a_log_nothing_when_quiet():
+    from pendctl.report.build import _Progress
+
+    def run(stream, enabled=True):
+        bar = _Progress(2, enabled=enabled, stream=stream)
+        for title in ("first step", "second step"):
+            start = bar.start(title)
+            bar.detail("a sub-step")
+            bar.done(start)
+        bar.warn("cache: dropped x (reason); recomputing")
+        bar.close()
+        return stream.text
+
+    terminal = run(_Stream(tty=True))
+    assert (
+        "second step: 100%" in terminal and "2/2 [" in terminal and "first step: 0.0 s" in terminal
+    )
+    assert "\r" in terminal and "[1/2]" not in terminal  # a redrawn bar, not step lines
+    log = run(_Stream(tty=False))
+    assert "\r" not in log
+    assert log.splitlines()[:2] == ["[1/2] first step ...", "        a sub-step"]
+    assert "[2/2] second step: " in log
+    quiet = run(_Stream(tty=True), enabled=False)
+    assert quiet == "cache: dropped x (reason); recomputing\n"  # only the cache note

@@ -67,7 +67,7 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
     Parameters
     ----------
     unstable, stable : Parameters
-        E.g. the ``cdt311`` and ``stable`` presets.
+        E.g. the identified set and its stable variant (their names label the curves).
     """
     from ..aero import CubicAero
 
@@ -77,7 +77,8 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
     deg = np.degrees(alpha)
     for p, color, tag in ((unstable, UNSTABLE_COLOR, "unstable"), (stable, STABLE_COLOR, "stable")):
         aero = CubicAero.from_params(p)
-        label = f"{tag} configuration (preset {p.name}, α_o = {p.alpha_o:g} rad)"
+        # the set's own name: a preset's, or "identified", never a preset the values left
+        label = f"{tag} configuration ({p.name}, α_o = {np.degrees(p.alpha_o):.1f} deg)"
         ax_n.plot(deg, aero.CN(alpha), color=color, label=label)
         ax_a.plot(deg, aero.CA(alpha), color=color, label=label)
         for sign in (-1, 1):
@@ -114,16 +115,20 @@ def aero_coefficients_figure(unstable, stable, alpha_max_rad: float = 0.8):
 
 
 def winds_figure(flight, title: str):
-    """Figs. 3 and 8: north/east winds, the in-plane component and the wind hodograph."""
+    """Figs. 3 and 8: north/east winds, the in-plane component and the wind hodograph.
+
+    A record without north/east columns gets the in-plane wind alone.
+    """
+    t = flight.time_s
+    plane = flight.wind_plane_fps
+    has_map = "wind_north_fps" in flight.extras and "wind_east_fps" in flight.extras
     fig = _new((10.5, 3.9))
     gs = fig.add_gridspec(1, 3)
-    ax_t = fig.add_subplot(gs[0, :2])
-    ax_h = fig.add_subplot(gs[0, 2])
-    t = flight.time_s
-    north, east = flight.extras["wind_north_fps"], flight.extras["wind_east_fps"]
-    plane = flight.wind_plane_fps
-    ax_t.plot(t, north, color="C0", label="toward north")
-    ax_t.plot(t, east, color="C2", label="toward east")
+    ax_t = fig.add_subplot(gs[0, :2] if has_map else gs[0, :])
+    if has_map:
+        north, east = flight.extras["wind_north_fps"], flight.extras["wind_east_fps"]
+        ax_t.plot(t, north, color="C0", label="toward north")
+        ax_t.plot(t, east, color="C2", label="toward east")
     ax_t.plot(
         t,
         plane,
@@ -135,10 +140,18 @@ def winds_figure(flight, title: str):
     ax_t.set_ylabel("horizontal wind [ft/s]")
     ax_t.set_title(title)
     ax_t.legend(loc="best")
+    if has_map:
+        _hodograph(fig.add_subplot(gs[0, 2]), north, east, flight.plane_azimuth_deg)
+    fig.tight_layout()
+    return fig
+
+
+def _hodograph(ax_h, north, east, azimuth_deg: float):
+    """The tip of the wind vector in map view, with the trace of the oscillation plane."""
     ax_h.plot(east, north, color="0.5", lw=0.8, label="wind vector tip")
     ax_h.plot(east[0], north[0], "o", color="C1", label="start of record")
-    psi = math.radians(flight.plane_azimuth_deg)
-    r = 1.1 * float(np.max(np.hypot(north, east)))
+    psi = math.radians(azimuth_deg)
+    r = 1.1 * float(np.max(np.hypot(north, east))) or 1.0
     ax_h.plot(
         [-r * math.sin(psi), r * math.sin(psi)],
         [-r * math.cos(psi), r * math.cos(psi)],
@@ -155,8 +168,6 @@ def winds_figure(flight, title: str):
     ax_h.set_ylabel("wind toward north [ft/s]")
     ax_h.set_title("hodograph (map view)")
     ax_h.legend(loc="lower left", fontsize=7)
-    fig.tight_layout()
-    return fig
 
 
 _AERO_LABELS = {
@@ -166,7 +177,54 @@ _AERO_LABELS = {
 }
 
 
-def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: float = 0.8):
+#: The measured channels of a fit figure: key, what, unit (θ in degrees throughout).
+_FIT_CHANNELS = (
+    ("theta_rad", "swing angle θ", "deg"),
+    ("v_down_air_fps", "V_n3,air", "ft/s"),
+    ("v_lat_air_fps", "V_lat,air", "ft/s"),
+)
+
+
+def fit_residual_figure(flight, simulated: dict, title: str, label: str = "model"):
+    """Figs. 4 and 9: each measured channel with the model over it, and its residual below.
+
+    Parameters
+    ----------
+    flight : FlightData
+    simulated : dict of str to ndarray
+        The model's outputs on the flight's time grid (``theta_rad`` in rad, velocities in
+        ft/s), as ``IdentificationResult.simulated`` and ``PredictionResult.simulated``.
+    title : str
+    label : str
+        Legend entry of the model curve.
+    """
+    fig = _new((9.5, 8.2))
+    axes = fig.subplots(6, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1.2] * 3})
+    t = flight.time_s
+    for k, (key, what, unit) in enumerate(_FIT_CHANNELS):
+        data, model = np.asarray(getattr(flight, key)), np.asarray(simulated[key])
+        if unit == "deg":
+            data, model = np.degrees(data), np.degrees(model)
+        ax, ax_r = axes[2 * k], axes[2 * k + 1]
+        ax.plot(t, data, color=DATA_COLOR, lw=0.8, label="flight data")
+        ax.plot(t, model, color=MODEL_COLOR, lw=1.1, label=label)
+        ax.set_ylabel(f"{what} [{unit}]")
+        residual = data - model
+        rms = float(np.sqrt(np.mean(residual**2)))
+        ax_r.plot(t, residual, color="0.3", lw=0.6, label=f"residual (rms {rms:.3g} {unit})")
+        ax_r.axhline(0.0, color=MODEL_COLOR, lw=0.6)
+        ax_r.set_ylabel(f"data − {label} [{unit}]", fontsize=7)
+        ax_r.legend(loc="upper right", fontsize=7)
+    axes[0].legend(loc="upper right")
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return fig
+
+
+def aero_vs_database_figure(
+    identified, database, quantity: str, alpha_max_rad: float = 0.8, label="identified model"
+):
     """Figs. 5-7: one identified coefficient against the database curve.
 
     Parameters
@@ -176,6 +234,10 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
     database : TabulatedAero
         E.g. :func:`pendctl.aero.example_database`.
     quantity : {"CN", "CNadot", "CA"}
+    alpha_max_rad : float
+        Half-width of the plotted range, rad.
+    label : str
+        Legend entry of the identified curve.
     """
     from ..aero import CubicAero
 
@@ -192,7 +254,7 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
         getattr(model, quantity)(alpha),
         color=MODEL_COLOR,
         lw=1.8,
-        label="identified model (CDT 3-11 stand-in)",
+        label=label,
     )
     ax.plot(
         deg,
@@ -210,7 +272,7 @@ def aero_vs_database_figure(identified, database, quantity: str, alpha_max_rad: 
         ":",
         color=MODEL_COLOR,
         lw=0.7,
-        label=f"±α_o identified = ±{identified.alpha_o:.3f} rad",
+        label=f"±α_o identified = ±{np.degrees(identified.alpha_o):.1f} deg",
     )
     if quantity == "CN":
         ax.axhline(0.0, color="k", lw=0.6)
@@ -347,7 +409,7 @@ def localisation_figure(diagnosis, title: str):
     sig = ("C3", "C0")
 
     def bars(
-        ax, labels, shares, flags, expected=None, xlabel="", ylabel="share of squared residual"
+        ax, labels, shares, flags, expected=None, xlabel="", ylabel="share of squared residual [–]"
     ):
         x = np.arange(len(labels))
         ax.bar(x, shares, color=[sig[0] if f else sig[1] for f in flags], edgecolor="k", lw=0.5)
@@ -390,7 +452,7 @@ def localisation_figure(diagnosis, title: str):
         ax.set_ylim(0.0, 1.3 * max([w["share"] for w in tw] + [null or 0.0]))
         ax.legend(loc="upper left", fontsize=7, ncols=2)
         ax.set_xlabel("time [s]")
-        ax.set_ylabel("share of squared residual")
+        ax.set_ylabel("share of squared residual [–]")
     axes[0, 1].set_title("by time window")
     fr = loc.get("frequency", [])
     if fr:
@@ -401,7 +463,7 @@ def localisation_figure(diagnosis, title: str):
             [f["significant"] for f in fr],
             expected=[f["null_share"] for f in fr],
             xlabel="harmonic of the swing",
-            ylabel="share of residual power",
+            ylabel="share of residual power [–]",
         )
     axes[0, 2].set_title("by frequency")
     pp = loc.get("phase_plane", {})

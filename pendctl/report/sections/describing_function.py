@@ -27,7 +27,7 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     )
     rep.equation(d["eq11"], "Eq. 11 (derived; pinned sign of the C_Nα̇ term)")
     rep.paragraph(
-        "The printed Eq. 11 has +C_Nα̇ θ̇: with Table 2's positive C_Nα̇ that damps the swing "
+        "The printed Eq. 11 has +C_Nα̇ θ̇: with a positive C_Nα̇ (Table 2's) that damps the swing "
         "and removes the limit cycle (erratum E7). Substituting Eq. 6 and Eq. 13 and keeping "
         "the full sin θ:"
     )
@@ -39,23 +39,27 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     rep.paragraph(
         f"The derived linear stiffness has −n q S C_Nα/(2 m_C L) where the paper prints "
         f"+q S C_Nα/(m_C L) (erratum E11): the unstable C_N weakens the restoring moment. For "
-        f"Table 2, b = {co.b:.4g} 1/s (negative: the origin is an unstable focus that feeds "
-        f"the cycle) and k1 = {co.k1:.4g} 1/s². The nonlinear part is passed through Eqs. "
+        f"the identified parameters, b = {co.b:.4g} 1/s ({_origin_text(co.b, co.k1)}) and "
+        f"k1 = {co.k1:.4g} 1/s². The nonlinear part is passed through Eqs. "
         "15-18 numerically to get N(A, ω); G(s) = 1/(s² + b s + k1).",
     )
     df = an.describing_function
     with styled():
         plotted = df.plot(title="Describing function: G(jω) and −1/N(A, ω)")
+        _legend_every_marker(plotted)
     add_figure(
         rep,
         plotted,
         "fig14_describing_function",
         f"Fig. 14. Nyquist picture of Eq. 10: G(jω) (black, frequency marks in rad/s) and the "
-        f"loci −1/N(A, ω) for A in {df.A_range[0]:g}–{df.A_range[1]:g} rad (colour bar). Of "
-        f"the many crossings only the one with matched frequency, where a fixed-ω locus "
-        f"(dashed) passes through its own G(jω) square, is a limit-cycle prediction: "
-        f"A = {df.amplitude_rad:.4f} rad, ω = {df.omega_rad_s:.4f} rad/s (red star; "
-        f"{'stable' if df.stable else 'unstable'} by Loeb's criterion).",
+        f"loci −1/N(A, ω) over ω for the {len(df.A)} plotted amplitudes A = "
+        f"{float(df.A.min()):g}–{float(df.A.max()):g} rad (colour bar). Of the many crossings "
+        f"only the one with matched frequency, where a fixed-ω locus (dashed) passes through "
+        f"its own G(jω) square, is a limit-cycle prediction: A = {df.amplitude_rad:.4f} rad, "
+        f"ω = {df.omega_rad_s:.4f} rad/s (red star; {'stable' if df.stable else 'unstable'} "
+        f"by Loeb's criterion), found by harmonic balance in the search box A = "
+        f"{df.A_range[0]:g}–{df.A_range[1]:g} rad, ω = {df.omega_range[0]:.3g}–"
+        f"{df.omega_range[1]:.3g} rad/s.",
     )
     df_rows = []
     for kind, sols in (
@@ -110,3 +114,23 @@ def describing_function_section(rep: Report, ctx: BuildContext) -> dict:
     numbers.update(limit_cycle_subsection(rep, an))
     numbers.update(continuation_subsection(rep, ctx))
     return numbers
+
+
+def _origin_text(b: float, k1: float) -> str:
+    """What the linear part θ̈ + b θ̇ + k1 θ says about the origin."""
+    if k1 <= 0:
+        return "k1 ≤ 0: the origin is a saddle of the linear part"
+    kind = "focus" if b * b < 4 * k1 else "node"
+    if b < 0:
+        return f"negative: the origin is an unstable {kind} that feeds the cycle"
+    if b > 0:
+        return f"positive: the origin is a stable {kind}"
+    return "zero: the linear part is undamped"
+
+
+def _legend_every_marker(plotted):
+    """Legend entries for the markers the describing-function plot draws unlabelled."""
+    ax = plotted.axes.flat[0]
+    ax.plot([], [], "ko", ms=4, label="frequency marks on G(jω)")
+    ax.plot([], [], "s", color="0.75", mec="k", ms=6, label="G(jω) at each dashed locus' ω")
+    ax.legend(fontsize=7, loc="best")
