@@ -168,11 +168,12 @@ def test_sigkill_and_resume_lose_and_duplicate_nothing(tmp_path):
 
 
 def test_an_endless_descent_is_refused_before_any_work(tmp_path, capsys):
-    # n_chutes = 1e18: V_ss = sqrt(2 W / (n S C_A(0) rho)) ~ 5e-8 ft/s, a descent of
-    # 1e11 s whose wind tables alone would take terabytes.
+    # Weights of 0.01 lbf under 50 canopies, each value inside its physical range:
+    # V_ss = sqrt(2 W / (n S C_A(0) rho)) ~ 0.006 ft/s, a descent of 1e6 s whose wind tables
+    # alone would take gigabytes. (n_chutes = 1e18 is refused earlier, by its range.)
     out = tmp_path / "r"
-    code = cli_main(["montecarlo", "--runs", "5", "--param", "n_chutes=1e18", "--out-dir",
-                     str(out)])  # fmt: skip
+    code = cli_main(["montecarlo", "--runs", "5", "--param", "W_L_lbf=0.01", "--param",
+                     "W_C_lbf=0.01", "--param", "n_chutes=50", "--out-dir", str(out)])  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert code == 2 and "would descend for" in err and not out.exists()
 
