@@ -84,12 +84,12 @@ from .evidence import (
     channel_effective_sizes,
     channel_gaps,
     delta_bic,
-    envelope,
     gap,
     holdout_score,
     localise,
     log_mse,
     outside_structure,
+    records_envelope,
     spectral_lines,
     swing_share,
 )
@@ -520,7 +520,7 @@ class GapDiagnosis:
         (the baseline's if no candidate is named) is significantly larger outside the
         training amplitudes (:func:`~.evidence.envelope.outside_structure`)."""
         osc = self.family.oscillation
-        env = {"train": envelope(train, osc), "holdout": envelope(holdout, osc)}
+        env = {"train": records_envelope(train, osc), "holdout": records_envelope(holdout, osc)}
         best = next((c for c in ranking if c.effect == verdict["effect"]), None)
         res, res_train = base.hold_res.residuals, base.res.residuals
         if best is not None and best.holdout_residuals is not None:

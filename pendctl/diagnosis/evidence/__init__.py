@@ -2,7 +2,7 @@
 (:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
 spectral lines (:mod:`.lines`) and the training envelope (:mod:`.envelope`)."""
 
-from .envelope import envelope, local_amplitude, outside_structure
+from .envelope import local_amplitude, outside_structure, records_envelope
 from .lines import spectral_lines, swing_share
 from .localisation import localise
 from .measures import (
@@ -26,7 +26,7 @@ __all__ = [
     "localise",
     "spectral_lines",
     "swing_share",
-    "envelope",
+    "records_envelope",
     "local_amplitude",
     "outside_structure",
 ]

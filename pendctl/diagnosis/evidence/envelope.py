@@ -4,7 +4,7 @@ where the training records never went.
 
 A model identified on large swings says nothing about small ones (dry friction shows
 only near rest, a stiffening spring only at large angles); a verdict scored on a
-holdout outside the training envelope tests an extrapolation. :func:`envelope`
+holdout outside the training envelope tests an extrapolation. :func:`records_envelope`
 states the ranges; :func:`outside_structure` flags a holdout residual that is
 significantly larger in the part of the holdout that lies outside the training
 amplitudes than where the model was trained.
@@ -20,7 +20,7 @@ from scipy.stats import f as f_dist
 from ...core.oscillation import turning_points
 from .measures import effective_sample_size
 
-__all__ = ["local_amplitude", "envelope", "outside_structure"]
+__all__ = ["local_amplitude", "records_envelope", "outside_structure"]
 
 
 def local_amplitude(time_s, angle) -> np.ndarray:
@@ -44,7 +44,7 @@ def _range(values) -> list | None:
     return [float(v.min()), float(v.max())] if v.size else None
 
 
-def envelope(records, oscillation) -> dict:
+def records_envelope(records, oscillation) -> dict:
     """What one side's records cover.
 
     Parameters
@@ -109,7 +109,7 @@ def outside_structure(
     ----------
     holdout : sequence of FlightData
     oscillation : callable
-        As in :func:`envelope`.
+        As in :func:`records_envelope`.
     residuals : ndarray (N_total, n_y)
         Holdout residual of the model that the verdict names (the baseline if none).
     slices : sequence of slice
