@@ -7,6 +7,7 @@ outside any parachute (docs/cli.md, ``identify``).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 
 from pendctl.cli import main
-from pendctl.flightdata import write_flight
+from pendctl.flightdata import read_flight, write_flight
 from pendctl.identification.output_error import OutputErrorEstimator
 from pendctl.identification.status import fit_status, identifiability, residual_checks
 from pendctl.synthetic import synthetic_flight
@@ -109,10 +110,24 @@ def _swap_header(src, dst, a, b):
     dst.write_text("\n".join([",".join(header), *lines[1:]]) + "\n")
 
 
-@pytest.mark.slow
-def test_swapped_velocity_columns_are_not_reported_as_success(flight_dir, tmp_path, capsys):
+def test_swapped_velocity_columns_are_refused_by_the_reader(flight_dir, tmp_path, capsys):
+    # The first defence: the mean of the "descent" column is the lateral swing's speed.
     bad = tmp_path / "swapped.csv"
     _swap_header(flight_dir / "good.csv", bad, "v_down_air_fps", "v_lat_air_fps")
+    out = tmp_path / "est.json"
+    assert main(["identify", str(bad), "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "swapped?" in err and "v_down_air_fps" in err
+    assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_fit_the_reader_cannot_refuse_is_not_reported_as_success(flight_dir, tmp_path, capsys):
+    # The second defence: m/s under v_lat_air_fps alone reads as a plausible smaller swing
+    # (docs/flight-data.md), but no parameter set fits it; the fit's residual check says so.
+    good = read_flight(flight_dir / "good.csv")
+    bad = tmp_path / "vlat_mps.csv"
+    write_flight(dataclasses.replace(good, v_lat_air_fps=good.v_lat_air_fps * 0.3048), bad)
     out = tmp_path / "est.json"
     # Few iterations keep the test short; the residual check does not need convergence.
     assert main(["identify", str(bad), "--max-iterations", "6", "--json", str(out)]) == 3
@@ -120,7 +135,7 @@ def test_swapped_velocity_columns_are_not_reported_as_success(flight_dir, tmp_pa
     assert data["converged"] is False and data["status"] != "converged"
     assert data["warnings"] and data["plausibility"]["passed"] is False
     failed = {c["check"] for c in data["plausibility"]["checks"] if not c["passed"]}
-    assert "residual_v_down_air_fps" in failed
+    assert "residual_v_lat_air_fps" in failed
     err = capsys.readouterr().err
     warning = [line for line in err.splitlines() if line.startswith("pendctl identify: warning")]
     assert len(warning) == 1 and "Traceback" not in err
@@ -152,17 +167,3 @@ def test_identify_refuses_a_sidecar_mass_of_1e300(flight_dir, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "heavy" in err and "m_C_slug" in err and "accepted range" in err
     assert len(err.splitlines()) == 1 and not out.exists()
-
-
-@pytest.mark.slow
-def test_swapped_columns_that_diverge_are_refused_with_the_cause(tmp_path, capsys):
-    # On a 45-s record the swapped fit diverges when the horizon grows: exit 2, one line.
-    good = tmp_path / "good45.csv"
-    write_flight(synthetic_flight("cdt311", duration_s=45.0), good)
-    bad = tmp_path / "swapped45.csv"
-    _swap_header(good, bad, "v_down_air_fps", "v_lat_air_fps")
-    out = tmp_path / "est.json"
-    assert main(["identify", str(bad), "--max-iterations", "6", "--json", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err[-1].startswith("pendctl: error: identify: the model diverges on swapped45")
-    assert "check the column names and units" in err[-1] and not out.exists()
