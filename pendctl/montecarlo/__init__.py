@@ -11,6 +11,12 @@ A script that starts a local Dask cluster (``engine="dask-local"``) must guard i
 point with ``if __name__ == "__main__":`` (the worker processes are spawned and import it).
 See ``docs/montecarlo.md`` for the dispersion file, the engines and the results.
 
+Modules: :mod:`.dispersions` (the dispersed inputs and their draws), :mod:`.flights` (a
+batch of runs integrated to the ground, the touchdown), :mod:`.study` (what fixes a
+study's numbers, one chunk with its retries), :mod:`.storage` (the results folder:
+manifest, lock, chunks), :mod:`.runner` (the engines and :func:`run_montecarlo`),
+:mod:`.results` (statistics, exceedance, run classes).
+
 >>> from pendctl.montecarlo import Dispersions
 >>> Dispersions.default().limits   # illustrative: no public Orion limit is known
 {'swing_angle_deg': 35.0, 'horizontal_speed_fps': 45.0, 'vertical_speed_fps': 50.0}
