@@ -41,7 +41,7 @@ def _print_map(label, m):
         vals = ", ".join(f"{n}={v[i]:g}" for n, v, i in zip(m.names, m.values, idx, strict=True))
         counts = " ".join(f"{r}:{c}" for r, c in zip(R.REGIMES, m.counts[idx], strict=True) if c)
         cone = f", cone {m.cone_angle_rad[idx]:.4f} rad" if m.cone_angle_rad[idx] > 0 else ""
-        print(f"  {vals}: {counts}{cone}")
+        print(f"  {vals}: {counts}{cone}; unsettled {m.unsettled[idx]}")
 
 
 def _map_panel(ax, m, title):
@@ -83,7 +83,7 @@ def regime_maps(out, n_initial):
     fig, axes = plt.subplots(1, 4, figsize=(16, 4.2), constrained_layout=True)
     for k, cna in enumerate(cn_alpha):
         sub = R.RegimeMap(m1.names[1:], m1.values[1:], m1.counts[k], m1.cone_angle_rad[k],
-                          0, 0.0, m1.duration_s, m1.dt_s)  # fmt: skip
+                          m1.unsettled[k], 0, 0.0, m1.duration_s, m1.dt_s)  # fmt: skip
         _map_panel(axes[k], sub, rf"cdt311, $C_{{N\alpha}}$ = {cna:g} /rad")
     _map_panel(axes[3], m2, rf"three_chute, $C_{{N\alpha}}$ = {three.CN_alpha:g} /rad")
     n = m1.n_simulations + m2.n_simulations

@@ -42,6 +42,11 @@ def test_planar_swing():
     assert abs(m.frequency_a_rad_s - 0.454) < 1e-3 and abs(m.frequency_b_rad_s - 0.454) < 1e-3
     assert abs(m.precession_rate_rad_s) < 1e-4
     assert abs(m.amplitude_a - 0.2) < 0.01 and abs(m.amplitude_b - 0.2) < 0.01
+    assert abs(m.swing_trend - 1.0) < 0.01
+    # Decaying at 0.005 /s: the second half of the 200-s window is exp(-0.5) of the first
+    # (to the ripple of a non-integer number of half periods).
+    regime, m = _classify(h * np.exp(-0.005 * TIME))
+    assert abs(m.swing_trend / math.exp(-0.5) - 1.0) < 0.02
 
 
 @pytest.mark.parametrize("omega", [0.5, -0.3])

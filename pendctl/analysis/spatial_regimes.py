@@ -92,6 +92,9 @@ class SwingModes:
         Omega_p = (w_A - w_B) / 2, the rate of the swing plane about +n3.
     tilt_mean_rad, tilt_std_rad : float
         Of the link's tilt from the vertical over the window.
+    swing_trend : float
+        rms |h - h_0| over the window's second half divided by that over its first half:
+        1 for a settled motion, below 1 for a decaying one (not yet settled).
     """
 
     mean_projection: complex
@@ -104,6 +107,7 @@ class SwingModes:
     precession_rate_rad_s: float
     tilt_mean_rad: float
     tilt_std_rad: float
+    swing_trend: float = 1.0
 
 
 def _peak(spec, freqs, band):
@@ -167,6 +171,9 @@ def swing_modes(time_s, h, zero_pad: int = 8) -> SwingModes:
     w_b = -w_b
     tilt = np.arcsin(np.clip(np.abs(h), 0.0, 1.0))
     strong = max(a, b)
+    half = t.size // 2
+    rms1 = np.sqrt(np.mean(np.abs(x[:half]) ** 2))
+    trend = float(np.sqrt(np.mean(np.abs(x[half:]) ** 2)) / rms1) if rms1 > 0.0 else 1.0
     return SwingModes(
         mean_projection=h0,
         rms_swing=float(np.sqrt(np.mean(np.abs(x) ** 2))),
@@ -178,6 +185,7 @@ def swing_modes(time_s, h, zero_pad: int = 8) -> SwingModes:
         precession_rate_rad_s=float(0.5 * (w_a - w_b)),
         tilt_mean_rad=float(np.mean(tilt)),
         tilt_std_rad=float(np.std(tilt)),
+        swing_trend=trend,
     )
 
 
@@ -303,6 +311,9 @@ class RegimeMap:
         Flights of each regime at each grid point.
     cone_angle_rad : ndarray (*grid)
         Mean tilt of the coning flights (0 where none coned).
+    unsettled : ndarray (*grid)
+        Flights whose swing still changed by more than 5 % over the window
+        (:attr:`SwingModes.swing_trend`).
     n_simulations : int
     wall_time_s : float
         Of the simulations and the classification.
@@ -313,6 +324,7 @@ class RegimeMap:
     values: tuple
     counts: np.ndarray
     cone_angle_rad: np.ndarray
+    unsettled: np.ndarray
     n_simulations: int
     wall_time_s: float
     duration_s: float
@@ -330,6 +342,7 @@ class RegimeMap:
             "regimes": list(self.regimes),
             "counts": self.counts.tolist(),
             "cone_angle_rad": self.cone_angle_rad.tolist(),
+            "unsettled": self.unsettled.tolist(),
             "n_simulations": self.n_simulations,
             "wall_time_s": self.wall_time_s,
             "duration_s": self.duration_s,
@@ -346,6 +359,7 @@ def regime_map(
     window_s: float = 200.0,
     seed: int = 0,
     eq11_sign: bool = False,
+    refine_tumbles: bool = True,
     **criteria,
 ) -> RegimeMap:
     """Which motion the cluster settles into over a grid of parameters, in still air.
@@ -363,6 +377,9 @@ def regime_map(
         every point).
     duration_s, dt_s, window_s : float
         Flight length, integration step and the classification window, s.
+    refine_tumbles : bool
+        Fly the flights classified ``tumble`` again at ``dt_s / 5`` and keep that verdict
+        (a fixed step can diverge where the motion does not).
     criteria
         Thresholds of :func:`classify_motion`.
 
@@ -385,16 +402,27 @@ def regime_map(
     Y, sample_dt = simulate_spatial(np.concatenate(starts), np.concatenate(rows), duration_s,
                                     dt_s)  # fmt: skip
     labels = classify_batch(Y, sample_dt, window_s, **criteria)
+    # A tumble may be the fixed step's own divergence (the cubic C_N stiffens as
+    # CN_alpha / alpha_o^2): such flights are flown again at a fifth of the step.
+    redo = [j for j, (r, _) in enumerate(labels) if r == "tumble"]
+    if redo and refine_tumbles:
+        S0, P0 = np.concatenate(starts)[redo], np.concatenate(rows)[redo]
+        Y2, dt2 = simulate_spatial(S0, P0, duration_s, dt_s / 5, sample_dt)
+        for j, lab in zip(redo, classify_batch(Y2, dt2, window_s, **criteria), strict=True):
+            labels[j] = lab
     wall = time.perf_counter() - t0
     counts = np.zeros((*shape, len(REGIMES)), dtype=int)
     cone = np.zeros(shape)
+    unsettled = np.zeros(shape, dtype=int)
     for j, idx in enumerate(points):
         mine = labels[j * n_initial : (j + 1) * n_initial]
+        unsettled[idx] = sum(m is not None and abs(m.swing_trend - 1.0) > 0.05 for _, m in mine)
         for regime, _ in mine:
             counts[idx][REGIMES.index(regime)] += 1
         tilts = [m.tilt_mean_rad for r, m in mine if r == "coning"]
         cone[idx] = float(np.mean(tilts)) if tilts else 0.0
-    return RegimeMap(names, values, counts, cone, len(labels), wall, duration_s, dt_s)
+    return RegimeMap(names, values, counts, cone, unsettled, len(labels), wall, duration_s,
+                     dt_s)  # fmt: skip
 
 
 # ---------------------------------------------------------------------- continuation
