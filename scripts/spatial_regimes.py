@@ -52,8 +52,9 @@ def _map_panel(ax, m, title):
         for j in range(cnad.size):
             r = dom[i, j]
             frac = m.counts[i, j].max() / m.counts[i, j].sum()
+            star = "*" if 2 * m.unsettled[i, j] > m.counts[i, j].sum() else ""
             ax.add_patch(plt_rect(j - 0.5, i - 0.5, COLORS[r]))
-            ax.text(j, i, f"{r[:4]}\n{frac:.0%}", ha="center", va="center", fontsize=7)
+            ax.text(j, i, f"{r[:4]}{star}\n{frac:.0%}", ha="center", va="center", fontsize=7)
     ax.set_xlim(-0.5, cnad.size - 0.5)
     ax.set_ylim(-0.5, ao.size - 0.5)
     ax.set_xticks(range(cnad.size), [f"{v:g}" for v in cnad])
@@ -89,7 +90,8 @@ def regime_maps(out, n_initial):
     n = m1.n_simulations + m2.n_simulations
     wall = m1.wall_time_s + m2.wall_time_s
     fig.suptitle(f"Settled motion after 600 s (dominant regime, share of {n_initial} starts); "
-                 f"{n} simulations, {wall:.0f} s wall time", fontsize=10)  # fmt: skip
+                 f"{n} simulations, {wall:.0f} s wall time; * most starts still changing at 600 s",
+                 fontsize=10)  # fmt: skip
     fig.savefig(out / "regime_map.png", dpi=110)
     plt.close(fig)
     dump_json({"cdt311": m1.to_dict(), "three_chute": m2.to_dict()}, out / "regime_map.json")
@@ -99,7 +101,8 @@ def branches(out):
     cdt = preset("cdt311")
     rows = {}
     for name, values in (("CN_alphadot", [3.0, 2.0, 1.5, 1.0, 0.75, 0.5, 0.3, 0.15, 0.05]),
-                         ("alpha_o", [0.3, 0.4, 0.5, 0.6, 0.25, 0.2, 0.15, 0.1])):  # fmt: skip
+                         ("alpha_o", [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.65, 0.675,
+                                      0.7, 0.725, 0.75])):  # fmt: skip
         t0 = time.perf_counter()
         pts = R.coning_branch(cdt, name, values)
         print(f"branch over {name} ({time.perf_counter() - t0:.0f} s):")
@@ -112,6 +115,7 @@ def branches(out):
                   + (f"amp {q.cycle_amplitude_rad:.4f} rad, transverse |mu| "
                      f"{q.transverse_multiplier:.4f}" if q.cycle_amplitude_rad is not None
                      else "none"))  # fmt: skip
+        print(f"  unit-circle crossings: {R.stability_crossings(pts)}")
         rows[name] = [q.__dict__ for q in pts]
     dump_json(rows, out / "coning_branch.json")
 

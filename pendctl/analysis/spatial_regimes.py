@@ -43,6 +43,7 @@ from ..core.validation import require_finite, require_positive
 from ..model.spatial import run_spatial, spatial_aux
 from ..models import pack_params
 from ..params import Parameters
+from ..simulation import SimulationError
 from .limit_cycle import NoLimitCycleError
 from .spatial import NoConingError, coning_solution, embedded_planar_cycle
 
@@ -59,6 +60,7 @@ __all__ = [
     "regime_map",
     "ConingBranchPoint",
     "coning_branch",
+    "stability_crossings",
 ]
 
 #: The regimes of :func:`classify_motion`, in the order of the map's counts.
@@ -475,8 +477,38 @@ def coning_branch(params: Parameters, name: str, values, eq11_sign: bool = False
                 cyc = embedded_planar_cycle(p, eq11_sign)
                 amp, stable_t = cyc.amplitude_rad, cyc.transversely_stable
                 mu_t = float(abs(cyc.transverse_multiplier))
-            except NoLimitCycleError:
+            except (NoLimitCycleError, SimulationError):  # none, or the swing tumbles
                 pass
         points.append(ConingBranchPoint(float(v), cone, period, mu_c, stable_c, amp, mu_t,
                                         stable_t))  # fmt: skip
     return points
+
+
+def stability_crossings(points) -> dict:
+    """Where the coning and the planar cycle cross the unit circle along a branch.
+
+    Linear interpolation of the largest multiplier modulus between consecutive points of
+    :func:`coning_branch` (in the order given) that both have the solution.
+
+    Returns
+    -------
+    dict
+        ``{"coning": [values], "planar": [values]}``: the parameter values where
+        ``coning_multiplier`` and ``transverse_multiplier`` pass through 1.
+
+    Examples
+    --------
+    >>> pts = [ConingBranchPoint(v, 0.3, 12.0, mu, mu < 1, 0.4, 2.0 - v, v > 1)
+    ...        for v, mu in ((0.5, 0.8), (1.0, 0.9), (1.5, 1.1))]
+    >>> {k: [round(v, 9) for v in vals] for k, vals in stability_crossings(pts).items()}
+    {'coning': [1.25], 'planar': [1.0]}
+    """
+    out: dict = {"coning": [], "planar": []}
+    for key, attr in (("coning", "coning_multiplier"), ("planar", "transverse_multiplier")):
+        for a, b in zip(points[:-1], points[1:], strict=True):
+            ma, mb = getattr(a, attr), getattr(b, attr)
+            # A point exactly on the circle counts once, as the start of its interval.
+            if ma is None or mb is None or not ((ma - 1.0) * (mb - 1.0) < 0.0 or ma == 1.0):
+                continue
+            out[key].append(float(a.value + (1.0 - ma) / (mb - ma) * (b.value - a.value)))
+    return out
