@@ -3,7 +3,7 @@
 Wall time of 10,000 compiled 3-D flights of 600 s (cdt311, still air, a spread of swings
 and cones about the steady descent, :func:`pendctl.analysis.spatial_regimes.initial_state_spread`)
 through :func:`pendctl.analysis.spatial_regimes.simulate_spatial` (``run_spatial`` on both
-cores, chunks of 1,000, states kept every 0.5 s) and their classification, at the
+cores, chunks of 1,000, states kept every 0.4 s) and their classification, at the
 integration steps 0.1 s and 0.2 s (target <= 2 minutes on this 2-core machine). The CPU
 time over all threads is printed too: on a shared machine half of it is what two free
 cores would take. At h = 0.2 s some starts diverge numerically (178 of 10,000, counted as
