@@ -148,3 +148,14 @@ def test_onset_time_interpolates_exponential_growth():
     t = np.arange(0.0, 20.0, 0.5)
     assert abs(T.onset_time(t, 1e-6 * np.exp(0.7 * t), 0.1) - math.log(1e5) / 0.7) < 1e-12
     assert T.onset_time(t, 0 * t, 0.1) is None
+
+
+def test_bad_input(cdt311_params):
+    with pytest.raises(ValueError, match="duration_s: must be > 0"):
+        R.simulate_spatial(np.zeros((1, 10)), pack_params(cdt311_params), 0.0)
+    with pytest.raises(ValueError, match="S0: expected finite rows"):
+        R.simulate_spatial(np.zeros((1, 7)), pack_params(cdt311_params), 10.0)
+    with pytest.raises(ValueError, match="n_initial"):
+        R.regime_map(cdt311_params, {"alpha_o": [0.3]}, n_initial=0)
+    with pytest.raises(ValueError, match="case: expected a WindCase"):
+        T.trigger_flight(cdt311_params, {"shear_fps_per_ft": 1e-3})

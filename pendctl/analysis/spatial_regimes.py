@@ -286,7 +286,12 @@ def simulate_spatial(S0, P, duration_s, dt_s=0.1, sample_dt_s=0.5, aux=None, U=N
     Returns the states sampled every ``sample_dt_s`` (a multiple of ``dt_s``), shape
     (B, n, 10), from :func:`pendctl.model.spatial.run_spatial` (threads over the batch).
     """
+    duration_s = require_positive("duration_s", require_finite("duration_s", duration_s))
+    dt_s = require_positive("dt_s", require_finite("dt_s", dt_s))
+    sample_dt_s = require_positive("sample_dt_s", require_finite("sample_dt_s", sample_dt_s))
     S0 = np.ascontiguousarray(S0, dtype=float)
+    if S0.ndim != 2 or S0.shape[1] != 10 or not np.all(np.isfinite(S0)):
+        raise ValueError("S0: expected finite rows of the 10 states of SPATIAL_STATES")
     P = np.ascontiguousarray(np.broadcast_to(P, (S0.shape[0], np.shape(P)[-1])), dtype=float)
     aux = spatial_aux() if aux is None else aux
     every = max(1, int(round(sample_dt_s / dt_s)))
@@ -391,6 +396,8 @@ def regime_map(
     """
     if not isinstance(params, Parameters):
         raise ValueError(f"params: expected a Parameters object, got {type(params).__name__}")
+    if int(n_initial) < 1:
+        raise ValueError(f"n_initial: must be >= 1, got {n_initial!r}")
     names = tuple(grid)
     values = tuple(np.atleast_1d(np.asarray(grid[k], dtype=float)) for k in names)
     shape = tuple(v.size for v in values)
