@@ -96,3 +96,17 @@ def cdt311_lyapunov(cdt311_params):
     from pendctl.analysis import lyapunov_analysis
 
     return lyapunov_analysis(cdt311_params)
+
+
+# ----------------------------------------------------------------------------- the report
+@pytest.fixture(scope="session")
+def fast_report(tmp_path_factory):
+    """``(out_dir, BuildResult)`` of one cold ``build_report(out_dir, fast=True)``.
+
+    The report build is the slowest step of the suite: every test of the written report
+    (tests/test_report.py, tests/test_report_render.py) reads this one build.
+    """
+    from pendctl.report import build_report
+
+    out = tmp_path_factory.mktemp("report")
+    return out, build_report(out, fast=True, progress=False)

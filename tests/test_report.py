@@ -30,10 +30,9 @@ P = pendctl.preset("cdt311")
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    """One fast build (cold), then the same build again (everything from the cache)."""
-    out = tmp_path_factory.mktemp("report")
-    first = build_report(out, fast=True, progress=False)
+def built(fast_report):
+    """The session's fast build (cold), then the same build again (everything from the cache)."""
+    out, first = fast_report
     second = build_report(out, fast=True, progress=False, pdf=False)
     return out, first, second
 

@@ -58,6 +58,27 @@ nav.toc { background: #fafafa; border: 1px solid #ddd; padding: 0.4em 1.2em; }
 """
 
 
+def _png(fig, dpi: float) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    return buf.getvalue()
+
+
+def _print_sharp_png(fig, dpi: float) -> bytes:
+    """PNG of ``fig`` at ``dpi`` or more: wide enough to be printed across the PDF's text
+    width at :data:`~pendctl.report.pdf.MIN_PRINT_PPI` (the tight crop makes the width
+    known only after saving, hence the rare second try)."""
+    from .pdf import MIN_PRINT_PPI, TEXT_W_IN
+
+    needed_px = MIN_PRINT_PPI * TEXT_W_IN
+    dpi = max(dpi, 1.05 * needed_px / fig.get_figwidth())
+    png = _png(fig, dpi)
+    width_px = int.from_bytes(png[16:20], "big")  # IHDR: the width follows the signature
+    if width_px < needed_px:
+        png = _png(fig, 1.02 * dpi * needed_px / width_px)
+    return png
+
+
 def format_cell(value, fmt: str = "{:.6g}") -> str:
     """Text of one table cell: floats with ``fmt``, booleans yes/no, None and NaN a dash."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -106,7 +127,7 @@ class Report:
     figures, tables : dict of str to Path
         PNG of each figure and CSV of each table, by name.
     figure_dpi : int
-        Resolution of the PNG figures (130).
+        Resolution of the PNG figures (130), raised where the PDF needs more.
     """
 
     def __init__(self, out_dir, title: str, subtitle: str = ""):
@@ -152,15 +173,14 @@ class Report:
 
     # ------------------------------------------------------------------ figures, tables
     def figure(self, fig, name: str, caption: str, dpi: int | None = None):
-        """Save ``fig`` as PNG (``dpi``, default :attr:`figure_dpi`) and SVG under
-        ``figures/``; the page embeds the PNG."""
+        """Save ``fig`` as PNG (``dpi``, default :attr:`figure_dpi`, raised where needed for
+        200 ppi across the PDF's text width) and SVG under ``figures/``; the page embeds the
+        PNG."""
         dpi = self.figure_dpi if dpi is None else dpi
         fig_dir = self.out_dir / "figures"
         fig_dir.mkdir(exist_ok=True)
         png, svg = fig_dir / f"{name}.png", fig_dir / f"{name}.svg"
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
-        png.write_bytes(buf.getvalue())
+        png.write_bytes(_print_sharp_png(fig, dpi))
         fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None})
         self.figures[name] = png
         self.blocks.append(

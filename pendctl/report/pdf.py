@@ -3,9 +3,9 @@
 :func:`write_pdf` flows the blocks of a :class:`~pendctl.report.document.Report` down A4
 pages drawn as matplotlib figures and collected by ``PdfPages``: headings and wrapped
 paragraphs as text, formulas with mathtext (scaled down to the text width when they are
-wider), figures as their PNG with the caption below, tables as a grid (font shrunk to fit)
-or, for wide text tables, one record per row. A block never straddles a page, except a
-table, which continues with its header repeated.
+wider), figures as their PNG (embedded at its full resolution) with the caption below,
+tables as a grid (font shrunk to fit) or, for wide text tables, one record per row. A block
+never straddles a page, except a table, which continues with its header repeated.
 """
 
 from __future__ import annotations
@@ -32,6 +32,10 @@ BODY_PT = 9.5
 LEADING = 1.38
 #: Formulas are rendered once at this size and resolution, then scaled.
 _MATH_PT, _MATH_DPI = 12.0, 300.0
+#: Least resolution of a bitmap on the page [pixels per inch]. Bitmaps are embedded with
+#: their own pixels (``interpolation="none"``), not resampled to the page's 100 dpi; a
+#: figure's PNG is made wide enough for this at the text width (``Report.figure``).
+MIN_PRINT_PPI = 200.0
 
 
 def _escape_dollars(text: str) -> str:
@@ -230,7 +234,7 @@ class _Layout:
         self._ensure(h + 0.04)
         x0 = x_in + (max(0.0, (width_in - w) / 2) if center else 0.0)
         ax = self.fig.add_axes((self._fx(x0), self._fy(self.y + h), w / PAGE_W_IN, h / PAGE_H_IN))
-        ax.imshow(img, interpolation="antialiased")
+        ax.imshow(img, interpolation="none")
         ax.set_axis_off()
         self.y += h + 0.06
 
@@ -257,7 +261,7 @@ class _Layout:
         ax = self.fig.add_axes(
             (self._fx(x0), self._fy(self.y + height), width / PAGE_W_IN, height / PAGE_H_IN)
         )
-        ax.imshow(img, interpolation="antialiased")
+        ax.imshow(img, interpolation="none")
         ax.set_axis_off()
         self.y += height + 0.1
         self._place_lines(cap_lines, 8.5, MARGIN_X_IN, TEXT_W_IN, color="0.15")
