@@ -10,6 +10,7 @@ instead, so a green CI run always means the page was looked at.
 
 from __future__ import annotations
 
+import html as html_lib
 import os
 import re
 import shutil
@@ -115,9 +116,10 @@ def _viewport(driver, width_px: int):
 
 
 @pytest.fixture(scope="module")
-def page(fast_report, browser):
-    """The report's HTML loaded from disk (a reader double-clicking the file)."""
-    out, result = fast_report
+def page(browser, request):
+    """The report's HTML loaded from disk (a reader double-clicking the file). The build is
+    asked for only once the browser is there, so a skip costs no build."""
+    out, result = request.getfixturevalue("fast_report")
     _viewport(browser, VIEWPORTS_PX[0])
     browser.get(result.html_path.resolve().as_uri())
     assert browser.execute_script("return document.readyState") == "complete"
@@ -234,9 +236,15 @@ def test_screenshot_of_the_first_screen(page, tmp_path_factory):
 
 
 # ----------------------------------------------------------------------------- the PDF
+POPPLER = ("pdfinfo", "pdftoppm", "pdfimages", "pdftotext")
+
+
 @pytest.fixture(scope="module")
-def pdf(fast_report):
-    _, result = fast_report
+def pdf(request):
+    """The PDF of the build (once poppler is known to be there)."""
+    for tool in POPPLER:
+        _poppler(tool)
+    _, result = request.getfixturevalue("fast_report")
     return result.pdf_path
 
 
@@ -278,14 +286,11 @@ def test_pdf_figures_are_sharp(pdf):
     )
 
 
-def test_pdf_text_is_extractable(pdf, fast_report):
-    """The text is text (searchable, copyable): every section title and figure caption
-    start of the HTML is found in pdftotext's output, in order."""
-    import html as html_lib
-
-    _, result = fast_report
+def test_pdf_text_is_extractable(pdf):
+    """The text is text (searchable, copyable): every section title of the HTML is found
+    in pdftotext's output, in order."""
     text = " ".join(_run(_poppler("pdftotext"), pdf, "-").split())
-    page = result.html_path.read_text(encoding="utf-8")
+    page = pdf.with_suffix(".html").read_text(encoding="utf-8")
     headings = [html_lib.unescape(h) for h in re.findall(r"<h2[^>]*>([^<]+)</h2>", page)]
     assert len(headings) >= 10
     positions = []

@@ -66,12 +66,13 @@ def _png(fig, dpi: float) -> bytes:
 
 def _print_sharp_png(fig, dpi: float) -> bytes:
     """PNG of ``fig`` at ``dpi`` or more: wide enough to be printed across the PDF's text
-    width at :data:`~pendctl.report.pdf.MIN_PRINT_PPI` (the tight crop makes the width
-    known only after saving, hence the rare second try)."""
+    width at :data:`~pendctl.report.pdf.MIN_PRINT_PPI` (the width is that of the tight crop,
+    padding aside; a second try only if the crop came out narrower)."""
     from .pdf import MIN_PRINT_PPI, TEXT_W_IN
 
     needed_px = MIN_PRINT_PPI * TEXT_W_IN
-    dpi = max(dpi, 1.05 * needed_px / fig.get_figwidth())
+    tight_w_in = fig.get_tightbbox().width
+    dpi = max(dpi, 1.01 * needed_px / tight_w_in)
     png = _png(fig, dpi)
     width_px = int.from_bytes(png[16:20], "big")  # IHDR: the width follows the signature
     if width_px < needed_px:
