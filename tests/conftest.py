@@ -103,10 +103,34 @@ def cdt311_lyapunov(cdt311_params):
 def fast_report(tmp_path_factory):
     """``(out_dir, BuildResult)`` of one cold ``build_report(out_dir, fast=True)``.
 
-    The report build is the slowest step of the suite: every test of the written report
-    (tests/test_report.py, tests/test_report_render.py) reads this one build.
+    The report build is the slowest step of the suite, so a test run makes it once, even
+    on several pytest-xdist workers: the first worker to ask builds it under a file lock,
+    the others wait and read its result. Tests may build again into ``out_dir`` (from the
+    cache); :func:`fast_report_pages` is a copy of the pages nobody writes to.
     """
+    import fcntl
+    import os
+    import pickle
+    import shutil
+
     from pendctl.report import build_report
 
-    out = tmp_path_factory.mktemp("report")
-    return out, build_report(out, fast=True, progress=False)
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's folder, shared by its workers
+    out, pages, done = root / "fast-report", root / "fast-report-pages", root / "fast-report.pkl"
+    with open(root / "fast-report.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file is closed
+        if not done.is_file():
+            result = build_report(out, fast=True, progress=False)
+            shutil.copytree(out, pages, ignore=shutil.ignore_patterns(".cache"))
+            done.write_bytes(pickle.dumps(result))
+        return out, pickle.loads(done.read_bytes())
+
+
+@pytest.fixture(scope="session")
+def fast_report_pages(fast_report):
+    """The folder of the cold build's pages (HTML, PDF, figures, tables) as first written;
+    no test writes to it."""
+    out, _ = fast_report
+    return out.with_name("fast-report-pages")

@@ -119,9 +119,10 @@ def _viewport(driver, width_px: int):
 def page(browser, request):
     """The report's HTML loaded from disk (a reader double-clicking the file). The build is
     asked for only once the browser is there, so a skip costs no build."""
-    out, result = request.getfixturevalue("fast_report")
+    _, result = request.getfixturevalue("fast_report")
+    out = request.getfixturevalue("fast_report_pages")
     _viewport(browser, VIEWPORTS_PX[0])
-    browser.get(result.html_path.resolve().as_uri())
+    browser.get((out / result.html_path.name).resolve().as_uri())
     assert browser.execute_script("return document.readyState") == "complete"
     return browser, out, result
 
@@ -245,7 +246,7 @@ def pdf(request):
     for tool in POPPLER:
         _poppler(tool)
     _, result = request.getfixturevalue("fast_report")
-    return result.pdf_path
+    return request.getfixturevalue("fast_report_pages") / result.pdf_path.name
 
 
 def _pages(info: str) -> int:
