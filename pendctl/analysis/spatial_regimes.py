@@ -42,7 +42,7 @@ import numpy as np
 from ..core.validation import require_finite, require_positive
 from ..model.spatial import run_spatial, spatial_aux
 from ..models import pack_params
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from ..simulation import SimulationError
 from .limit_cycle import NoLimitCycleError
 from .spatial import NoConingError, coning_solution, embedded_planar_cycle
@@ -263,6 +263,7 @@ def classify_batch(Y, dt_s: float, window_s: float = 200.0, **criteria):
     return [classify_motion(t, y[:, 6], y[:, 7], window_s, **criteria) for y in Y]
 
 
+@parameter_set_argument()
 def initial_state_spread(params: Parameters, n: int, seed: int = 0, max_tilt_rad=0.6):
     """``n`` initial 3-D states about the steady descent, from planar swings to cones.
 
@@ -357,6 +358,7 @@ class RegimeMap:
         }
 
 
+@parameter_set_argument()
 def regime_map(
     params: Parameters,
     grid: dict,
@@ -454,6 +456,7 @@ class ConingBranchPoint:
     extra: dict = field(default_factory=dict)
 
 
+@parameter_set_argument()
 def coning_branch(params: Parameters, name: str, values, eq11_sign: bool = False,
                   with_planar: bool = True):  # fmt: skip
     """Natural continuation of steady coning (and the planar cycle) over one parameter.

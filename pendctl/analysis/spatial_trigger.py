@@ -33,7 +33,7 @@ import numpy as np
 from ..core.validation import require_finite, require_positive
 from ..model.spatial import run_spatial, shear_veer_profile, spatial_aux
 from ..models import pack_params
-from ..params import Parameters
+from ..params import Parameters, parameter_set_argument
 from .spatial import spatial_vector_field
 from .spatial_regimes import classify_motion, link_projection
 
@@ -48,6 +48,7 @@ __all__ = [
 ]
 
 
+@parameter_set_argument()
 def steady_descent_eigenvalues(params: Parameters, eq11_sign: bool = False, step=1e-6):
     """Eigenvalues of the still-air vertical descent (reduced state), 1/s, largest real first.
 
@@ -163,6 +164,7 @@ def _gust_tables(case: WindCase, duration_s, table_dt_s=0.25):
     return np.ascontiguousarray(np.stack([g * c, g * s, 0.0 * g]))
 
 
+@parameter_set_argument()
 def trigger_flight(
     params: Parameters,
     case: WindCase,
@@ -281,6 +283,7 @@ class TriggerStudy:
         return out
 
 
+@parameter_set_argument()
 def trigger_study(
     params: Parameters,
     n_runs: int = 400,
