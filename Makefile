@@ -5,6 +5,9 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.pendctl-installed
 EXTRAS := test,montecarlo
 LINTED := pendctl tests examples benchmarks scripts
+# Byte-code is written when a module is first imported, not for every installed file up
+# front: that halves the install (the venv's pip is recent enough for an editable install).
+PIP_FLAGS := --no-compile
 
 # The lowest allowed version of every dependency (pins made from pyproject.toml).
 LOW_VENV  := build/venv-lowest
@@ -13,7 +16,7 @@ LOW_STAMP := $(LOW_VENV)/.pendctl-installed
 
 # The suite runs on every core (pytest-xdist), one test module per worker at a time. Each
 # worker keeps numba and BLAS to one thread, so that the workers do not compete for cores.
-XDIST := -n auto --dist loadfile
+XDIST := -n auto --dist loadfile --no-loadscope-reorder
 test test-fast test-lowest: export NUMBA_NUM_THREADS := 1
 test test-fast test-lowest: export OPENBLAS_NUM_THREADS := 1
 test test-fast test-lowest: export OMP_NUM_THREADS := 1
@@ -28,8 +31,7 @@ endef
 
 $(STAMP): pyproject.toml setup.cfg
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
+	$(BIN)/python -m pip install --quiet $(PIP_FLAGS) -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 ## The engineering report, written to $(OUT) (default reports/): on the built-in default
@@ -59,9 +61,8 @@ test-lowest: $(LOW_STAMP)
 $(LOW_STAMP): pyproject.toml setup.cfg .ci/lowest_constraints.py
 	rm -rf $(LOW_VENV)
 	$(PYTHON) -m venv $(LOW_VENV)
-	$(LOW_BIN)/python -m pip install --quiet --upgrade pip
 	$(PYTHON) .ci/lowest_constraints.py > $(LOW_VENV)/constraints.txt
-	$(LOW_BIN)/python -m pip install --quiet -c $(LOW_VENV)/constraints.txt -e '.[$(EXTRAS)]'
+	$(LOW_BIN)/python -m pip install --quiet $(PIP_FLAGS) -c $(LOW_VENV)/constraints.txt -e '.[$(EXTRAS)]'
 	touch $(LOW_STAMP)
 
 lint: $(STAMP)

@@ -7,6 +7,8 @@ it receives from them (results are treated as read-only everywhere in the suite)
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -39,6 +41,30 @@ LONGEST_MODULES = (
     "test_output_error.py",
     "test_lyapunov.py",
 )
+
+
+#: The compiled kernels in two halves of about equal compile time (pendctl.model.precompile).
+KERNEL_HALVES = (("full", "rotational", "full_rhs", "pendulum"), ("augmented", "spatial"))
+
+
+def pytest_sessionstart(session):
+    """Under pytest-xdist, compile the kernels once before the workers start.
+
+    Every worker would otherwise compile each kernel it meets (20-30 s each) at the same
+    time as the others; compiled once here, in two processes, they are read from numba's
+    cache by all. A run in one process compiles each kernel on first use anyway.
+    """
+    if hasattr(session.config, "workerinput") or not getattr(
+        session.config.option, "numprocesses", None
+    ):
+        return
+    jobs = [
+        subprocess.Popen([sys.executable, "-m", "pendctl.model.precompile", *half])
+        for half in KERNEL_HALVES
+    ]
+    for job in jobs:
+        if job.wait() != 0:
+            raise pytest.UsageError("pendctl.model.precompile failed (see above)")
 
 
 def pytest_collection_modifyitems(config, items):

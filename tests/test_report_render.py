@@ -167,12 +167,10 @@ for (const e of document.body.querySelectorAll('*')) {
 return {scroll: document.documentElement.scrollWidth, client: limit, over: over};
 """
 
-#: Overflows known and not yet mended (see docs/report.md, "How the report is checked"):
-#: these tables have more columns than an 800-px window holds, and the errata table's
-#: formulas do not wrap. The mend is a scrolling box around every table (``overflow-x:
-#: auto`` on a wrapper, as div.equation has). Listed ones make the test xfail, any other
-#: fails it; a mended one simply drops out.
-KNOWN_OVERFLOW = {"table#errata", "table#table2_estimates", "table#hopf"}
+#: Overflows known and not yet mended (see docs/report.md, "How the report is checked").
+#: Every table sits in a scrolling box (``div.table``), so none is expected; a name listed
+#: here would make the test xfail instead of fail.
+KNOWN_OVERFLOW: set[str] = set()
 
 
 @pytest.mark.parametrize("width_px", VIEWPORTS_PX)

@@ -11,6 +11,7 @@ module                 job
 ``pendulum``           the laboratory pendulum with its candidate damping terms
 ``outputs``            the measured channels of a flight from the full model's states
 ``domain``             where the planar equations hold (swing, angle of attack, C_A > 0)
+``precompile``         compiles every cached kernel ahead of its first use
 ``spatial``            the dumbbell free in 3-D (docs/spatial.md)
 =====================  ==================================================================
 

@@ -45,6 +45,7 @@ margin: 2em auto; padding: 0 1em; line-height: 1.45; color: #111; }
 h1 { border-bottom: 2px solid #333; margin-bottom: 0.2em; } .subtitle { color: #444; }
 h2 { border-bottom: 1px solid #aaa; margin-top: 2.2em; } h3 { margin-top: 1.6em; }
 table { border-collapse: collapse; margin: 0.6em 0 1.4em 0; font-size: 0.9em; }
+div.table { overflow-x: auto; max-width: 100%; }
 td, th { border: 1px solid #bbb; padding: 0.2em 0.6em; text-align: right;
 vertical-align: middle; } th { background: #eee; }
 td.text { text-align: left; } caption { caption-side: top; text-align: left;
@@ -303,9 +304,10 @@ class Report:
             caption = (
                 f'{_rich_html(block["caption"])} <a href="{html.escape(block["csv"])}">[CSV]</a>'
             )
+            # A table wider than the window scrolls in its own box, not the page.
             return (
-                f'<table id="{html.escape(block["name"])}"><caption>{caption}</caption>'
-                f"<tr>{head}</tr>{body}</table>"
+                f'<div class="table"><table id="{html.escape(block["name"])}">'
+                f"<caption>{caption}</caption><tr>{head}</tr>{body}</table></div>"
             )
         raise ValueError(f"block kind: unknown {kind!r}")
 
