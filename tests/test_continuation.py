@@ -151,3 +151,10 @@ def test_bad_input_and_plot(branch):
     matplotlib.use("Agg")
     ax = branch.plot().axes[0, 0]
     assert "CN_alphadot" in ax.get_xlabel() and "amplitude" in ax.get_ylabel()
+
+
+def test_hopf_point_without_an_oscillating_origin_says_why(cdt311_params):
+    # A 1e7-lbf cluster: k1 < 0, the origin is a saddle, there is no complex pair to cross.
+    heavy = cdt311_params.replace(W_L_lbf=1e7)
+    with pytest.raises(ValueError, match="no complex eigenvalue pair at the origin"):
+        hopf_point(heavy)

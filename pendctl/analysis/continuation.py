@@ -282,6 +282,11 @@ def hopf_point(
         # The independent path: central differences of pendctl.models' compiled RHS.
         eq = linearize(params.replace(**{parameter: v}), "origin", model, eq11_sign)
         pair = eq.eigenvalues[eq.eigenvalues.imag > 1e-9]
+        if pair.size == 0:
+            raise ValueError(
+                f"no complex eigenvalue pair at the origin for {parameter} = {v:.6g} (the "
+                "origin is a node or a saddle there: no oscillation to lose its stability)"
+            )
         return float(pair.real[np.argmin(np.abs(pair.real))])
 
     if model == "rotational":
