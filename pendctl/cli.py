@@ -72,6 +72,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return value
+
+
 def _param_assignment(text: str):
     key, sep, value = text.partition("=")
     key = key.strip()
@@ -108,9 +118,16 @@ def _add_params_options(p: argparse.ArgumentParser):
 
 def _params_from_args(args) -> Parameters:
     params = load_toml(args.params_file) if args.params_file else preset(args.preset)
-    if args.param:
-        params = params.replace(**dict(args.param))
-    return params
+    return _with_overrides(params, args.param)
+
+
+def _with_overrides(params: Parameters, overrides) -> Parameters:
+    """``params`` with the ``--param`` values, labelled so that a report or JSON says so."""
+    if not overrides:
+        return params
+    changes = dict(overrides)
+    label = ", ".join(f"{key}={value:g}" for key, value in changes.items())
+    return params.replace(**changes, name=f"{params.name} with {label}")
 
 
 def _write_json(path: Path | None, payload: dict):
@@ -422,9 +439,7 @@ def _cmd_identify(args) -> int:
     # Start values and Table 1: preset (or --params-file), then the flight's sidecar,
     # then --param on top.
     base = load_toml(args.params_file) if args.params_file else preset(args.preset)
-    params = flight.parameters(base=base)
-    if args.param:
-        params = params.replace(**dict(args.param))
+    params = _with_overrides(flight.parameters(base=base), args.param)
     settings = {} if args.max_iterations is None else {"max_iterations": args.max_iterations}
     _info(
         f"identifying {flight.name}: {flight.n_samples} samples, "
@@ -537,7 +552,11 @@ def _build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"pendctl {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = sub.add_parser("simulate", help="simulate a model and write a flight-data CSV")
+    def command(name, help, **kwargs):  # every subcommand's -h opens with what it does
+        kwargs.setdefault("description", help[:1].upper() + help[1:] + ".")
+        return sub.add_parser(name, help=help, **kwargs)
+
+    p = command("simulate", help="simulate a model and write a flight-data CSV")
     _add_params_options(p)
     p.add_argument("--model", choices=("full", "rotational"), default="full")
     p.add_argument("--duration", type=_positive_float, default=900.0, help="length, s")
@@ -554,9 +573,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="flight-data CSV to write")
     p.set_defaults(func=_cmd_simulate)
 
-    p = sub.add_parser(
-        "diagnose", help="where the model-vs-data gap lies and which effect closes it"
-    )
+    p = command("diagnose", help="where the model-vs-data gap lies and which effect closes it")
     p.add_argument("train", nargs="+", type=Path, help="training record(s) (flight-data CSV)")
     p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
     p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
@@ -574,8 +591,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     p.set_defaults(func=_cmd_diagnose)
 
-    p = sub.add_parser("gapbench", help="blind benchmark of diagnose on sealed truth cases")
-    p.add_argument("--cases", type=int, default=60, help="number of sealed cases (default 60)")
+    p = command("gapbench", help="blind benchmark of diagnose on sealed truth cases")
+    p.add_argument(
+        "--cases", type=_positive_int, default=60, help="number of sealed cases (default 60)"
+    )
     p.add_argument("--seed", type=int, default=2026, help="seed of the case list")
     p.add_argument("--duration", type=_positive_float, default=300.0, help="flight length, s")
     p.add_argument(
@@ -587,7 +606,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     p.set_defaults(func=_cmd_gapbench)
 
-    p = sub.add_parser(
+    p = command(
         "analyze", help="describing function, limit cycles, equilibria, Lyapunov, harmonics"
     )
     _add_params_options(p)
@@ -596,7 +615,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_analyze)
 
-    p = sub.add_parser("montecarlo", help="touchdown risk by Monte Carlo (Dask or in-process)")
+    p = command("montecarlo", help="touchdown risk by Monte Carlo (Dask or in-process)")
     _add_params_options(p)
     p.add_argument("--runs", type=_count, required=True, help="number of runs")
     p.add_argument("--dispersions", type=Path, help="dispersion TOML (default: built-in)")
@@ -620,7 +639,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--overwrite", action="store_true", help="discard the folder, do not resume")
     p.set_defaults(func=_cmd_montecarlo)
 
-    p = sub.add_parser(
+    p = command(
         "identify",
         help="output-error estimate of the aerodynamic parameters from a flight",
         description="Estimate CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot (and the "
@@ -640,7 +659,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_identify)
 
-    p = sub.add_parser("predict", help="fit metrics of identified parameters on another flight")
+    p = command("predict", help="fit metrics of identified parameters on another flight")
     _add_flight_options(p)
     p.add_argument(
         "--estimates", type=Path, required=True, help="the JSON written by pendctl identify"
@@ -650,7 +669,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     from .report.__main__ import add_report_arguments
 
-    p = sub.add_parser(
+    p = command(
         "report",
         help="the engineering report (HTML, PDF, figures, tables) for a flight",
         description="Identify the flight from a stated start, predict the holdout, analyse "
