@@ -72,7 +72,7 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _positive_int(text: str) -> int:
+def _count(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
@@ -266,16 +266,6 @@ def _cmd_diagnose(args) -> int:
 
 
 # --------------------------------------------------------------------------- montecarlo
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
-    return value
-
-
 def _cmd_montecarlo(args) -> int:
     from .montecarlo import (
         Dispersions,
@@ -592,9 +582,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_diagnose)
 
     p = command("gapbench", help="blind benchmark of diagnose on sealed truth cases")
-    p.add_argument(
-        "--cases", type=_positive_int, default=60, help="number of sealed cases (default 60)"
-    )
+    p.add_argument("--cases", type=_count, default=60, help="number of sealed cases (default 60)")
     p.add_argument("--seed", type=int, default=2026, help="seed of the case list")
     p.add_argument("--duration", type=_positive_float, default=300.0, help="flight length, s")
     p.add_argument(
