@@ -59,9 +59,8 @@ RESOLVED_INSIDE = {
 PARAMETER_NAMES = ("params", "parameters", "base")
 
 
-# pendctl.diagnosis takes its parameter set as a Parameters object (or None for its
-# default) for now; it is left out of the check.
-NOT_CHECKED = ("pendctl.diagnosis",)
+# Packages left out of the check (none: every entry point takes a preset name).
+NOT_CHECKED = ()
 
 
 def _public_callables_with_a_parameter_set():

@@ -3,6 +3,7 @@ the candidates the records lack columns for, and runs the engine."""
 
 from __future__ import annotations
 
+from ..params import parameter_set_argument
 from .engine import GapDiagnosis
 from .family import ModelFamily
 from .parachute import ParachuteFamily
@@ -14,6 +15,7 @@ __all__ = ["diagnose", "make_family", "MODEL_FAMILIES"]
 MODEL_FAMILIES = ("parachute", "pendulum")
 
 
+@parameter_set_argument(optional=True)
 def make_family(model: str = "parachute", params=None) -> ModelFamily:
     """The family named ``model`` (``params``: the parachute's Table 1 and start values)."""
     if model == "parachute":
@@ -23,6 +25,7 @@ def make_family(model: str = "parachute", params=None) -> ModelFamily:
     raise ValueError(f"model: unknown model family {model!r}; choose parachute or pendulum")
 
 
+@parameter_set_argument(optional=True)
 def diagnose(
     train, holdout, *, model="parachute", effects=None, params=None, prior=None, progress=None,
     **options,

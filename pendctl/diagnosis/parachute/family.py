@@ -50,7 +50,7 @@ from ...model.formulas import (
 )
 from ...model.outputs import measured_outputs
 from ...models import pack_params
-from ...params import AERO_NAMES, Parameters
+from ...params import AERO_NAMES, Parameters, parameter_set_argument
 from ..family import FitProblem, ModelFamily
 from ..sparse import suggest_terms
 from .candidates import EXTRA_PARAMETERS, KNOT_SPACING_S, PARACHUTE_CANDIDATES
@@ -101,6 +101,7 @@ class ParachuteFamily(ModelFamily):
         "max_iterations": 40,
     }
 
+    @parameter_set_argument(optional=True)
     def __init__(self, params: Parameters | None = None, max_step_s: float = 0.05):
         self.params = params
         self.max_step_s = float(max_step_s)

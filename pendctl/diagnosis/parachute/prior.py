@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import math
 
-from ...params import AERO_NAMES, Parameters
+from ...params import AERO_NAMES, Parameters, parameter_set_argument
 
 __all__ = ["aerodynamic_prior"]
 
 
+@parameter_set_argument()
 def aerodynamic_prior(params: Parameters, sd_pct=10.0) -> dict:
     """Gaussian prior ``{name: (mean, sd)}`` on the five aerodynamic parameters.
 
