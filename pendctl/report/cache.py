@@ -57,6 +57,7 @@ from pathlib import Path
 
 __all__ = [
     "CacheEntryError",
+    "remove_entry",
     "ResultCache",
     "module_closure",
     "source_digest",
@@ -85,6 +86,17 @@ def write_verified(path, data: bytes) -> None:
     tmp = path.with_name(path.name + ".part")
     tmp.write_bytes(_MAGIC + _sha256(data).encode() + b"\n" + data)
     tmp.replace(path)
+
+
+def remove_entry(path: Path) -> None:
+    """Remove a cache entry (file or folder); in a read-only cache it is ignored all the same."""
+    try:
+        if path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def read_verified(path) -> bytes:
@@ -249,13 +261,7 @@ class ResultCache:
             rel = path
         if note is not None:
             note(f"cache: dropped {rel} ({reason}); recomputing")
-        try:
-            if path.is_dir():
-                shutil.rmtree(path, ignore_errors=True)
-            else:
-                path.unlink(missing_ok=True)
-        except OSError:
-            pass  # a read-only cache: the entry is ignored all the same
+        remove_entry(path)
 
     # ------------------------------------------------------------------ results
     def _result_path(self, name, key) -> Path:

@@ -23,7 +23,6 @@ import functools
 import hashlib
 import io
 import re
-import shutil
 from pathlib import Path
 
 __all__ = [
@@ -139,20 +138,14 @@ def _render(tex: str, size_pt: float, fmt: str, dpi: float | None) -> bytes:
 
 def _read_cached(path: Path) -> bytes | None:
     """A verified cache file's content; None when absent or failing its hash (then removed)."""
-    from .cache import CacheEntryError, read_verified
+    from .cache import CacheEntryError, read_verified, remove_entry
 
     if not (path.exists() or path.is_symlink()):
         return None
     try:
         return read_verified(path)
     except CacheEntryError:
-        try:
-            if path.is_dir():
-                shutil.rmtree(path, ignore_errors=True)
-            else:
-                path.unlink(missing_ok=True)
-        except OSError:
-            pass
+        remove_entry(path)
         return None
 
 
