@@ -3,7 +3,8 @@
 The default dispersions (release 5,000-12,000 ft, descents of 150-450 s, output every
 0.5 s, integration step 0.1 s). Printed side by side, on 1,000 runs, wall time with any
 cluster's start-up included (the start-up alone as well): runs per second in one process
-(``sequential``, the default: the compiled batch kernel on every core), Dask's local
+(``threads``, the default: one chunk per core at a time, each kernel on one thread;
+``sequential``: one chunk at a time, the kernel on every core), Dask's local
 cluster with 1 and 2 single-threaded worker processes, and one worker process with two
 threads through a scheduler address; then the wall time of 10,000 runs through the
 default engine (target <= 30 s on this 2-core machine at low load).
@@ -62,8 +63,12 @@ def _threaded():
 
 def run():
     _study(20, engine="sequential")  # load the compiled kernels outside the timing
-    rows = [("sequential (one process, numba on every core)", 0.0,
-             median_time(lambda: _study(RUNS, engine="sequential"), repeat=3))]  # fmt: skip
+    rows = [
+        ("threads (one process, a chunk per core)", 0.0,
+         median_time(lambda: _study(RUNS, engine="threads"), repeat=3)),
+        ("sequential (one process, numba on every core)", 0.0,
+         median_time(lambda: _study(RUNS, engine="sequential"), repeat=3)),
+    ]  # fmt: skip
     for workers in (1, 2):
         start = median_time(lambda w=workers: _startup(w), repeat=3)
         t = median_time(lambda w=workers: _study(RUNS, engine="dask-local", workers=w), repeat=3)

@@ -280,7 +280,7 @@ def _cmd_montecarlo(args) -> int:
     dispersions = load_dispersions(args.dispersions) if args.dispersions else Dispersions()
     _check_montecarlo_params(dict(args.param), dispersions)
     remote = args.scheduler or args.scheduler_file
-    engine = args.engine or ("dask-distributed" if remote else "sequential")
+    engine = args.engine or ("dask-distributed" if remote else "threads")
     out_dir = args.out_dir
     if out_dir is None:
         study = Study(dispersions, params, args.seed, args.chunk_size)
@@ -612,11 +612,13 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--scheduler-file", type=Path, help="dask.distributed scheduler file (instead of ADDRESS)"
     )
-    p.add_argument("--workers", type=_count, help="local worker processes (default: cores)")
+    p.add_argument(
+        "--workers", type=_count, help="threads or local worker processes (default: cores)"
+    )
     p.add_argument(
         "--engine",
-        choices=("sequential", "dask-local", "dask-distributed"),
-        help="executor (default sequential, or dask-distributed with a scheduler)",
+        choices=("threads", "sequential", "dask-local", "dask-distributed"),
+        help="executor (default threads, or dask-distributed with a scheduler)",
     )
     p.add_argument("--chunk-size", type=_count, default=250, help="runs per task and file")
     p.add_argument(

@@ -263,6 +263,19 @@ def test_logistic_sensitivity_recovers_known_coefficients():
 
 
 # --------------------------------------------------------------------------- engines
+def test_the_threads_engine_is_bit_identical_to_sequential(sequential, tmp_path):
+    # Chunks on two threads, each kernel on one thread through the plain loop, against one
+    # chunk at a time with the kernel in parallel over trajectories: the same numbers.
+    threaded = run_montecarlo(
+        RUNS, SHORT, seed=SEED, engine="threads", workers=2, out_dir=tmp_path / "threads",
+        chunk_size=CHUNK,
+    )  # fmt: skip
+    assert threaded.engine == {"kind": "threads", "workers": 2}
+    assert threaded.table.columns.equals(sequential.table.columns)
+    for col in sequential.table.columns:
+        np.testing.assert_array_equal(threaded.table[col], sequential.table[col], err_msg=col)
+
+
 @pytest.mark.slow
 def test_dask_local_and_distributed_are_bit_identical_to_sequential(
     sequential, loopback_scheduler, tmp_path

@@ -176,7 +176,7 @@ def start_lag_states(S0, P, U, aux):
     return S
 
 
-@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
 def run_augmented(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(aug_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 

@@ -30,6 +30,7 @@ __all__ = [
     "external_force",
     "swing_acceleration",
     "uniform_table_value",
+    "table_value",
 ]
 
 
@@ -121,3 +122,44 @@ def uniform_table_value(t, t0, dt, values):
     if i >= n - 1:
         return values[n - 1]
     return values[i] + (r - i) * (values[i + 1] - values[i])
+
+
+@register_jitable  # a loop: an inlined copy trips numba's SSA pass
+def table_value(x, xs, ys):
+    """``np.interp(x, xs, ys)`` for a scalar, to the last bit, without allocating.
+
+    Linear interpolation in a table of increasing ``xs`` with the ends held (NaN stays
+    NaN). numba's ``np.interp`` builds arrays on every call, which in a right-hand side
+    evaluated millions of times costs more than the model itself; this is numpy's own
+    algorithm (``arr_interp``: bisection, then ``slope * (x - xs[j]) + ys[j]``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> xs, ys = np.array([0.0, 1.0, 3.0]), np.array([1.0, 3.0, -1.0])
+    >>> [float(table_value(x, xs, ys)) for x in (-1.0, 0.5, 2.0, 5.0)]
+    [1.0, 2.0, 1.0, -1.0]
+    """
+    n = xs.size
+    if x != x:
+        return x
+    if x < xs[0]:
+        return ys[0]
+    if x >= xs[n - 1]:
+        return ys[n - 1]
+    lo, hi = 0, n - 1  # xs[lo] <= x < xs[hi]
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if xs[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    if xs[lo] == x:
+        return ys[lo]
+    slope = (ys[lo + 1] - ys[lo]) / (xs[lo + 1] - xs[lo])
+    value = slope * (x - xs[lo]) + ys[lo]
+    if value != value:  # an infinite slope: try from the other end, as numpy does
+        value = slope * (x - xs[lo + 1]) + ys[lo + 1]
+        if value != value and ys[lo] == ys[lo + 1]:
+            value = ys[lo]
+    return value

@@ -132,7 +132,7 @@ def run_batch(rhs, S0, P, U, aux, h, nsteps, every, parallel):
 
     A model's cached entry point is this call with its right-hand side fixed::
 
-        @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+        @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
         def run_full(S0, P, U, aux, h, nsteps, every, parallel):
             return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
     """
@@ -185,6 +185,8 @@ def integrate_batch(
         raise ValueError(
             f"batch sizes differ: S0 {S0.shape[0]}, P {P.shape[0]}, U {U.shape[0]} rows"
         )
-    parallel = S0.shape[0] >= parallel_min_batch
+    # One thread (a Dask worker, a thread of the Monte Carlo pool): the plain loop, which
+    # never enters numba's threading layer and so may run in several threads at once.
+    parallel = S0.shape[0] >= parallel_min_batch and nb.get_num_threads() > 1
     args = (S0, P, U, aux, float(h), int(nsteps), int(every), parallel)
     return runner(*args) if runner is not None else run_batch(rhs, *args)

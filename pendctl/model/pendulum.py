@@ -56,7 +56,7 @@ def pendulum_deriv(t, s, q, u, aux, out):
     )
 
 
-@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
 def run_pendulum(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(pendulum_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 

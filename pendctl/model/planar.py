@@ -30,6 +30,7 @@ from .formulas import (
     normal_coefficient_cubic,
     point_air_velocity,
     swing_acceleration,
+    table_value,
     uniform_table_value,
     unsteady_normal_coefficient,
 )
@@ -61,9 +62,9 @@ def aerodynamic_coefficients(alpha, p, tab_a, tab_cn, tab_ca, tab_cnad):
         ca = axial_coefficient_cubic(alpha, p[P_CA0], p[P_CAA], ao)
         cn = normal_coefficient_cubic(alpha, p[P_CNA], ao)
         return ca, cn, p[P_CNAD]
-    ca = np.interp(alpha, tab_a, tab_ca)
-    cn = np.interp(alpha, tab_a, tab_cn)
-    cnad = np.interp(alpha, tab_a, tab_cnad)
+    ca = table_value(alpha, tab_a, tab_ca)
+    cn = table_value(alpha, tab_a, tab_cn)
+    cnad = table_value(alpha, tab_a, tab_cnad)
     return ca, cn, cnad
 
 
@@ -97,7 +98,7 @@ def full_deriv(t, s, p, u, aux, out):
     thd = s[5]
     cth, sth, _, _, vx, vz = canopy_flow(t, s, p, u, aux)
     d_h = aux[2]
-    rho = p[P_RHO] if d_h.size == 0 else np.interp(p[P_H0] - s[1], d_h, aux[3])
+    rho = p[P_RHO] if d_h.size == 0 else table_value(p[P_H0] - s[1], d_h, aux[3])
     q = 0.5 * rho * (vx * vx + vz * vz)
     alpha = th - math.atan2(vx, vz)
     ca, cn, cnad = aerodynamic_coefficients(alpha, p, aux[4], aux[5], aux[6], aux[7])
@@ -176,12 +177,12 @@ class PlanarModel:
     prepare: Callable | None = None
 
 
-@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
 def run_full(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 
 
-@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
 def run_rotational(S0, P, U, aux, h, nsteps, every, parallel):
     return run_batch(rot_deriv, S0, P, U, aux, h, nsteps, every, parallel)
 

@@ -47,7 +47,7 @@ from numba.extending import register_jitable
 
 from ..core.numbacache import NUMBA_CACHE
 from ..core.validation import require_finite, require_finite_array
-from .formulas import swing_acceleration, uniform_table_value
+from .formulas import swing_acceleration, table_value, uniform_table_value
 from .integrator import PRANGE_ONLY, run_batch
 from .planar import (
     P_G,
@@ -196,9 +196,9 @@ def wind_profile_at(altitude_ft, aux):
     if alt.size == 0:
         return 0.0, 0.0, 0.0
     return (
-        np.interp(altitude_ft, alt, aux[9]),
-        np.interp(altitude_ft, alt, aux[10]),
-        np.interp(altitude_ft, alt, aux[11]),
+        table_value(altitude_ft, alt, aux[9]),
+        table_value(altitude_ft, alt, aux[10]),
+        table_value(altitude_ft, alt, aux[11]),
     )
 
 
@@ -229,7 +229,7 @@ def spatial_deriv(t, s, p, u, aux, out):
     v = (s[3] - rc * b1_dot[0] - wx, s[4] - rc * b1_dot[1] - wy, s[5] - rc * b1_dot[2] - wz)
     alpha_t, v_perp, v_perp_norm, airspeed = total_angle_of_attack(v, b1)
     d_h = aux[2]
-    rho = p[P_RHO] if d_h.size == 0 else np.interp(p[P_H0] - s[2], d_h, aux[3])
+    rho = p[P_RHO] if d_h.size == 0 else table_value(p[P_H0] - s[2], d_h, aux[3])
     nqs = p[P_N] * 0.5 * rho * airspeed * airspeed * p[P_S]
     ca, cn, cnad = aerodynamic_coefficients(alpha_t, p, aux[4], aux[5], aux[6], aux[7])
     F = canopy_force(nqs, ca, cn, cnad, p[P_SIGN], b1, v_perp, v_perp_norm, b1_dot)
@@ -317,7 +317,7 @@ def shear_veer_profile(
     return alt, speed * np.cos(direction), speed * np.sin(direction), wz
 
 
-@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY)
+@nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
 def run_spatial(S0, P, U, aux, h, nsteps, every, parallel):
     """The cached batch entry point of :func:`spatial_deriv`."""
     return run_batch(spatial_deriv, S0, P, U, aux, h, nsteps, every, parallel)

@@ -10,11 +10,14 @@ folder skips the chunks it finds; a manifest in the folder guards against mixing
 studies (a different seed, dispersion, parameter set or step). The final table is the
 concatenation sorted by run index, checked to hold every run once.
 
-Engines: ``"sequential"`` (the default: this process, the compiled batch kernel on all
-cores), ``"dask-local"`` (a :class:`distributed.LocalCluster` of one single-threaded
-worker process per core, no set-up) and ``"dask-distributed"`` (any ``dask.distributed``
-cluster: a scheduler address, a scheduler file or the caller's client). Inside a Dask
-task the kernel runs on one thread so workers do not oversubscribe the cores. Every
+Engines: ``"threads"`` (the default: this process, one chunk per core at a time on a
+pool of threads; the compiled kernels release the GIL, so one thread integrates while
+another draws inputs and finds touchdowns), ``"sequential"`` (this process, one chunk at
+a time, the batch kernel in parallel over the chunk's trajectories), ``"dask-local"``
+(a :class:`distributed.LocalCluster` of one single-threaded worker process per core, no
+set-up) and ``"dask-distributed"`` (any ``dask.distributed`` cluster: a scheduler
+address, a scheduler file or the caller's client). Inside a Dask task, as in a thread of
+the pool, the kernel runs on one thread so workers do not oversubscribe the cores. Every
 trajectory is integrated on its own with a fixed step, and a run's numbers depend only
 on its inputs and its group (fixed by the study), so every engine, worker count and
 thread count gives bit-identical results on one machine (the kernels are compiled for
@@ -68,7 +71,7 @@ __all__ = [
     "first_exit",
 ]
 
-ENGINES = ("dask-local", "dask-distributed", "sequential")
+ENGINES = ("threads", "sequential", "dask-local", "dask-distributed")
 
 
 class StudyInterrupted(RuntimeError):
@@ -92,6 +95,30 @@ def _progress(total, initial, enabled):
 def _run_sequential(study, todo, runs, sink, numba_threads):
     for k in todo:
         sink(k, simulate_chunk(study, k, runs, numba_threads))
+
+
+def _run_threads(study, todo, runs, sink, threads):
+    """Chunks on ``threads`` threads, each kernel on one; results sunk in this thread.
+
+    At most two chunks per thread are in flight, so memory stays bounded; a chunk's
+    numbers do not depend on the thread that computes it.
+    """
+    from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+    pending = {}
+    queue = list(reversed(todo))
+    with ThreadPoolExecutor(max_workers=threads, thread_name_prefix="pendctl-mc") as pool:
+        try:
+            while queue or pending:
+                while queue and len(pending) < 2 * threads:
+                    k = queue.pop()
+                    pending[pool.submit(simulate_chunk, study, k, runs, 1)] = k
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in sorted(done, key=pending.get):
+                    sink(pending.pop(future), future.result())
+        finally:  # an error or an interrupt: drop the chunks not yet started
+            for future in pending:
+                future.cancel()
 
 
 def _run_dask(client, study, todo, runs, sink):
@@ -211,10 +238,10 @@ def run_montecarlo(
         Nominal parameter set; default ``cdt311``.
     seed : int
         Study seed; run i's inputs come from (seed, i) alone.
-    engine : {"sequential", "dask-local", "dask-distributed"}, optional
+    engine : {"threads", "sequential", "dask-local", "dask-distributed"}, optional
         Default ``"dask-distributed"`` when a ``scheduler``, ``scheduler_file`` or
-        ``client`` is given, else ``"sequential"`` (the fastest on one machine:
-        no start-up, the batch kernel on every core; docs/montecarlo.md).
+        ``client`` is given, else ``"threads"`` (the fastest on one machine: no
+        start-up, one chunk per core at a time; docs/montecarlo.md).
     scheduler : str, optional
         Address of a ``dask.distributed`` scheduler (e.g. ``"tcp://10.0.0.5:8786"``);
         its workers must import pendctl and, to write nothing themselves, need no
@@ -226,7 +253,8 @@ def run_montecarlo(
     security : distributed.Security, optional
         TLS settings passed to the client this function opens.
     workers : int, optional
-        Worker processes of the local cluster (default: one per core).
+        Threads of the ``"threads"`` engine or worker processes of the local cluster
+        (default: one per core).
     out_dir : path, optional
         Folder of the chunk files, the manifest and ``results.parquet``; an existing
         folder of the same study is resumed. Default :func:`default_out_dir`, one
@@ -297,13 +325,17 @@ def run_montecarlo(
             _write_parquet(frame, _chunk_path(out_dir, k))
             bar.update(len(frame))
 
-        lost = _lost_errors() if engine != "sequential" else ()
+        lost = _lost_errors() if engine.startswith("dask") else ()
         start = time.perf_counter()
         try:
             if engine == "sequential":
                 workers_used = 1
                 if todo:
                     _run_sequential(study, todo, runs, sink, None)
+            elif engine == "threads":
+                workers_used = workers or os.cpu_count() or 1
+                if todo:
+                    _run_threads(study, todo, runs, sink, workers_used)
             else:
                 cluster = _dask_client(engine, scheduler, workers, client, scheduler_file, security)
                 with cluster as (dask_client, workers_used):
@@ -345,7 +377,7 @@ def _resolve_engine(engine, scheduler, scheduler_file, client, workers) -> str:
     if len(remote) > 1:
         raise ValueError(f"{remote[1]}: give one of scheduler, scheduler_file and client")
     if engine is None:
-        engine = "dask-distributed" if remote else "sequential"
+        engine = "dask-distributed" if remote else "threads"
     if engine not in ENGINES:
         raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     if engine == "dask-distributed" and not remote:
