@@ -106,14 +106,12 @@ def test_pendulum_model_forward_and_backward():
 @pytest.mark.slow
 def test_an_ad_hoc_right_hand_side_runs_without_an_entry_point():
     """integrate_batch compiles the generic batch for a right-hand side it is handed; the
-    pendulum model that way equals its cached entry point bit for bit, on one thread and on
-    several (the smallest model keeps the compilation short)."""
+    pendulum model that way equals its cached entry point bit for bit (the smallest model
+    keeps the compilation short)."""
     Q, S0 = GOLDEN["pend_Q"], GOLDEN["pend_S0"]
     U = np.empty((S0.shape[0], 0, 0))
-    for min_batch in (1, 8):
-        kw = {"parallel_min_batch": min_batch}
-        generic = integrate_batch(PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20, **kw)
-        cached = integrate_batch(
-            PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20, runner=PK.run_pendulum, **kw
-        )
-        np.testing.assert_array_equal(generic, cached)
+    generic = integrate_batch(PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20)
+    cached = integrate_batch(
+        PK.pendulum_deriv, S0, Q, U, (0.0,), 0.002, 400, 20, runner=PK.run_pendulum
+    )
+    np.testing.assert_array_equal(generic, cached)

@@ -28,7 +28,7 @@ def kernel():
     p = pack_params(preset("cdt311"))
     s = np.zeros(10)
     s[5] = 80.0
-    SP.run_spatial(s[None], p[None], np.empty((1, 0, 0)), SP.spatial_aux(), 0.1, 2, 1, True)
+    SP.run_spatial(s[None], p[None], np.empty((1, 0, 0)), SP.spatial_aux(), 0.1, 2, 1)
     SP.spatial_deriv(0.0, s, p, np.empty((0, 0)), SP.spatial_aux(), np.empty(10))
     return SP
 
@@ -94,10 +94,10 @@ def test_a_planar_flight_in_a_planar_gust_is_the_planar_flight(kernel, cdt311):
     wx, wz = 6.0 * np.sin(0.2 * t_wind), 1.5 * np.cos(0.13 * t_wind)
     s0 = np.array([0.0, 0.0, 2.0, cdt311.V_ss_fps, 0.25, 0.0])
     Yp = PL.run_full(s0[None], p[None], np.array([[wx, wz]]), PL.planar_aux(0.0, 1.0),
-                     0.05, 1200, 20, True)[0]  # fmt: skip
+                     0.05, 1200, 20)[0]  # fmt: skip
     U3 = np.array([[wx, np.zeros_like(wx), wz]])
     Ys = SP.run_spatial(_embed(s0)[None], p[None], U3, SP.spatial_aux(0.0, 1.0), 0.05, 1200,
-                        20, True)[0]  # fmt: skip
+                        20)[0]  # fmt: skip
     scale = np.max(np.abs(Yp), axis=0) + 1.0
     assert np.max(np.abs(Ys[:, PLANAR_IDX] - Yp) / scale) < 1e-9
     assert np.all(Ys[:, OUT_IDX] == 0.0)
@@ -168,8 +168,8 @@ def test_without_aerodynamics_energy_and_vertical_spin_are_conserved(kernel, cdt
     p = pack_params(cdt311)
     p[PL.P_S] = 0.0
     s0 = np.array([0.0, 0.0, 0.0, 3.0, -2.0, 20.0, 0.4, -0.3, 0.05, 0.12])
-    Y = SP.run_spatial(s0[None], p[None], np.empty((1, 0, 0)), SP.spatial_aux(), 0.05, 1200, 10,
-                       True)[0]  # fmt: skip
+    Y = SP.run_spatial(s0[None], p[None], np.empty((1, 0, 0)), SP.spatial_aux(), 0.05, 1200, 10)
+    Y = Y[0]
     energy, spin, kinetic = _energy_and_spin(Y, cdt311)
     assert np.ptp(energy) < 1e-9 * kinetic.max()
     assert np.ptp(spin) < 1e-9 * np.abs(spin).max()
@@ -185,7 +185,7 @@ def test_axial_force_only_keeps_the_vertical_spin_in_a_veering_wind(kernel, cdt3
     p[PL.P_CNAD] = 0.0
     aux = SP.spatial_aux(wind_profile=_wind_profile())
     s0 = np.array([0.0, 0.0, 0.0, 3.0, -2.0, cdt311.V_ss_fps, 0.3, -0.2, 0.05, 0.1])
-    Y = SP.run_spatial(s0[None], p[None], np.empty((1, 0, 0)), aux, 0.05, 1200, 10, True)[0]
+    Y = SP.run_spatial(s0[None], p[None], np.empty((1, 0, 0)), aux, 0.05, 1200, 10)[0]
     _, spin, _ = _energy_and_spin(Y, cdt311)
     assert np.ptp(spin) < 1e-9 * np.abs(spin).max()
     assert np.ptp(Y[:, 4]) > 5.0  # the veering wind does push the cluster sideways

@@ -365,7 +365,7 @@ def _coning_seed(params, eq11_sign, duration_s=900.0):
     s0[9] = -0.1
     h = 0.05
     Y = run_spatial(s0[None], p[None], np.empty((1, 0, 0)), spatial_aux(), h,
-                    int(duration_s / h), 20, True)[0]  # fmt: skip
+                    int(duration_s / h), 20)[0]  # fmt: skip
     s = Y[-1, 3:]
     b1, _, _ = link_direction(math.cos(s[3]), math.sin(s[3]), math.cos(s[4]), math.sin(s[4]))
     beta = math.acos(min(1.0, b1[2]))
@@ -508,7 +508,7 @@ def transverse_growth_from_simulation(
     s0[9] = phi_dot0_rad_s
     every = 1
     Y = run_spatial(s0[None], p[None], np.empty((1, 0, 0)), spatial_aux(), dt_s,
-                    int(round(duration_s / dt_s)), every, True)[0]  # fmt: skip
+                    int(round(duration_s / dt_s)), every)[0]  # fmt: skip
     t = np.arange(Y.shape[0]) * dt_s * every
     spin = link_spin(Y[:, 3:])
     T = cycle.period_s

@@ -40,7 +40,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.validation import require_finite, require_positive
-from ..model.spatial import run_spatial, spatial_aux
+from ..model.integrator import integrate_batch
+from ..model.spatial import run_spatial, spatial_aux, spatial_deriv
 from ..models import pack_params
 from ..params import Parameters, parameter_set_argument
 from ..simulation import SimulationError
@@ -300,8 +301,8 @@ def simulate_spatial(S0, P, duration_s, dt_s=0.1, sample_dt_s=0.5, aux=None, U=N
     out = []
     for i in range(0, S0.shape[0], chunk):
         Ui = np.empty((min(chunk, S0.shape[0] - i), 0, 0)) if U is None else U[i : i + chunk]
-        out.append(run_spatial(S0[i : i + chunk], P[i : i + chunk], np.ascontiguousarray(Ui),
-                               aux, dt_s, nsteps, every, True))  # fmt: skip
+        out.append(integrate_batch(spatial_deriv, S0[i : i + chunk], P[i : i + chunk], Ui,
+                                   aux, dt_s, nsteps, every, runner=run_spatial))  # fmt: skip
     return np.concatenate(out), dt_s * every
 
 

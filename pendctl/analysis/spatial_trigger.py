@@ -207,7 +207,7 @@ def trigger_flight(
     s0[5] = params.V_ss_fps
     every = max(1, int(round(sample_dt_s / dt_s)))
     Y = run_spatial(s0[None], p[None], np.ascontiguousarray(U), aux, dt_s,
-                    int(round(duration_s / dt_s)), every, True)[0]  # fmt: skip
+                    int(round(duration_s / dt_s)), every)[0]  # fmt: skip
     t = np.arange(Y.shape[0]) * dt_s * every
     h = link_projection(Y[:, 6], Y[:, 7])
     tilt = np.arcsin(np.clip(np.abs(h), 0.0, 1.0))

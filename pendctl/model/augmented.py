@@ -177,8 +177,8 @@ def start_lag_states(S0, P, U, aux):
 
 
 @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-def run_augmented(S0, P, U, aux, h, nsteps, every, parallel):
-    return run_batch(aug_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+def run_augmented(S0, P, U, aux, h, nsteps, every):
+    return run_batch(aug_deriv, S0, P, U, aux, h, nsteps, every)
 
 
 AUGMENTED = PlanarModel(

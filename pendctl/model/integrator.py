@@ -44,7 +44,7 @@ import numpy as np
 
 from ..core.numbacache import NUMBA_CACHE
 
-__all__ = ["integrate", "integrate_batch", "run_batch", "PARALLEL_MIN_BATCH", "PRANGE_ONLY"]
+__all__ = ["integrate", "integrate_batch", "run_batch", "PRANGE_ONLY"]
 
 # Dormand-Prince 5(4) tableau, used as a fixed-step 5th-order method (6 stages; the
 # embedded 4th-order weights are not needed without step-size control).
@@ -60,11 +60,6 @@ _A = np.array(
 )
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84])
-
-#: Batches smaller than this run in the plain loop instead of the prange loop. By default
-#: every batch takes the prange loop (also a single trajectory: its outlined loop body
-#: compiles to faster code than the inline one).
-PARALLEL_MIN_BATCH = 1
 
 
 @nb.njit(cache=NUMBA_CACHE)
@@ -126,29 +121,29 @@ PRANGE_ONLY = {
 }
 
 
-@nb.njit(parallel=PRANGE_ONLY, inline="always")
-def run_batch(rhs, S0, P, U, aux, h, nsteps, every, parallel):
-    """Integrate every row of a batch, in parallel over trajectories or one by one.
+@nb.njit(parallel=PRANGE_ONLY, inline="always", nogil=True)
+def run_batch(rhs, S0, P, U, aux, h, nsteps, every):
+    """Integrate every row of a batch, in parallel over trajectories.
 
     A model's cached entry point is this call with its right-hand side fixed::
 
         @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-        def run_full(S0, P, U, aux, h, nsteps, every, parallel):
-            return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+        def run_full(S0, P, U, aux, h, nsteps, every):
+            return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every)
+
+    One loop, the ``prange``: numba outlines its body into a function of its own, which
+    LLVM optimises better than the same loop run inline (a 900-s full-model flight takes
+    about 40 % longer in a plain ``range`` loop), and a plain loop beside it would
+    compile the stepper twice (40 % more compile time). ``numba.set_num_threads(1)``
+    keeps a call on one thread.
     """
     Y = np.empty((S0.shape[0], nsteps // every + 1, S0.shape[1]))
-    if parallel:
-        for b in nb.prange(S0.shape[0]):
-            integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
-    else:
-        for b in range(S0.shape[0]):
-            integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
+    for b in nb.prange(S0.shape[0]):
+        integrate(rhs, S0[b], P[b], U[b], aux, h, nsteps, every, Y[b])
     return Y
 
 
-def integrate_batch(
-    rhs, S0, P, U, aux, h, nsteps, every, *, runner=None, parallel_min_batch=PARALLEL_MIN_BATCH
-):
+def integrate_batch(rhs, S0, P, U, aux, h, nsteps, every, *, runner=None):
     """Integrate a batch of trajectories of the model ``rhs``.
 
     Parameters
@@ -170,9 +165,6 @@ def integrate_batch(
     runner : numba dispatcher, optional
         The model's cached entry point (see :func:`run_batch`); without it the batch is
         compiled for ``rhs`` in this process.
-    parallel_min_batch : int
-        Smallest batch integrated on several threads (a model whose trajectories are
-        short may want more, so that thread start-up does not cost more than the work).
 
     Returns
     -------
@@ -185,8 +177,5 @@ def integrate_batch(
         raise ValueError(
             f"batch sizes differ: S0 {S0.shape[0]}, P {P.shape[0]}, U {U.shape[0]} rows"
         )
-    # One thread (a Dask worker, a thread of the Monte Carlo pool): the plain loop, which
-    # never enters numba's threading layer and so may run in several threads at once.
-    parallel = S0.shape[0] >= parallel_min_batch and nb.get_num_threads() > 1
-    args = (S0, P, U, aux, float(h), int(nsteps), int(every), parallel)
+    args = (S0, P, U, aux, float(h), int(nsteps), int(every))
     return runner(*args) if runner is not None else run_batch(rhs, *args)

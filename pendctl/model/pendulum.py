@@ -57,8 +57,8 @@ def pendulum_deriv(t, s, q, u, aux, out):
 
 
 @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-def run_pendulum(S0, P, U, aux, h, nsteps, every, parallel):
-    return run_batch(pendulum_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+def run_pendulum(S0, P, U, aux, h, nsteps, every):
+    return run_batch(pendulum_deriv, S0, P, U, aux, h, nsteps, every)
 
 
 def simulate_batch(S0, Q, h, n_sub, n_forward, n_back):
@@ -89,14 +89,11 @@ def simulate_batch(S0, Q, h, n_sub, n_forward, n_back):
     n_sub, n_forward, n_back = int(n_sub), int(n_forward), int(n_back)
     Y = np.empty((B, n_back + n_forward, 2))
     aux = (0.0,)  # the pendulum reads no shared tables
-    # Its trajectories are a few thousand cheap steps: below 8 rows, starting the
-    # threads costs more than the work.
 
     def run(step, nsteps):
         return integrate_batch(
-            pendulum_deriv, S0, Q, U, aux, step, nsteps, n_sub, runner=run_pendulum,
-            parallel_min_batch=8,
-        )  # fmt: skip
+            pendulum_deriv, S0, Q, U, aux, step, nsteps, n_sub, runner=run_pendulum
+        )
 
     Y[:, n_back:] = run(h, (n_forward - 1) * n_sub)
     if n_back > 0:

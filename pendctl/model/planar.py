@@ -178,13 +178,13 @@ class PlanarModel:
 
 
 @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-def run_full(S0, P, U, aux, h, nsteps, every, parallel):
-    return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+def run_full(S0, P, U, aux, h, nsteps, every):
+    return run_batch(full_deriv, S0, P, U, aux, h, nsteps, every)
 
 
 @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-def run_rotational(S0, P, U, aux, h, nsteps, every, parallel):
-    return run_batch(rot_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+def run_rotational(S0, P, U, aux, h, nsteps, every):
+    return run_batch(rot_deriv, S0, P, U, aux, h, nsteps, every)
 
 
 FULL = PlanarModel("full", full_deriv, FULL_STATES, N_P, run_full, takes_inputs=True)

@@ -30,7 +30,7 @@ __all__ = ["KERNELS", "precompile"]
 
 def _batch(runner, n_states, n_params, n_inputs, aux):
     S0, P = np.zeros((1, n_states)), np.ones((1, n_params))
-    runner(S0, P, np.zeros((1, n_inputs, 2)), aux, 0.1, 0, 1, False)
+    runner(S0, P, np.zeros((1, n_inputs, 2)), aux, 0.1, 0, 1)
 
 
 def _planar(model):
@@ -62,7 +62,7 @@ def _spatial():
 
 def _pendulum():
     run_pendulum(np.zeros((1, 2)), np.ones((1, PENDULUM_N_Q)), np.empty((1, 0, 0)), (0.0,),
-                 0.002, 0, 1, False)  # fmt: skip
+                 0.002, 0, 1)  # fmt: skip
 
 
 #: Kernel name -> a call that compiles it (and, with numba's cache on, stores it).

@@ -318,6 +318,6 @@ def shear_veer_profile(
 
 
 @nb.njit(cache=NUMBA_CACHE, parallel=PRANGE_ONLY, nogil=True)
-def run_spatial(S0, P, U, aux, h, nsteps, every, parallel):
+def run_spatial(S0, P, U, aux, h, nsteps, every):
     """The cached batch entry point of :func:`spatial_deriv`."""
-    return run_batch(spatial_deriv, S0, P, U, aux, h, nsteps, every, parallel)
+    return run_batch(spatial_deriv, S0, P, U, aux, h, nsteps, every)

@@ -72,12 +72,9 @@ def _hermite(y0, y1, f0, f1, dt, s):
 
 def _launch(sim, *args):
     # The workqueue threading layer is not safe for concurrent launches from several
-    # threads (a threaded Dask worker); omp and tbb are. A kernel on one thread runs the
-    # plain loop and enters no threading layer.
+    # threads (the threads engine, a threaded Dask worker); omp and tbb are.
     import numba
 
-    if numba.get_num_threads() == 1:
-        return sim.run(*args)
     try:
         safe = numba.threading_layer() in ("omp", "tbb")
     except ValueError:  # nothing launched yet in this process
