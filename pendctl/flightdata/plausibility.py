@@ -13,6 +13,7 @@ time step              ``MIN_STEP_S <= dt <= MAX_STEP_S`` (a swing of a few seco
 record length          at most ``MAX_DURATION_S`` (a parachute descent from any altitude)
 every channel          ``|value|`` below its bound (speeds, winds, altitude, angle)
 theta_rad              ``|theta| <= pi/2`` (a swing beyond horizontal is no pendulum mode)
+phi_rad                ``|phi| <= pi/2`` (the spatial model's domain: capsule below canopy)
 v_down_air_fps         mean in ``[MIN_DESCENT_FPS, MAX_DESCENT_FPS]`` (down positive); with
                        a parameter set, mean / V_ss in ``DESCENT_RATIO``
 v_lat_air_fps          a speed: its 5th percentile not below ``-max(2 ft/s, 4 noise)``;
@@ -46,7 +47,7 @@ import numpy as np
 from ..core.oscillation import oscillation_periods
 from ..params import parameter_set_argument
 from .errors import FlightDataError
-from .units import ALTITUDE, THETA, TIME, V_DOWN, V_LAT, WIND_DOWN, WIND_PLANE
+from .units import ALTITUDE, PHI, THETA, TIME, V_DOWN, V_LAT, V_OUT, WIND_DOWN, WIND_PLANE
 
 __all__ = [
     "MIN_STEP_S",
@@ -80,11 +81,19 @@ RATE_RATIO = (0.5, 2.0)
 _BOUNDS = {
     V_DOWN: 2000.0,
     V_LAT: 2000.0,
+    V_OUT: 2000.0,
     WIND_PLANE: 300.0,
     WIND_DOWN: 300.0,
     ALTITUDE: 200000.0,
 }
-_UNITS = {V_DOWN: "ft/s", V_LAT: "ft/s", WIND_PLANE: "ft/s", WIND_DOWN: "ft/s", ALTITUDE: "ft"}
+_UNITS = {
+    V_DOWN: "ft/s",
+    V_LAT: "ft/s",
+    V_OUT: "ft/s",
+    WIND_PLANE: "ft/s",
+    WIND_DOWN: "ft/s",
+    ALTITUDE: "ft",
+}
 
 
 def check_plausible(flight, where: str, *, kind: str = "parachute", names=None) -> None:
@@ -121,6 +130,9 @@ def check_plausible(flight, where: str, *, kind: str = "parachute", names=None) 
     theta_max = float(np.abs(flight.theta_rad).max())
     if theta_max > 0.5 * math.pi:
         refuse(THETA, _degrees_hint(flight.theta_rad, "pi/2"))
+    # The second link angle: beyond pi/2 the capsule would be above the canopies.
+    if flight.phi_rad is not None and np.abs(flight.phi_rad).max() > 0.5 * math.pi:
+        refuse(PHI, _degrees_hint(flight.phi_rad, "pi/2", "phi_deg"))
     for column, bound in _BOUNDS.items():
         values = getattr(flight, column)
         if values is not None and np.abs(values).max() > bound:
@@ -137,11 +149,11 @@ def check_plausible(flight, where: str, *, kind: str = "parachute", names=None) 
     _check_altitude(flight, refuse, names)
 
 
-def _degrees_hint(theta, limit: str) -> str:
+def _degrees_hint(theta, limit: str, degrees_name: str = "theta_deg") -> str:
     peak = float(np.abs(theta).max())
     return (
         f"swing angle up to {peak:.4g} rad beyond {limit}: degrees? (name the column "
-        "'theta_deg' to have it converted)"
+        f"'{degrees_name}' to have it converted)"
     )
 
 

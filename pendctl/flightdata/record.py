@@ -71,6 +71,14 @@ class FlightData:
     notes : tuple of str
         What the reader did to the file's data: unit conversions, clock offset,
         regularisation, resampling, decimation (one line each).
+    phi_rad : ndarray or None
+        Out-of-plane tilt of the link, rad: phi = atan2(-b1 . n2, b1 . n3), a right-handed
+        rotation about n1 (positive phi puts the capsule on the -n2 side of the
+        canopies); the spatial model's second link angle (docs/flight-data.md,
+        "Out-of-plane channels"). None for a planar record. Keyword only.
+    v_out_air_fps : ndarray or None
+        V_n2,air: CM velocity relative to the air along n2 = n3 x n1 (signed), ft/s.
+        None for a planar record. Keyword only.
     """
 
     time_s: np.ndarray
@@ -89,6 +97,8 @@ class FlightData:
     params: dict = field(default_factory=dict)
     time_offset_s: float = 0.0
     notes: tuple = ()
+    phi_rad: np.ndarray | None = field(default=None, kw_only=True)
+    v_out_air_fps: np.ndarray | None = field(default=None, kw_only=True)
 
     def __post_init__(self):
         label = self._label
@@ -189,6 +199,11 @@ class FlightData:
         """``"parachute"`` when the velocity and wind channels are present, else ``"pendulum"``."""
         channels = (self.v_down_air_fps, self.v_lat_air_fps, self.wind_plane_fps)
         return "parachute" if all(c is not None for c in channels) else "pendulum"
+
+    @property
+    def out_of_plane(self) -> bool:
+        """Whether the record carries an out-of-plane channel (``phi_rad``, ``v_out_air_fps``)."""
+        return self.phi_rad is not None or self.v_out_air_fps is not None
 
     @property
     def columns(self) -> dict:
@@ -415,6 +430,8 @@ class FlightData:
     def plot(self, ax=None):
         """Time histories: theta (deg), air-relative velocities and winds (ft/s).
 
+        The out-of-plane channels, when present, join theta and the velocities.
+
         Parameters
         ----------
         ax : matplotlib Axes or sequence of them, optional
@@ -429,10 +446,14 @@ class FlightData:
         grid = panel_axes(ax, (panels, 1), sharex=True, figsize=(8, 2.2 * panels + 0.6))
         axes = grid[:, 0]
         axes[0].plot(self.time_s, np.degrees(self.theta_rad), label="theta")
+        if self.phi_rad is not None:
+            axes[0].plot(self.time_s, np.degrees(self.phi_rad), label="phi (out of plane)")
         axes[0].set_ylabel("swing angle (deg)")
         if panels == 3:
             axes[1].plot(self.time_s, self.v_down_air_fps, label="V_n3,air (down)")
             axes[1].plot(self.time_s, self.v_lat_air_fps, label="V_lat,air")
+            if self.v_out_air_fps is not None:
+                axes[1].plot(self.time_s, self.v_out_air_fps, label="V_n2,air (out of plane)")
             axes[1].set_ylabel("air-relative velocity (ft/s)")
             axes[2].plot(self.time_s, self.wind_plane_fps, label="wind along n1")
             if self.wind_down_fps is not None:

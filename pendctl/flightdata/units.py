@@ -31,6 +31,9 @@ __all__ = [
     "WIND_EAST",
     "WIND_DOWN",
     "ALTITUDE",
+    "PHI",
+    "V_OUT",
+    "OUT_OF_PLANE_COLUMNS",
     "REQUIRED_COLUMNS",
     "PENDULUM_REQUIRED_COLUMNS",
     "OPTIONAL_COLUMNS",
@@ -56,15 +59,20 @@ WIND_NORTH = "wind_north_fps"
 WIND_EAST = "wind_east_fps"
 WIND_DOWN = "wind_down_fps"
 ALTITUDE = "altitude_ft"
+#: The out-of-plane channels of a 3-D record (docs/flight-data.md): the link's tilt
+#: phi about n1 and the CM's air-relative velocity along n2.
+PHI = "phi_rad"
+V_OUT = "v_out_air_fps"
+OUT_OF_PLANE_COLUMNS = (PHI, V_OUT)
 
 #: Columns a parachute flight must hold (plus one wind form, see docs/flight-data.md).
 REQUIRED_COLUMNS = (TIME, THETA, V_DOWN, V_LAT)
 #: Columns a laboratory-pendulum record must hold.
 PENDULUM_REQUIRED_COLUMNS = (TIME, THETA)
 #: Columns read into named fields when present.
-OPTIONAL_COLUMNS = (WIND_PLANE, WIND_DOWN, ALTITUDE)
+OPTIONAL_COLUMNS = (WIND_PLANE, WIND_DOWN, ALTITUDE, PHI, V_OUT)
 #: Columns of :class:`~pendctl.flightdata.FlightData` in file order; the rest are extras.
-CHANNELS = (TIME, THETA, V_DOWN, V_LAT, WIND_PLANE, WIND_DOWN, ALTITUDE)
+CHANNELS = (TIME, THETA, V_DOWN, V_LAT, WIND_PLANE, WIND_DOWN, ALTITUDE, PHI, V_OUT)
 
 _IMPERIAL_TO_SI = {"fps": "mps", "ft": "m"}
 _SI_TO_IMPERIAL = {si: imperial for imperial, si in _IMPERIAL_TO_SI.items()}
@@ -108,6 +116,7 @@ def si_scale(column: str) -> float:
 #: factor from the file's unit to the internal one, the conversion as recorded).
 ALTERNATIVES = {
     "theta_deg": (THETA, math.pi / 180.0, "deg -> rad (x pi/180)"),
+    "phi_deg": (PHI, math.pi / 180.0, "deg -> rad (x pi/180)"),
     "theta_dot_deg_s": ("theta_dot_rad_s", math.pi / 180.0, "deg/s -> rad/s (x pi/180)"),
     "time_ms": (TIME, 1e-3, "ms -> s (x 0.001)"),
 }
