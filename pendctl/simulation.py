@@ -37,8 +37,9 @@ from .model.formulas import (
     steady_descent_pressure,
 )
 from .model.integrator import integrate_batch
-from .model.outputs import measured_outputs
+from .model.outputs import measured_outputs, spatial_measured_outputs
 from .model.planar import FULL, P_CA0, P_CNAD, P_VSS, ROTATIONAL, PlanarModel, planar_aux
+from .model.spatial import SPATIAL_STATES, run_spatial, spatial_deriv
 from .models import (
     FULL_INPUTS,
     FULL_OUTPUTS,
@@ -354,6 +355,74 @@ class Simulator:
             self.spec.rhs, S0, P, U, self.aux, self.h, self.nsteps, self.every,
             runner=self.spec.runner,
         )  # fmt: skip
+
+    # ------------------------------------------------------------ the 3-D dumbbell
+    def spatial_initial_state(self, S_full, v_air_fps=0.0, phi_rad=0.0, phi_dot_rad_s=0.0,
+                              wind_y0_fps=0.0):  # fmt: skip
+        """Spatial states (B, 10) from full-model states (B, 6) and the out-of-plane values.
+
+        ``(x, z, u, w, theta, theta_dot)`` keep their meaning
+        (:data:`~pendctl.model.spatial.SPATIAL_STATES`); ``y = 0``, ``v = wind_y0_fps +
+        v_air_fps`` and ``phi, phi_dot`` as given (scalars or arrays of B).
+        """
+        S_full = np.atleast_2d(np.asarray(S_full, dtype=float))
+        S = np.zeros((S_full.shape[0], len(SPATIAL_STATES)))
+        S[:, [0, 2, 3, 5, 6, 8]] = S_full
+        S[:, 4] = wind_y0_fps + np.asarray(v_air_fps, dtype=float)
+        S[:, 7] = phi_rad
+        S[:, 9] = phi_dot_rad_s
+        return S
+
+    def run_spatial(self, P, S0, wind_y=None) -> np.ndarray:
+        """Integrate the dumbbell free in 3-D on this setup; states (B, n_out, 10).
+
+        The full model's time grid, internal step, winds, density and aerodynamic tables
+        drive :func:`pendctl.model.spatial.spatial_deriv` through the same integrator, so
+        a start with ``phi = phi_dot = v = 0`` in an in-plane wind stays planar and gives
+        :meth:`run`'s trajectory (docs/spatial.md).
+
+        Parameters
+        ----------
+        P : ndarray (B, n_params)
+            Full-model parameter rows (:meth:`pack`).
+        S0 : ndarray (B, 10)
+            Initial states of :data:`~pendctl.model.spatial.SPATIAL_STATES`
+            (:meth:`spatial_initial_state`).
+        wind_y : ndarray (n_wind,) or (B, n_wind), optional
+            The wind along n2 on the setup's wind grid, ft/s; default none.
+        """
+        if self.model != "full":
+            raise ValueError(f"model: the spatial model extends the full one, not {self.model}")
+        S0 = np.ascontiguousarray(np.atleast_2d(S0), dtype=float)
+        P = np.ascontiguousarray(np.atleast_2d(P), dtype=float)
+        planar = self.wind_tables(S0.shape[0])
+        U = np.zeros((S0.shape[0], 3, planar.shape[2]))
+        U[:, 0], U[:, 2] = planar[:, 0], planar[:, 1]
+        if wind_y is not None:
+            U[:, 1] = wind_y
+        empty = np.empty(0)
+        aux = (*self.aux, empty, empty, empty, empty)  # no altitude profile of the wind
+        return integrate_batch(
+            spatial_deriv, S0, P, U, aux, self.h, self.nsteps, self.every, runner=run_spatial
+        )
+
+    def spatial_outputs(self, states: np.ndarray, wind_y=None) -> dict:
+        """The channels of a 3-D record from spatial states (docs/flight-data.md).
+
+        ``theta_rad, v_down_air_fps, v_lat_air_fps, phi_rad, v_out_air_fps``
+        (:func:`pendctl.model.outputs.spatial_measured_outputs`); ``wind_y`` as in
+        :meth:`run_spatial` (one table).
+        """
+        wx, wz = self.wind.at(self.time_s)
+        wy = 0.0
+        if wind_y is not None:
+            wy = np.interp(self.time_s, self.wind.time_s, wind_y) if wind_y.size > 1 else wind_y[0]
+        s = np.asarray(states, dtype=float)
+        channels = spatial_measured_outputs(
+            s[..., 3], s[..., 4], s[..., 5], s[..., 6], s[..., 7], wx, wy, wz
+        )
+        names = ("theta_rad", "v_down_air_fps", "v_lat_air_fps", "phi_rad", "v_out_air_fps")
+        return dict(zip(names, channels, strict=True))
 
     def outputs(self, states: np.ndarray) -> dict:
         """Measured outputs (theta, V_n3,air, V_lat,air) and alpha from batch states."""

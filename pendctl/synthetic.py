@@ -29,6 +29,15 @@ recipe; :func:`synthetic_flight` follows it line by line):
    ``noise_std`` (white) and ``colored_std`` (colored).
 6. Sampling 10 Hz, duration ``duration_s``.
 
+With ``model="spatial"`` the same recipe flies the dumbbell free in 3-D
+(:mod:`pendctl.model.spatial`, docs/spatial.md) on the same time grid, step and winds:
+the wind across the plane (along n2) drives it too unless ``crosswind=False``, the link
+starts at ``phi0_deg`` out of the plane with rate ``phi_dot0_deg_s``, and the record gains
+``phi_rad`` and ``v_out_air_fps`` (docs/flight-data.md, "Out-of-plane channels"), with the
+noise model of theta and V_lat,air. The planar channels' noise is drawn first, in the
+planar order, so a spatial flight started in the plane (phi0 = phi_dot0 = 0, no
+crosswind) has the planar flight's channels (to the integrators' rounding, 1e-9).
+
 Examples
 --------
 >>> from pendctl.synthetic import synthetic_flight
@@ -45,9 +54,14 @@ import numpy as np
 
 from .flightdata import FlightData, resolve_wind_to_plane
 from .params import Parameters, parameter_set_argument, preset
-from .simulation import Wind, simulate
+from .simulation import Simulator, Wind, simulate
 
-__all__ = ["FlightRecipe", "RECIPES", "synthetic_flight", "wind_north_east"]
+__all__ = ["FlightRecipe", "RECIPES", "MODELS", "synthetic_flight", "wind_north_east"]
+
+#: The models a synthetic flight can be flown with.
+MODELS = ("full", "spatial")
+#: Which planar channel's noise model each out-of-plane channel takes.
+_NOISE_LIKE = {"phi_rad": "theta_rad", "v_out_air_fps": "v_lat_air_fps"}
 
 
 @dataclass(frozen=True)
@@ -74,6 +88,10 @@ class FlightRecipe:
     )
     noise_time_s: float = 2.0
     preset: str = "cdt311"
+    model: str = "full"
+    phi0_deg: float = 0.0
+    phi_dot0_deg_s: float = 0.0
+    crosswind: bool = True
 
 
 RECIPES = {
@@ -128,56 +146,96 @@ def synthetic_flight(
     params : Parameters, optional
         Truth parameters; default the recipe's preset (``cdt311``).
     **changes
-        Other :class:`FlightRecipe` fields to change (e.g. ``duration_s=600``).
+        Other :class:`FlightRecipe` fields to change (e.g. ``duration_s=600``;
+        ``model="spatial"`` with ``phi0_deg``, ``phi_dot0_deg_s``, ``crosswind`` for a
+        flight in 3-D, see the module notes).
 
     Returns
     -------
     FlightData
-        With the truth kept in ``extras`` as ``theta_true_rad`` and the truth parameters in
-        ``params`` (so the sidecar records them).
+        With the truth kept in ``extras`` as ``theta_true_rad`` (and ``phi_true_rad`` of
+        a spatial flight) and the truth parameters in ``params`` (so the sidecar records
+        them).
+
+    Examples
+    --------
+    >>> f = synthetic_flight("cdt311", duration_s=60.0, model="spatial", phi0_deg=3.0)
+    >>> f.out_of_plane, round(float(f.extras["phi_true_rad"][0]), 6)
+    (True, 0.05236)
     """
     if name not in RECIPES:
         raise ValueError(f"name: unknown synthetic flight {name!r}; choose {', '.join(RECIPES)}")
     recipe = replace(RECIPES[name], **changes)
     if seed is not None:
         recipe = replace(recipe, seed=int(seed))
+    if recipe.model not in MODELS:
+        raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {recipe.model!r}")
     params = params if params is not None else preset(recipe.preset)
     rng = np.random.default_rng(recipe.seed)
 
     wind_t = np.arange(0.0, recipe.duration_s + 1.0, 1.0)
     north, east = wind_north_east(recipe, rng, wind_t)
-    plane, _ = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
+    plane, perp = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
     wind = Wind(wind_t, plane, np.zeros_like(plane))
-    run = simulate(
-        params,
-        model="full",
-        duration_s=recipe.duration_s,
-        dt_s=recipe.dt_s,
-        theta0_rad=np.radians(recipe.theta0_deg),
-        wind=wind,
-    )
-    n = run.time_s.size
+    if recipe.model == "spatial":
+        truth = _spatial_truth(recipe, params, wind, perp if recipe.crosswind else None)
+    else:
+        run = simulate(
+            params,
+            model="full",
+            duration_s=recipe.duration_s,
+            dt_s=recipe.dt_s,
+            theta0_rad=np.radians(recipe.theta0_deg),
+            wind=wind,
+        )
+        truth = dict(run.outputs, time_s=run.time_s, z_ft=run.z_ft)
+    t = truth["time_s"]
+    n = t.size
     measured = {}
-    for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
-        white = recipe.noise_std[key] * rng.standard_normal(n)
-        colored = _gauss_markov(rng, n, recipe.dt_s, recipe.colored_std[key], recipe.noise_time_s)
-        measured[key] = run.outputs[key] + white + colored
-    t = run.time_s
+    keys = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
+    for key in keys + (tuple(_NOISE_LIKE) if recipe.model == "spatial" else ()):
+        like = _NOISE_LIKE.get(key, key)
+        white = recipe.noise_std.get(key, recipe.noise_std[like]) * rng.standard_normal(n)
+        std = recipe.colored_std.get(key, recipe.colored_std[like])
+        colored = _gauss_markov(rng, n, recipe.dt_s, std, recipe.noise_time_s)
+        measured[key] = truth[key] + white + colored
+    extras = {
+        "wind_north_fps": np.interp(t, wind_t, north),
+        "wind_east_fps": np.interp(t, wind_t, east),
+        "theta_true_rad": truth["theta_rad"],
+    }
+    if recipe.model == "spatial":
+        extras["phi_true_rad"] = truth["phi_rad"]
     return FlightData(
         time_s=t,
         theta_rad=measured["theta_rad"],
         v_down_air_fps=measured["v_down_air_fps"],
         v_lat_air_fps=measured["v_lat_air_fps"],
         wind_plane_fps=np.interp(t, wind_t, plane),
-        altitude_ft=recipe.altitude0_ft - run.z_ft,
-        extras={
-            "wind_north_fps": np.interp(t, wind_t, north),
-            "wind_east_fps": np.interp(t, wind_t, east),
-            "theta_true_rad": run.theta_rad,
-        },
+        altitude_ft=recipe.altitude0_ft - truth["z_ft"],
+        extras=extras,
         name=recipe.name,
         n_chutes=params.n_chutes,
         plane_azimuth_deg=recipe.plane_azimuth_deg,
         rho_slug_ft3=params.rho_slug_ft3,
         params=params.to_dict(),
+        phi_rad=measured.get("phi_rad"),
+        v_out_air_fps=measured.get("v_out_air_fps"),
     )
+
+
+def _spatial_truth(recipe: FlightRecipe, params: Parameters, wind: Wind, wind_y) -> dict:
+    """The true channels of the recipe flown in 3-D (the full model's setup and start)."""
+    sim = Simulator(params, "full", duration_s=recipe.duration_s, dt_s=recipe.dt_s, wind=wind)
+    start = sim.default_initial_state(np.radians(recipe.theta0_deg))
+    wy0 = 0.0 if wind_y is None else float(wind_y[0])
+    S0 = sim.spatial_initial_state(
+        start,
+        phi_rad=np.radians(recipe.phi0_deg),
+        phi_dot_rad_s=np.radians(recipe.phi_dot0_deg_s),
+        wind_y0_fps=wy0,
+    )
+    states = sim.run_spatial(sim.pack(), S0, wind_y)[0]
+    if not np.all(np.isfinite(states)):
+        raise ValueError(f"{recipe.name}: the spatial flight diverged; shorten it or tilt less")
+    return dict(sim.spatial_outputs(states, wind_y), time_s=sim.time_s, z_ft=states[:, 2])
