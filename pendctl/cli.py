@@ -442,6 +442,7 @@ def _cmd_identify(args) -> int:
         params,
         estimate_initial_state=not args.no_initial_state,
         progress=lambda message: _info(f"  {message}"),
+        model=None if args.model == "auto" else args.model,
         **settings,
     )
     _info(est.report())
@@ -644,6 +645,13 @@ def _build_parser() -> argparse.ArgumentParser:
         "--allow-partial",
         action="store_true",
         help="exit 0 also when the status is not 'converged' (the JSON says which)",
+    )
+    p.add_argument(
+        "--model",
+        choices=("auto", "planar", "spatial"),
+        default="auto",
+        help="model fitted: auto (default) takes the spatial model for a flight with the "
+        "out-of-plane channel phi_rad, the planar one otherwise",
     )
     p.set_defaults(func=_cmd_identify)
 

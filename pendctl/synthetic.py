@@ -31,7 +31,8 @@ recipe; :func:`synthetic_flight` follows it line by line):
 
 With ``model="spatial"`` the same recipe flies the dumbbell free in 3-D
 (:mod:`pendctl.model.spatial`, docs/spatial.md) on the same time grid, step and winds:
-the wind across the plane (along n2) drives it too unless ``crosswind=False``, the link
+the wind across the plane (along n2) drives it too unless ``crosswind=False`` (then the
+record's north/east winds are the in-plane wind alone), the link
 starts at ``phi0_deg`` out of the plane with rate ``phi_dot0_deg_s``, and the record gains
 ``phi_rad`` and ``v_out_air_fps`` (docs/flight-data.md, "Out-of-plane channels"), with the
 noise model of theta and V_lat,air. The planar channels' noise is drawn first, in the
@@ -52,7 +53,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .flightdata import FlightData, resolve_wind_to_plane
+from .flightdata import FlightData, plane_wind_to_north_east, resolve_wind_to_plane
 from .params import Parameters, parameter_set_argument, preset
 from .simulation import Simulator, Wind, simulate
 
@@ -178,6 +179,8 @@ def synthetic_flight(
     plane, perp = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
     wind = Wind(wind_t, plane, np.zeros_like(plane))
     if recipe.model == "spatial":
+        if not recipe.crosswind:  # the record's north/east winds are the in-plane wind
+            north, east = plane_wind_to_north_east(plane, 0.0, recipe.plane_azimuth_deg)
         truth = _spatial_truth(recipe, params, wind, perp if recipe.crosswind else None)
     else:
         run = simulate(

@@ -66,7 +66,24 @@ class FlightModel:
         default the values read off the first samples (:meth:`initial_state_guess`).
     max_step_s : float
         Longest integration step (see :mod:`pendctl.simulation`).
+
+    Attributes
+    ----------
+    model_name : str
+        ``"planar"`` (``"spatial"`` for the 3-D model of
+        :mod:`~pendctl.identification.spatial_flight_model`).
+    output_names : tuple of str
+        The fitted channels, the columns of :attr:`z` and of the simulated outputs.
+    initial_state_names : tuple of str
+        The initial-state entries of the parameter vector.
     """
+
+    model_name = "planar"
+    output_names = OUTPUTS
+    output_units = OUTPUT_UNITS
+    initial_state_names = INITIAL_STATE_NAMES
+    #: Bounds of entries beyond :data:`~pendctl.params.DEFAULT_BOUNDS` (none here).
+    extra_bounds: dict = {}
 
     @parameter_set_argument(optional=True)
     def __init__(
@@ -84,7 +101,7 @@ class FlightModel:
             )
         self.flight = flight
         self.params = params if params is not None else flight.parameters()
-        all_names = AERO_NAMES + INITIAL_STATE_NAMES
+        all_names = AERO_NAMES + self.initial_state_names
         self.free = tuple(all_names if free is None else free)
         unknown = [n for n in self.free if n not in all_names]
         if unknown:
@@ -103,7 +120,7 @@ class FlightModel:
             )
         self.time_s = flight.time_s
         self._wind_x_fps = self.wind.at(self.sim.time_s)[0]
-        self.z = np.column_stack([getattr(flight, k) for k in OUTPUTS])
+        self.z = np.column_stack([getattr(flight, k) for k in self.output_names])
         self.fixed_initial_state = (
             self.initial_state_guess()
             if initial_state is None
@@ -166,18 +183,23 @@ class FlightModel:
         """
         F = self.full_vectors(P)
         ca_zero = axial_coefficient_at_zero(F[:, 0], F[:, 1], F[:, 2])
-        out = np.full((F.shape[0], self.sim.n_out, 3), np.nan)
+        out = np.full((F.shape[0], self.sim.n_out, len(self.output_names)), np.nan)
         ok = (ca_zero > 0) & (F[:, 2] > 0) & np.all(np.isfinite(F), axis=1)
         if np.any(ok):
             # A diverging trial trajectory gives non-finite outputs, which the estimator
             # rejects; no warning for it.
             with np.errstate(invalid="ignore", over="ignore"):
-                states = self.sim.run(self.sim.pack(F[ok, :5]), self.states0(F[ok]))
-                ys = self.sim.outputs(states)
-            if signed_lateral:
-                ys["v_lat_air_fps"] = states[..., 2] - self._wind_x_fps
-            out[ok] = np.stack([ys[k] for k in OUTPUTS], axis=-1)
+                ys = self._channels(F[ok], signed_lateral)
+            out[ok] = np.stack([ys[k] for k in self.output_names], axis=-1)
         return out
+
+    def _channels(self, F, signed_lateral: bool) -> dict:
+        """The simulated channels by name for valid full rows ``F``."""
+        states = self.sim.run(self.sim.pack(F[:, :5]), self.states0(F))
+        ys = self.sim.outputs(states)
+        if signed_lateral:
+            ys["v_lat_air_fps"] = states[..., 2] - self._wind_x_fps
+        return ys
 
     def simulate(self, p) -> np.ndarray:
         """Outputs (N, 3) for one free-parameter vector ``p``."""
@@ -185,8 +207,9 @@ class FlightModel:
 
     def bounds(self):
         """(lower, upper) of the free entries, from :data:`~pendctl.params.DEFAULT_BOUNDS`."""
-        lo = np.array([DEFAULT_BOUNDS[n][0] for n in self.free])
-        hi = np.array([DEFAULT_BOUNDS[n][1] for n in self.free])
+        table = {**DEFAULT_BOUNDS, **self.extra_bounds}
+        lo = np.array([table[n][0] for n in self.free])
+        hi = np.array([table[n][1] for n in self.free])
         return lo, hi
 
     def estimator(self, p0=None, **settings) -> OutputErrorEstimator:
@@ -235,9 +258,9 @@ class FlightModel:
             names=self.free,
             bounds=(lo, hi),
             model_batch=self.simulate_batch,
-            initial_state=[n for n in self.free if n in INITIAL_STATE_NAMES],
-            output_names=OUTPUTS,
-            output_units=OUTPUT_UNITS,
+            initial_state=[n for n in self.free if n in self.initial_state_names],
+            output_names=self.output_names,
+            output_units=self.output_units,
             **settings,
         )
 
@@ -282,6 +305,6 @@ class _KinkedLateralEstimator(OutputErrorEstimator):
             upper=self.upper,
             y_nominal=signed_nominal,
         )
-        lateral = OUTPUTS.index("v_lat_air_fps")
+        lateral = self._flight_model.output_names.index("v_lat_air_fps")
         S[:, lateral, :] *= np.where(signed_nominal[:, lateral] < 0.0, -1.0, 1.0)[:, None]
         return S

@@ -53,7 +53,10 @@ def horizon_ends_s(flight: FlightData, horizon_periods: float | None) -> list[fl
 
 
 @parameter_set_argument()
-def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, settings, progress=None):
+def fit_growing_horizon(
+    flight, params, free, horizon_periods, max_step_s, settings, progress=None,
+    model_class=FlightModel,
+):  # fmt: skip
     """Output-error fits on growing leading windows of ``flight``; the last on all of it.
 
     Free-run output error of a self-excited oscillation is multimodal in the
@@ -86,6 +89,9 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
         earlier stages are capped at :data:`STAGE_MAX_ITERATIONS` iterations.
     progress : callable, optional
         Called with a one-line message after each stage.
+    model_class : type
+        :class:`~pendctl.identification.flight_model.FlightModel` (the planar model) or
+        :class:`~pendctl.identification.spatial_flight_model.SpatialFlightModel`.
 
     Returns
     -------
@@ -102,7 +108,7 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
     for k, t_end in enumerate(ends):
         last = k == len(ends) - 1
         piece = flight if last else flight.window(None, t_end, min_periods=0)
-        model = FlightModel(piece, params, free=free, max_step_s=max_step_s)
+        model = model_class(piece, params, free=free, max_step_s=max_step_s)
         start = _checked_start(model, flight, params) if p is None else p
         estimator = model.estimator(start, **_stage_settings(settings, last))
         try:

@@ -55,8 +55,11 @@ from .parachute_result import (
     plausibility_checks,
     transient_end_s,
 )
+from .spatial_flight_model import SpatialFlightModel
 
 __all__ = [
+    "MODELS",
+    "flight_model_class",
     "OUTPUTS",
     "INITIAL_STATE_NAMES",
     "DEFAULT_BOUNDS",
@@ -69,6 +72,38 @@ __all__ = [
     "horizon_ends_s",
     "transient_end_s",
 ]
+
+
+#: The models ``identify`` and ``predict`` fit: the planar full model and the 3-D dumbbell.
+MODELS = ("planar", "spatial")
+
+
+def flight_model_class(flight: FlightData, model: str | None = None) -> type:
+    """The flight model for ``flight``: planar, or spatial for a record with ``phi_rad``.
+
+    Parameters
+    ----------
+    flight : FlightData
+    model : {"planar", "spatial"} or None
+        None chooses the spatial model when the record carries the out-of-plane angle
+        ``phi_rad`` (docs/flight-data.md, "Out-of-plane channels"), the planar otherwise.
+
+    Examples
+    --------
+    >>> from pendctl.synthetic import synthetic_flight
+    >>> flight_model_class(synthetic_flight("cdt311", duration_s=60.0)).model_name
+    'planar'
+    """
+    if model is None:
+        model = "spatial" if flight.phi_rad is not None else "planar"
+    if model not in MODELS:
+        raise ValueError(f"model: expected one of {', '.join(MODELS)} or None, got {model!r}")
+    if model == "spatial" and flight.phi_rad is None:
+        raise ValueError(
+            f"model: the spatial model needs the out-of-plane channel phi_rad, which "
+            f"{flight.name or 'the flight'} does not have (docs/flight-data.md)"
+        )
+    return SpatialFlightModel if model == "spatial" else FlightModel
 
 
 def _resolve_params(flight, params):
@@ -89,6 +124,7 @@ def identify(
     horizon_periods: float | None = 2.0,
     max_step_s: float = 0.05,
     progress=None,
+    model: str | None = None,
     **settings,
 ) -> IdentificationResult:
     """Identify Theta = [CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot] from one flight.
@@ -119,6 +155,11 @@ def identify(
         Longest integration step, s.
     progress : callable, optional
         Called with a one-line message after each stage.
+    model : {"planar", "spatial"} or None
+        The model fitted (:func:`flight_model_class`): by default the spatial one for a
+        record with ``phi_rad``, whose out-of-plane channels then join the output-error
+        cost and whose initial state adds (phi0, phi_dot0, v_air0) (docs/spatial.md);
+        ``"planar"`` fits the planar channels alone with the planar model.
     **settings
         Passed to :class:`~pendctl.identification.OutputErrorEstimator` (for the last
         stage; earlier stages are capped at :data:`STAGE_MAX_ITERATIONS` iterations).
@@ -149,9 +190,10 @@ def identify(
     if model_flight is not flight and progress is not None:
         progress(model_flight.notes[-1])
     flight = model_flight
-    free = tuple(free_aero) + (INITIAL_STATE_NAMES if estimate_initial_state else ())
+    model_class = flight_model_class(flight, model)
+    free = tuple(free_aero) + (model_class.initial_state_names if estimate_initial_state else ())
     model, result, stages = fit_growing_horizon(
-        flight, params, free, horizon_periods, max_step_s, settings, progress
+        flight, params, free, horizon_periods, max_step_s, settings, progress, model_class
     )
     full = model.full_vectors(result.parameters)[0]
     identified = params.with_aero_vector(full[:5])
@@ -162,7 +204,7 @@ def identify(
         estimates=_aero_estimates(result),
         result=result,
         fit=fit,
-        simulated=outputs_dict(y),
+        simulated=outputs_dict(y, model.output_names),
         flight=flight,
         model=model,
         stages=stages,
@@ -195,6 +237,7 @@ def predict(
     estimate_initial_state: bool = True,
     horizon_periods: float | None = 2.0,
     max_step_s: float = 0.05,
+    model: str | None = None,
 ) -> PredictionResult:
     """Predict ``flight`` with identified parameters (cross-flight check, Figs. 8-9).
 
@@ -211,6 +254,8 @@ def predict(
         Growing-horizon fit of the initial state, as in :func:`identify`.
     max_step_s : float
         Longest integration step, s.
+    model : {"planar", "spatial"} or None
+        As :func:`identify`.
 
     Returns
     -------
@@ -219,21 +264,25 @@ def predict(
     """
     params = prediction_parameters(flight, estimates)
     check_against_parameters(flight, params)
+    model_class = flight_model_class(flight, model)
+    names = model_class.initial_state_names
     if estimate_initial_state:
-        model, result, _ = fit_growing_horizon(
-            flight, params, INITIAL_STATE_NAMES, horizon_periods, max_step_s, {}
+        fitted, result, _ = fit_growing_horizon(
+            flight, params, names, horizon_periods, max_step_s, {}, None, model_class
         )
         y, p_ic = result.y_fit, result.parameters
     else:
-        model = FlightModel(flight, params, free=(), max_step_s=max_step_s)
-        result, y, p_ic = None, model.simulate(np.empty(0)), model.fixed_initial_state
+        fitted = model_class(flight, params, free=(), max_step_s=max_step_s)
+        result, y, p_ic = None, fitted.simulate(np.empty(0)), fitted.fixed_initial_state
     return PredictionResult(
         parameters=params,
-        fit=fit_block(model, y),
-        simulated=outputs_dict(y),
+        fit=fit_block(fitted, y),
+        simulated=outputs_dict(y, fitted.output_names),
         flight=flight,
         initial_state=np.asarray(p_ic, dtype=float),
         result=result,
+        initial_state_names=names,
+        model_name=fitted.model_name,
     )
 
 

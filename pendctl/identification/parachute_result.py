@@ -46,17 +46,17 @@ def transient_end_s(time_s) -> float:
     return float(t[0] + min(30.0, 0.25 * (t[-1] - t[0])))
 
 
-def outputs_dict(y) -> dict:
-    """The columns of an output array ``y`` (N, 3) by channel name (:data:`OUTPUTS`)."""
-    return {k: y[:, i] for i, k in enumerate(OUTPUTS)}
+def outputs_dict(y, names=OUTPUTS) -> dict:
+    """The columns of an output array ``y`` (N, n_y) by channel name (default :data:`OUTPUTS`)."""
+    return {k: y[:, i] for i, k in enumerate(names)}
 
 
 def fit_block(model: FlightModel, y) -> dict:
     """The ``fit`` block (docs/cli.md) of ``y`` against ``model``'s flight, after the transient."""
     return fit_metrics(
         model.time_s,
-        outputs_dict(model.z),
-        outputs_dict(y),
+        outputs_dict(model.z, model.output_names),
+        outputs_dict(y, model.output_names),
         t_start_s=transient_end_s(model.time_s),
     )
 
@@ -75,7 +75,7 @@ def plausibility_checks(model: FlightModel, result: OutputErrorResult, fit: dict
     list of dict
         ``check``, ``passed`` and the measured values of each check.
     """
-    checks = residual_checks(model.z, result.residuals, OUTPUTS)
+    checks = residual_checks(model.z, result.residuals, model.output_names)
     error_pct = float(fit["theta_rad"]["amplitude_error_pct"])
     checks.append(
         {
@@ -207,7 +207,7 @@ class IdentificationResult:
             f"  theta rms {th['rms']:.4g} rad, amplitude error {th['amplitude_error_pct']:+.2f} %,"
             f" frequency error {th['frequency_error_pct']:+.2f} %"
         )
-        for k in OUTPUTS[1:]:
+        for k in self.model.output_names[1:]:
             lines.append(f"  {k} rms {self.fit[k]['rms']:.4g}")
         return "\n".join(lines)
 
@@ -235,7 +235,7 @@ class IdentificationResult:
             "window_s": [float(self.flight.time_s[0]), float(self.flight.time_s[-1])],
             "n_samples": self.flight.n_samples,
             "initial_state": dict(
-                zip(INITIAL_STATE_NAMES, map(num, self.initial_state), strict=True)
+                zip(self.model.initial_state_names, map(num, self.initial_state), strict=True)
             ),
             "stages": self.stages,
             "table1": self.parameters.to_dict(),
@@ -249,6 +249,8 @@ class IdentificationResult:
                 "checks": to_json(self.checks, nonfinite="null"),
             },
             "warnings": self.warnings,
+            "model": self.model.model_name,
+            "channels": list(self.model.output_names),
         }
 
     def to_pandas(self):
@@ -302,6 +304,8 @@ class PredictionResult:
     flight: FlightData
     initial_state: np.ndarray
     result: OutputErrorResult | None
+    initial_state_names: tuple = INITIAL_STATE_NAMES
+    model_name: str = "planar"
 
     def to_dict(self) -> dict:
         """The docs/cli.md ``predict`` JSON: the ``fit`` block, plus the fitted initial state."""
@@ -309,10 +313,11 @@ class PredictionResult:
             "fit": _json_fit(self.fit),
             "flight": self.flight.name,
             "initial_state": to_json(
-                dict(zip(INITIAL_STATE_NAMES, map(float, self.initial_state), strict=True)),
+                dict(zip(self.initial_state_names, map(float, self.initial_state), strict=True)),
                 nonfinite="null",
             ),
             "parameters": {k: float(getattr(self.parameters, k)) for k in AERO_NAMES},
+            "model": self.model_name,
         }
         if self.result is not None:
             out["initial_state_converged"] = bool(self.result.converged)
