@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pendctl.cli import main
+from pendctl.flightdata import write_flight
 from pendctl.identification.flight_model import FlightModel
 from pendctl.identification.parachute import flight_model_class, identify
 from pendctl.identification.spatial_flight_model import SpatialFlightModel
@@ -16,20 +18,25 @@ from pendctl.synthetic import synthetic_flight
 PRECESSING = dict(duration_s=100.0, model="spatial", phi0_deg=5.0)
 
 
-@pytest.fixture(scope="module")
-def precessing():
-    return synthetic_flight("cdt311", **PRECESSING)
-
-
-def test_model_choice_follows_the_channels(precessing):
+def test_model_choice_follows_the_channels():
     planar = synthetic_flight("cdt311", duration_s=60.0)
+    tilted = planar._with_columns({**planar.columns, "phi_rad": 0.0 * planar.time_s})
     assert flight_model_class(planar) is FlightModel
-    assert flight_model_class(precessing) is SpatialFlightModel
-    assert flight_model_class(precessing, "planar") is FlightModel
+    assert flight_model_class(tilted) is SpatialFlightModel
+    assert flight_model_class(tilted, "planar") is FlightModel
     with pytest.raises(ValueError, match="needs the out-of-plane channel phi_rad"):
         flight_model_class(planar, "spatial")
     with pytest.raises(ValueError, match="model: expected one of planar, spatial or None"):
         flight_model_class(planar, "3d")
+
+
+def test_cli_spatial_model_needs_the_channel(tmp_path, capsys):
+    """``--model spatial`` on a planar record: exit 2, one line, no JSON written."""
+    path = write_flight(synthetic_flight("cdt311", duration_s=60.0), tmp_path / "p.csv")
+    out = tmp_path / "est.json"
+    assert main(["identify", str(path), "--model", "spatial", "--json", str(out)]) == 2
+    assert "needs the out-of-plane channel phi_rad" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_spatial_model_at_the_truth_is_the_flight():
@@ -54,7 +61,7 @@ def test_spatial_model_at_the_truth_is_the_flight():
 
 
 @pytest.mark.slow
-def test_out_of_plane_channels_identify_a_precessing_flight(precessing):
+def test_out_of_plane_channels_identify_a_precessing_flight():
     """The five parameters within their stated standard errors of the truth, on the planar
     and out-of-plane channels (the planar-only fit of this flight: docs/spatial.md).
 
@@ -62,7 +69,7 @@ def test_out_of_plane_channels_identify_a_precessing_flight(precessing):
     automatic lag window are optimistic (12 seeds of this flight: the largest error 3.6
     of them, coverage of the 95 % intervals 0.58-0.92; scripts/spatial_identification.py).
     """
-    est = identify(precessing)
+    est = identify(synthetic_flight("cdt311", **PRECESSING))
     assert est.status == "converged"
     truth = preset("cdt311")
     for name in AERO_NAMES:
