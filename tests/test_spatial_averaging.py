@@ -124,15 +124,14 @@ def test_cone_is_a_rigid_rotation_of_the_angle_field(balances):
 
 
 @pytest.mark.slow
-def test_one_harmonic_falls_short(cdt311_limit_cycles):
-    """The two circular modes alone miss cdt311's cycle by 4-6 %; with their harmonics the
-    balance meets the planar model's own cycle (shooting, the shared fixture)."""
-    lc = cdt311_limit_cycles["full"]
+def test_one_harmonic_falls_short(balances):
+    """The two circular modes alone miss cdt311's cycle by 4-6 % in amplitude and 2-3 % in
+    period (the CM's response resolved all the same); their harmonics close the gap."""
+    amp, period = SHOOTING["cdt311"][:2]
     two_mode = H.balance_motion("cdt311", "planar", link_harmonics=1)
-    full = H.balance_motion("cdt311", "planar")
-    assert -0.06 < two_mode.amplitude_rad / lc.amplitude_rad - 1.0 < -0.04
-    assert abs(full.amplitude_rad / lc.amplitude_rad - 1.0) < 5e-3
-    assert abs(full.frequency_rad_s / lc.omega_rad_s - 1.0) < 5e-3
+    assert -0.06 < two_mode.amplitude_rad / amp - 1.0 < -0.04
+    assert -0.03 < two_mode.period_s / period - 1.0 < -0.02
+    assert abs(balances["cdt311"].planar.amplitude_rad / amp - 1.0) < 5e-3
 
 
 @pytest.mark.slow
@@ -174,3 +173,16 @@ def test_the_maps_precessing_point_is_a_slow_cone():
         assert regime == "coning" and abs(modes.tilt_mean_rad / cone.amplitude_rad - 1) < 0.01
         measured = math.log(ratios[1] / ratios[0]) / 1200.0
         assert abs(measured / rate - 1.0) < 0.05
+
+
+@pytest.mark.slow
+def test_the_general_balance_holds_both_modes(balances):
+    """The precessing (two-mode) balance vanishes at the planar cycle (a+ = a-) and at the
+    cone (a- = 0) written in its unknowns: they are its special cases."""
+    p = preset("cdt311")
+    f = H.tilt_vector_field(p)
+    ex = H._Expansion(5, 7, 128)
+    for motion in (balances["cdt311"].planar, balances["cdt311"].coning):
+        co = {k: v for k, v in motion.coefficients.items() if not k.endswith("orders")}
+        z = H._pack("precessing", co, ex)
+        assert np.max(np.abs(ex.residual(f, H._unpack("precessing", z, ex)))) < 1e-12

@@ -27,7 +27,7 @@ allows no others). Galerkin's projection of the equations of motion on each reta
 harmonic, averaged over one period by the uniform rule on ``n_points`` phases (exact for
 these smooth periodic integrands; the cubic C_N of the true total angle of attack, the
 full sin and cos of the tilt and the dynamic pressure are kept as they are), gives the
-harmonic-balance equations of :func:`spatial_harmonic_balance`:
+harmonic-balance equations of :func:`balance_motion`:
 
 * ``planar``: q real (c_-k = conj(c_k)), Omega_p = 0: amplitude and frequency of the
   planar cycle;
@@ -35,7 +35,10 @@ harmonic-balance equations of :func:`spatial_harmonic_balance`:
   quantity is a single harmonic in the inertial frame, so the balance is exact (the
   relative equilibrium of :func:`pendctl.analysis.spatial.coning_solution`);
 * ``precessing``: a+ != a-, both non-zero, Omega_p free: an elliptic swing whose plane
-  turns (quasi-periodic motion).
+  turns steadily (quasi-periodic motion; the general form, of which the other two are the
+  special cases, solved from a start the caller gives).
+
+:func:`spatial_harmonic_balance` solves the planar cycle and the cone of a parameter set.
 
 The stability of each solution comes from the variational equations about the balanced
 motion, in the frame turning at Omega_p, p' = (Df(x(t)) - Omega_p K) p (K the rotation
@@ -467,16 +470,16 @@ class SpatialBalance:
 
     Attributes
     ----------
-    planar, coning, precessing : BalancedMotion or None
+    planar, coning : BalancedMotion or None
         The solutions found (None where the balance has none from its seed).
     descent_exponents : ndarray, complex
         Eigenvalues of the vertical steady descent (1/s), by decreasing real part.
     attractor : str
-        ``"coning"``, ``"planar"`` or ``"precessing"`` when exactly one solution is stable;
-        ``"multiple"`` when several are; with none stable, ``"precessing"`` where the
-        descent is unstable and both the planar cycle and the cone exist (the motion has
-        nowhere to settle but between them), ``"steady"`` where the descent is stable and
-        ``"none"`` otherwise.
+        ``"coning"`` or ``"planar"`` when exactly one of the two is stable, ``"multiple"``
+        when both are; with neither stable, ``"precessing"`` where the descent is unstable
+        and both exist (the motion has nowhere to settle but between them: a precessing
+        swing plane), ``"steady"`` where the descent is stable and ``"none"`` otherwise
+        (no bounded motion the balance knows of: the regime map's tumble).
     attractors : tuple of str
         The stable solutions' kinds.
     params_name : str
@@ -485,7 +488,6 @@ class SpatialBalance:
 
     planar: BalancedMotion | None
     coning: BalancedMotion | None
-    precessing: BalancedMotion | None
     descent_exponents: np.ndarray
     attractor: str
     attractors: tuple
@@ -494,12 +496,12 @@ class SpatialBalance:
     cm_harmonics: int
 
     def __repr__(self):
-        parts = ", ".join(f"{k}={getattr(self, k)!r}" for k in KINDS if getattr(self, k))
+        parts = ", ".join(f"{m.kind}={m!r}" for m in self.motions())
         return f"SpatialBalance({self.params_name!r}, attractor={self.attractor!r}, {parts})"
 
     def motions(self) -> list:
-        """The solutions found, in the order of :data:`KINDS`."""
-        return [m for m in (self.planar, self.coning, self.precessing) if m is not None]
+        """The planar cycle and the cone, where found."""
+        return [m for m in (self.planar, self.coning) if m is not None]
 
     def to_pandas(self):
         """One row per solution: amplitude, modes, frequency, precession, stability."""
@@ -731,17 +733,6 @@ def _motion(f, kind, co, ex, residual, n_steps):
     )
 
 
-def _precessing_seed(planar, coning):
-    """Half-way between the planar cycle (a+ = a-) and the cone (a- = 0)."""
-    half = planar.mode_amplitudes_rad[0]
-    return {
-        "a_plus_rad": 0.5 * (half + coning.amplitude_rad),
-        "a_minus_rad": 0.5 * half,
-        "frequency_rad_s": 0.5 * (planar.frequency_rad_s + abs(coning.frequency_rad_s)),
-        "precession_rate_rad_s": 0.01,
-    }
-
-
 def _attractor(motions, descent_exponents):
     stable = tuple(m.kind for m in motions if m is not None and m.stable)
     if len(stable) == 1:
@@ -758,7 +749,6 @@ def _attractor(motions, descent_exponents):
 def spatial_harmonic_balance(
     params: Parameters,
     eq11_sign: bool = False,
-    with_precessing: bool = False,
     link_harmonics: int = 5,
     cm_harmonics: int = 7,
     n_steps: int = 128,
@@ -772,9 +762,6 @@ def spatial_harmonic_balance(
         Parameter set (cubic aerodynamics, still air, constant density).
     eq11_sign : bool
         The printed Eq. 11 sign of the unsteady term.
-    with_precessing : bool
-        Also look for a precessing swing (a+ != a-) from half-way between the planar
-        cycle and the cone, when both exist.
     link_harmonics, cm_harmonics, n_points, n_steps
         As :func:`balance_motion`.
 
@@ -794,19 +781,14 @@ def spatial_harmonic_balance(
                    n_points=n_points)  # fmt: skip
     planar = balance_motion(params, "planar", **options)
     coning = balance_motion(params, "coning", **options)
-    precessing = None
-    if with_precessing and planar is not None and coning is not None:
-        precessing = balance_motion(params, "precessing", _precessing_seed(planar, coning),
-                                    **options)  # fmt: skip
     # Imported here: spatial_trigger needs the compiled model, the balance does not.
     from .spatial_trigger import steady_descent_eigenvalues
 
     descent = steady_descent_eigenvalues(params, eq11_sign)
-    attractor, stable = _attractor((planar, coning, precessing), descent)
+    attractor, stable = _attractor((planar, coning), descent)
     return SpatialBalance(
         planar=planar,
         coning=coning,
-        precessing=precessing,
         descent_exponents=descent,
         attractor=attractor,
         attractors=stable,
