@@ -83,6 +83,10 @@ def test_bad_input():
         H.balance_motion("cdt311", "planar", n_points=16)
     with pytest.raises(ValueError, match="guess: a precessing swing needs a start"):
         H.balance_motion("cdt311", "precessing")
+    with pytest.raises(ValueError, match="guess: expected a dict with amplitude_rad"):
+        H.balance_motion("cdt311", "coning", {"amplitude_rad": 0.3})
+    with pytest.raises(ValueError, match="guess\\['amplitude_rad'\\]"):
+        H.balance_motion("cdt311", "planar", {"amplitude_rad": np.nan, "frequency_rad_s": 0.4})
 
 
 @pytest.fixture(scope="module")

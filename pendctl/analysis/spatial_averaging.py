@@ -77,11 +77,12 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..aero import unsteady_sign
-from ..core.validation import require_positive
+from ..core.validation import require_finite, require_positive
 from ..model.formulas import axial_coefficient_cubic, normal_coefficient_cubic
 from ..model.spatial import canopy_force, total_angle_of_attack
 from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .describing import analytic_limit_cycle
+from .spatial_trigger import steady_descent_eigenvalues
 
 __all__ = [
     "TILT_STATES",
@@ -571,6 +572,9 @@ def _solve(f, kind, co, ex, tol):
     return _unpack(kind, sol.x, ex), float(np.max(np.abs(sol.fun)))
 
 
+_PRECESSING_KEYS = ("a_plus_rad", "a_minus_rad", "frequency_rad_s", "precession_rate_rad_s")
+
+
 def _seed(params, kind, eq11_sign, guess):
     """Coefficients of one harmonic to start ``kind`` from (a dict of scalars, or a guess)."""
     ex = _Expansion(1, 1, 64)
@@ -584,6 +588,12 @@ def _seed(params, kind, eq11_sign, guess):
         }.get(kind)
         if guess is None:
             raise ValueError("guess: a precessing swing needs a start (a_plus_rad, ...)")
+    keys = {"planar": ("amplitude_rad", "frequency_rad_s"),
+            "coning": ("amplitude_rad", "frequency_rad_s")}.get(kind, _PRECESSING_KEYS)  # fmt: skip
+    if not isinstance(guess, dict) or not set(keys) <= set(guess):
+        raise ValueError(f"guess: expected a dict with {', '.join(keys)}, got {guess!r}")
+    for key in keys:
+        require_finite(f"guess[{key!r}]", guess[key])
     co = _empty_coefficients(ex, guess["frequency_rad_s"], params.V_ss_fps)
     if kind == "planar":
         co["c"][:] = guess["amplitude_rad"] / 2.0
@@ -592,7 +602,7 @@ def _seed(params, kind, eq11_sign, guess):
     else:
         co["c"][ex.link_k == 1] = guess["a_plus_rad"]
         co["c"][ex.link_k == -1] = guess["a_minus_rad"]
-        co["precession"] = guess.get("precession_rate_rad_s", 0.0)
+        co["precession"] = guess["precession_rate_rad_s"]
     return co, ex
 
 
@@ -771,7 +781,6 @@ def spatial_harmonic_balance(
 
     Examples
     --------
-    >>> import pendctl
     >>> hb = spatial_harmonic_balance("cdt311")
     >>> hb.planar.stable, round(abs(hb.planar.transverse_multiplier), 1), hb.coning.stable
     (False, 6.9, True)
@@ -781,9 +790,6 @@ def spatial_harmonic_balance(
                    n_points=n_points)  # fmt: skip
     planar = balance_motion(params, "planar", **options)
     coning = balance_motion(params, "coning", **options)
-    # Imported here: spatial_trigger needs the compiled model, the balance does not.
-    from .spatial_trigger import steady_descent_eigenvalues
-
     descent = steady_descent_eigenvalues(params, eq11_sign)
     attractor, stable = _attractor((planar, coning), descent)
     return SpatialBalance(
