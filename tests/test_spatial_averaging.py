@@ -8,6 +8,7 @@ there to the digits used here.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -22,6 +23,7 @@ from pendctl.analysis.spatial_regimes import (
     regime_map,
     simulate_spatial,
 )
+from pendctl.core.jsonsafe import dumps
 from pendctl.model.spatial import link_direction, link_rate
 from pendctl.models import pack_params
 from pendctl.params import preset
@@ -110,6 +112,11 @@ def test_prediction_against_shooting(balances, name):
     assert abs(coning.frequency_rad_s - rate) < 2e-6
     assert abs(coning.leading_multiplier - mu_cone) < 1e-4
     assert not planar.stable and coning.stable and hb.attractor == "coning"
+    # The table and the strict JSON of the result.
+    table = hb.to_pandas()
+    assert list(table.index) == ["planar", "coning"]
+    assert table.loc["coning", "amplitude_rad"] == coning.amplitude_rad
+    assert json.loads(dumps(hb.to_dict()))["attractor"] == "coning"
 
 
 @pytest.mark.slow

@@ -531,9 +531,8 @@ class SpatialBalance:
             "params": self.params_name,
             "attractor": self.attractor,
             "attractors": list(self.attractors),
-            **{
-                k: (None if getattr(self, k) is None else getattr(self, k).to_dict()) for k in KINDS
-            },  # fmt: skip
+            "planar": None if self.planar is None else self.planar.to_dict(),
+            "coning": None if self.coning is None else self.coning.to_dict(),
             "descent_exponents": [[float(v.real), float(v.imag)] for v in self.descent_exponents],
             "link_harmonics": self.link_harmonics,
             "cm_harmonics": self.cm_harmonics,
