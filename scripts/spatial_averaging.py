@@ -90,6 +90,9 @@ def main(argv=None) -> int:
                          f"{' stable' if m.stable else ''}")  # fmt: skip
         print(f"cdt311 {change or 'preset'}: attractor {hb.attractor}; {'; '.join(parts)} "
               f"({wall:.2f} s)")  # fmt: skip
+    hb = H.spatial_harmonic_balance(base, eq11_sign=True)
+    print(f"cdt311, printed Eq. 11 sign: attractor {hb.attractor}; glide exponents "
+          f"{', '.join(f'{v:.4f}' for v in hb.glide_exponents)}")  # fmt: skip
     return 0
 
 

@@ -16,6 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pendctl.analysis import spatial_averaging as H
+from pendctl.analysis.linearization import glide_velocity
 from pendctl.analysis.spatial import spatial_vector_field
 from pendctl.analysis.spatial_regimes import (
     classify_motion,
@@ -197,3 +198,21 @@ def test_the_general_balance_holds_both_modes(balances):
         co = {k: v for k, v in motion.coefficients.items() if not k.endswith("orders")}
         z = H._pack("precessing", co, ex)
         assert np.max(np.abs(ex.residual(f, H._unpack("precessing", z, ex)))) < 1e-12
+
+
+@pytest.mark.slow
+def test_printed_sign_glides():
+    """With Eq. 11's printed sign the unsteady term damps: no cycle, no cone, and the steady
+    glide at the trim is stable; compiled flights settle into it (CM velocity
+    V_glide (sin alpha_o, cos alpha_o), link vertical)."""
+    p = preset("cdt311")
+    hb = H.spatial_harmonic_balance(p, eq11_sign=True)
+    assert hb.attractor == "glide" and hb.planar is None and hb.coning is None
+    assert abs(hb.glide_exponents[0]) < 1e-9  # the glide's direction
+    Y, _ = simulate_spatial(initial_state_spread(p, 2), pack_params(p, eq11_sign=True), 300.0)
+    v_glide = math.hypot(*glide_velocity(p))
+    for y in Y:
+        np.testing.assert_allclose(np.hypot(y[-1, 3], y[-1, 4]), v_glide * math.sin(p.alpha_o),
+                                   rtol=1e-6)  # fmt: skip
+        np.testing.assert_allclose(y[-1, 5], v_glide * math.cos(p.alpha_o), rtol=1e-6)
+        assert np.max(np.abs(y[-1, 6:])) < 1e-6

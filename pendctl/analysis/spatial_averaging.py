@@ -49,8 +49,9 @@ planar cycle the reflection y -> -y splits them into the in-plane block
 (u, w, q1, q1_dot) and the out-of-plane block (v, q2, q2_dot), one of whose multipliers
 is the rotation of the plane (1): the other two give the **transverse growth** of the
 planar cycle. The attractor then follows (:attr:`SpatialBalance.attractor`): the stable
-solution(s), or, where the vertical descent is unstable and neither is stable, the
-precessing swing plane between them.
+one(s) of the planar cycle, the cone and the steady glide at the trim (an equilibrium,
+by its eigenvalues), or, where the vertical descent is unstable and neither the cycle
+nor the cone is stable, the precessing swing plane between them.
 
 With one harmonic of the link (``link_harmonics=1``, the two circular modes alone) the
 planar amplitude comes out 4-5 % low even with the CM's response resolved, and 13 % low
@@ -82,6 +83,8 @@ from ..model.formulas import axial_coefficient_cubic, normal_coefficient_cubic
 from ..model.spatial import canopy_force, total_angle_of_attack
 from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .describing import analytic_limit_cycle
+from .limit_cycle import complex_step_jacobian
+from .linearization import glide_velocity
 from .spatial_trigger import steady_descent_eigenvalues
 
 __all__ = [
@@ -475,14 +478,19 @@ class SpatialBalance:
         The solutions found (None where the balance has none from its seed).
     descent_exponents : ndarray, complex
         Eigenvalues of the vertical steady descent (1/s), by decreasing real part.
+    glide_exponents : ndarray, complex
+        Eigenvalues of the steady glide at the trim alpha_o (link vertical, the CM
+        drifting at V_glide sin(alpha_o); :func:`pendctl.analysis.linearization.glide_velocity`),
+        the neutral one (the glide's direction) first, then by decreasing real part.
     attractor : str
-        ``"coning"`` or ``"planar"`` when exactly one of the two is stable, ``"multiple"``
-        when both are; with neither stable, ``"precessing"`` where the descent is unstable
-        and both exist (the motion has nowhere to settle but between them: a precessing
-        swing plane), ``"steady"`` where the descent is stable and ``"none"`` otherwise
-        (no bounded motion the balance knows of: the regime map's tumble).
+        ``"coning"``, ``"planar"`` or ``"glide"`` when exactly one of them is stable,
+        ``"multiple"`` when several are; with none stable, ``"steady"`` where the vertical
+        descent is stable, ``"precessing"`` where both the planar cycle and the cone exist
+        (the motion has nowhere to settle but between them: a precessing swing plane) and
+        ``"none"`` otherwise (no bounded motion the balance knows of: the regime map's
+        tumble).
     attractors : tuple of str
-        The stable solutions' kinds.
+        The stable ones among the planar cycle, the cone and the glide.
     params_name : str
     link_harmonics, cm_harmonics : int
     """
@@ -490,6 +498,7 @@ class SpatialBalance:
     planar: BalancedMotion | None
     coning: BalancedMotion | None
     descent_exponents: np.ndarray
+    glide_exponents: np.ndarray
     attractor: str
     attractors: tuple
     params_name: str
@@ -497,8 +506,8 @@ class SpatialBalance:
     cm_harmonics: int
 
     def __repr__(self):
-        parts = ", ".join(f"{m.kind}={m!r}" for m in self.motions())
-        return f"SpatialBalance({self.params_name!r}, attractor={self.attractor!r}, {parts})"
+        parts = "".join(f", {m.kind}={m!r}" for m in self.motions())
+        return f"SpatialBalance({self.params_name!r}, attractor={self.attractor!r}{parts})"
 
     def motions(self) -> list:
         """The planar cycle and the cone, where found."""
@@ -524,7 +533,10 @@ class SpatialBalance:
                 "transverse_multiplier": None if tm is None else abs(tm),
                 "stable": m.stable,
             })  # fmt: skip
-        return pd.DataFrame(rows).set_index("kind")
+        columns = ["kind", "amplitude_rad", "a_plus_rad", "a_minus_rad", "frequency_rad_s",
+                   "precession_rate_rad_s", "period_s", "mean_descent_fps",
+                   "leading_multiplier", "transverse_multiplier", "stable"]  # fmt: skip
+        return pd.DataFrame(rows, columns=columns).set_index("kind")
 
     def to_dict(self) -> dict:
         return {
@@ -534,6 +546,7 @@ class SpatialBalance:
             "planar": None if self.planar is None else self.planar.to_dict(),
             "coning": None if self.coning is None else self.coning.to_dict(),
             "descent_exponents": [[float(v.real), float(v.imag)] for v in self.descent_exponents],
+            "glide_exponents": [[float(v.real), float(v.imag)] for v in self.glide_exponents],
             "link_harmonics": self.link_harmonics,
             "cm_harmonics": self.cm_harmonics,
         }
@@ -696,7 +709,9 @@ def balance_motion(
     f = tilt_vector_field(params, eq11_sign)
     co, small = _seed(params, kind, eq11_sign, guess)
     # One harmonic first (cheap and robust), then the full expansion from it.
-    co, _ = _solve(f, kind, co, small, tol)
+    co, residual = _solve(f, kind, co, small, tol)
+    if not residual < 1e-6:  # no motion of this kind near the start
+        return None
     ex = _Expansion(int(link_harmonics), int(cm_harmonics), int(n_points))
     co, residual = _solve(f, kind, _reexpand(co, small, ex), ex, tol)
     return _motion(f, kind, co, ex, residual, n_steps)
@@ -742,8 +757,19 @@ def _motion(f, kind, co, ex, residual, n_steps):
     )
 
 
-def _attractor(motions, descent_exponents):
+def _glide_exponents(f, params):
+    """Eigenvalues of the glide at the trim, the neutral one (its direction) first."""
+    u, w = glide_velocity(params)
+    lam = np.linalg.eigvals(complex_step_jacobian(f, np.array([u, 0.0, w, 0.0, 0.0, 0.0, 0.0])))
+    first = int(np.argmin(np.abs(lam)))
+    rest = np.delete(lam, first)
+    return np.concatenate([[lam[first]], rest[np.argsort(-rest.real, kind="stable")]])
+
+
+def _attractor(motions, descent_exponents, glide_exponents):
     stable = tuple(m.kind for m in motions if m is not None and m.stable)
+    if np.all(glide_exponents[1:].real < 0.0):
+        stable = (*stable, "glide")
     if len(stable) == 1:
         return stable[0], stable
     if stable:
@@ -790,11 +816,13 @@ def spatial_harmonic_balance(
     planar = balance_motion(params, "planar", **options)
     coning = balance_motion(params, "coning", **options)
     descent = steady_descent_eigenvalues(params, eq11_sign)
-    attractor, stable = _attractor((planar, coning), descent)
+    glide = _glide_exponents(tilt_vector_field(params, eq11_sign), params)
+    attractor, stable = _attractor((planar, coning), descent, glide)
     return SpatialBalance(
         planar=planar,
         coning=coning,
         descent_exponents=descent,
+        glide_exponents=glide,
         attractor=attractor,
         attractors=stable,
         params_name=params.name,
