@@ -21,7 +21,6 @@ from pendctl.analysis.spatial import spatial_vector_field
 from pendctl.analysis.spatial_regimes import (
     classify_motion,
     initial_state_spread,
-    regime_map,
     simulate_spatial,
 )
 from pendctl.core.jsonsafe import dumps
@@ -172,11 +171,12 @@ def test_the_maps_precessing_point_is_a_slow_cone():
     cone = hb.coning
     rate = math.log(cone.leading_multiplier) / cone.period_s
     assert -2e-3 < rate < 0.0
-    m600 = regime_map(p, {"CN_alphadot": [1.5]}, n_initial=2)
-    assert m600.counts[0][m600.regimes.index("precessing")] == 2
+    # The map's first two starts, flown for 2,400 s: read as the map reads them at 600 s.
     Y, dt = simulate_spatial(initial_state_spread(p, 2), pack_params(p), 2400.0)
     t = np.arange(Y.shape[1]) * dt
     for y in Y:
+        k600 = int(round(600.0 / dt)) + 1
+        assert classify_motion(t[:k600], y[:k600, 6], y[:k600, 7])[0] == "precessing"
         ratios = []
         for end in (1200.0, 2400.0):
             k = int(round(end / dt)) + 1
