@@ -302,10 +302,11 @@ def test_synthetic_records_name_the_added_effect(effect):
 # --------------------------------------------------------------------------- bad input
 def test_bad_records_give_one_line_errors():
     good = [_truth(1.0, 4.0, 1), _truth(0.8, 4.0, 2)]
-    short = FlightData(time_s=good[0].time_s[:200], theta_rad=good[0].theta_rad[:200],
+    # 0.8 s: one turning point (the swing of 1 rad at omega0 = 7 has T = 0.98 s).
+    short = FlightData(time_s=good[0].time_s[:80], theta_rad=good[0].theta_rad[:80],
                        name="short")  # fmt: skip
     fam = PendulumFamily()
-    with pytest.raises(ValueError, match=r"short: holdout holds .* at least 3"):
+    with pytest.raises(ValueError, match=r"short: needs at least 3 turning points .* has 1"):
         fam.check_records(good, [short])
     coarse = good[1].resample(0.02)
     with pytest.raises(ValueError, match="different sampling intervals"):

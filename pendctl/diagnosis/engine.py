@@ -93,6 +93,7 @@ from .evidence import (
     spectral_lines,
     swing_share,
 )
+from .crossval import cross_validation_note, leave_one_record_out
 from .family import FitProblem, ModelFamily
 from .results import CandidateResult, DiagnosisResult
 
@@ -159,6 +160,9 @@ class GapDiagnosis:
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
         Passed to the output-error estimator.
+    cross_validation : bool
+        With three or more records, hold each out in turn and score the verdict's
+        candidate on it (:mod:`~pendctl.diagnosis.crossval`).
     """
 
     def __init__(
@@ -176,6 +180,7 @@ class GapDiagnosis:
         prior=None,
         progress=None,
         estimator_settings=None,
+        cross_validation=True,
     ):
         self.family = family
         self.effects = list(family.candidates) if effects is None else list(effects)
@@ -192,6 +197,7 @@ class GapDiagnosis:
         self.prior = dict(prior or {})
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
+        self.cross_validation = bool(cross_validation)
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- run
@@ -200,6 +206,7 @@ class GapDiagnosis:
         train, holdout = list(train), list(holdout)
         if not train or not holdout:
             raise ValueError("diagnose: needs at least one training and one holdout record")
+        train, holdout, prepared = self.family.prepare_records(train, holdout)
         self.family.check_records(train, holdout)
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
@@ -219,6 +226,11 @@ class GapDiagnosis:
         env = self._envelope(train, holdout, base, ranking, verdict)
         verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
         notes.extend(self._envelope_notes(env))
+        if self.cross_validation:
+            cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context)
+            if cv is not None:
+                verdict["cross_validation"] = cv
+                notes.append(cross_validation_note(cv))
         result = DiagnosisResult(
             family=self.family.name,
             baseline=self._baseline_summary(base),
@@ -226,7 +238,7 @@ class GapDiagnosis:
             ranking=ranking,
             verdict=verdict,
             holdout_overlay=self._overlay(holdout, base, ranking, verdict),
-            notes=notes,
+            notes=prepared + notes,
             envelope=env,
         )
         self.result_ = result
@@ -245,12 +257,16 @@ class GapDiagnosis:
                     f"baseline ({', '.join(shared_names)})"
                 )
 
-    def _fit_baseline(self, train, holdout, context) -> _Baseline:
-        """Re-identify the baseline on the training records and score it on the holdout."""
-        bprob, bres = self._fit_from(train, self._warm_start(train, context), context)
+    def _fit_baseline(self, train, holdout, context, start=None, hold_start=None) -> _Baseline:
+        """Re-identify the baseline on the training records and score it on the holdout
+        (from ``start`` / ``hold_start`` when given, else along growing horizons)."""
+        if start is None:
+            start = self._warm_start(train, context)
+        bprob, bres = self._fit_from(train, start, context)
         base_shared = bprob.decode(bres.parameters)
         base_shared["__effect__"] = None
-        hold_start = self._warm_start(holdout, context, fixed=base_shared)
+        if hold_start is None:
+            hold_start = self._warm_start(holdout, context, fixed=base_shared)
         try:
             hprob0, hres0, gap_hold0 = self._score_holdout(
                 holdout, base_shared, context, start=hold_start
@@ -320,30 +336,32 @@ class GapDiagnosis:
         """Fit a growing horizon first: a self-excited oscillation fitted over a long record
         from a guessed phase and frequency can lock onto the wrong cycle (phase slip).
 
-        The first horizon is ``warmup_periods`` periods at the start of each record (short
-        enough that a 15 % frequency error costs less than half a cycle of phase); each
-        next horizon doubles it, warm-started from the last, until it covers two thirds
-        of the longest record (or exceeds ``max_periods`` periods). Returns the last start
+        The first horizon is ``warmup_periods`` of each record's own periods
+        (``family.swing_period_s``) at its start (short enough that a 15 % frequency
+        error costs less than half a cycle of phase); each next horizon doubles it,
+        warm-started from the last, until it covers two thirds of the longest record
+        (or exceeds ``max_periods`` periods). Returns the last start
         values (``start`` for short records), with ``with_score`` also the last fit's
         concentrated likelihood sum_k ln(mse_k).
         """
-        t, angle, _ = self.family.oscillation(records[0])
-        f0 = dominant_frequency_fft(t, angle, zero_pad=8)
+        # Horizons count each record's own periods (records of one rig swing at
+        # different periods: a large swing's period is twice a small one's).
+        periods = np.array([self.family.swing_period_s(r) for r in records])
         score = math.inf
-        if not (np.isfinite(f0) and f0 > 0):
+        if not np.all(np.isfinite(periods) & (periods > 0)):
             return (start, score) if with_score else start
         if fixed:
             effect = fixed["__effect__"]
-        longest = max(r.duration_s for r in records)
-        horizon = self.warmup_periods / f0
+        longest = max(r.duration_s / p for r, p in zip(records, periods, strict=True))
+        horizon = self.warmup_periods
         if max_periods is not None:
-            longest = min(longest, 1.5 * max_periods / f0)
+            longest = min(longest, 1.5 * max_periods)
         while 1.5 * horizon < longest:
             short = [
-                r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
-                if r.duration_s > 1.5 * horizon
+                r.window(r.time_s[0], r.time_s[0] + horizon * p, min_periods=0)
+                if r.duration_s > 1.5 * horizon * p
                 else r
-                for r in records
+                for r, p in zip(records, periods, strict=True)
             ]
             try:
                 prob, res = self._fit(short, context, effect=effect, fixed=fixed, start=start)

@@ -12,11 +12,13 @@ them; none depends on another having been called first.
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.oscillation import dominant_frequency_fft
 from ..identification.output_error import OutputErrorEstimator, OutputErrorResult
 
 __all__ = ["FitProblem", "Candidate", "ModelFamily"]
@@ -124,6 +126,22 @@ class ModelFamily(abc.ABC):
     estimator_settings: dict = {}
     #: Whether :meth:`problem` accepts a pair ``"a+b"`` of candidates (engine notes).
     combinations: bool = False
+
+    def prepare_records(self, train: Sequence, holdout: Sequence):
+        """The part of each record the family's model describes, with notes on any cut.
+
+        Returns ``(train, holdout, notes)``. The default keeps every record whole; a
+        family whose records may begin before the modelled motion does (a pendulum held,
+        then released) returns the records from where the model holds.
+        """
+        return list(train), list(holdout), []
+
+    def swing_period_s(self, record) -> float:
+        """The record's own oscillation period at its start, s: the unit of the growing
+        fit horizons (default: the spectral peak of :meth:`oscillation`)."""
+        t, angle, _ = self.oscillation(record)
+        f0 = dominant_frequency_fft(t, angle, zero_pad=8)
+        return 1.0 / f0 if np.isfinite(f0) and f0 > 0 else math.nan
 
     @abc.abstractmethod
     def check_records(self, train: Sequence, holdout: Sequence) -> None:

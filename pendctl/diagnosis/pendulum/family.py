@@ -94,6 +94,7 @@ from ..sparse import suggest_terms
 from .candidates import _EXTRA, _SHARED_BASE, AMPLITUDE_BANDS_RAD, PENDULUM_CANDIDATES, RATE
 from .decay import _cycles, decay_envelope
 from .dynamics import _hermite_delay, _steps_per_sample, period_law
+from .release import MIN_TURNING_POINTS, free_swing_start, swing_period_s
 from .records import _dt, _equilibrium, _local_amplitude, _name, _rate_column, turning_points
 
 __all__ = ["PendulumFamily", "PendulumNumerics"]
@@ -210,13 +211,26 @@ class PendulumFamily(ModelFamily):
         self.steps_per_sample = steps_per_sample
 
     # ------------------------------------------------------------------ records
+    def _memo(self, kind, records, compute):
+        """``compute(records)`` once per set of record objects (every fit problem of a
+        diagnosis asks again; the records are held so that their ids stay unique)."""
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (kind, *map(id, records))
+        if key not in cache:
+            if len(cache) > 256:
+                cache.clear()
+            cache[key] = (list(records), compute(records))
+        return cache[key][1]
+
     def numerics(self, records: Sequence[FlightData]) -> PendulumNumerics:
         """The numerical settings (outputs, Coulomb smoothing, step) for these records.
 
         The engine passes the training and holdout records together (``context`` of
         :meth:`problem`), so both sides are simulated by the same model.
         """
-        records = list(records)
+        return self._memo("numerics", list(records), self._numerics)
+
+    def _numerics(self, records) -> PendulumNumerics:
         self._check_record_types(records)
         dts = [_dt(r) for r in records]
         if max(dts) - min(dts) > 1e-6 * min(dts):
@@ -265,23 +279,54 @@ class PendulumFamily(ModelFamily):
             if np.max(np.abs(steps - np.median(steps))) > 1e-4 * np.median(steps):
                 raise ValueError(f"{_name(r)}: non-uniform time step; resample first")
 
+    def prepare_records(self, train, holdout):
+        """Each record from where its swing is free (:func:`~.release.free_swing_start`):
+        a record held at its release angle, or braked or pushed by the hand during its
+        first half swing, is fitted from its first turning point, with a note."""
+        notes, sides = [], []
+        for side in (train, holdout):
+            kept = []
+            for r in side:
+                fs = free_swing_start(r)
+                if fs.index > 0:
+                    t0 = float(r.time_s[fs.index])
+                    notes.append(
+                        f"{_name(r)}: the record before its turning point at "
+                        f"{fs.turning_point_s - float(r.time_s[0]):.3g} s is no free swing (up "
+                        f"to {fs.deviation_rad:.3g} rad from the free run back from there, "
+                        f"tolerance {fs.tolerance_rad:.3g} rad; held or guided at the "
+                        f"release): fitted from {t0:g} s"
+                    )
+                    r = r.window(t0, None, min_periods=0)
+                kept.append(r)
+            sides.append(kept)
+        return sides[0], sides[1], notes
+
+    def swing_period_s(self, record):
+        """The swing's own period at its start, from its turning points."""
+        return swing_period_s(record)
+
     def check_records(self, train, holdout):
+        """Each record must hold :data:`~.release.MIN_TURNING_POINTS` turning points of
+        free swing (about 1.5 periods); the refusal says what the record would need."""
         records = list(train) + list(holdout)
         self._check_record_types(records)
-        for r in holdout:
-            est = oscillation_periods(r.time_s, r.theta_rad)
-            if not est.n_periods >= 3.0:
-                raise ValueError(
-                    f"{_name(r)}: holdout holds {est.n_periods:.1f} oscillation periods; "
-                    "at least 3 are needed to score it"
-                )
-        for r in train:
-            est = oscillation_periods(r.time_s, r.theta_rad)
-            if not est.n_periods >= 1.0:
-                raise ValueError(
-                    f"{_name(r)}: training record holds {est.n_periods:.1f} oscillation "
-                    "periods; at least 1 is needed"
-                )
+        for r in records:
+            tp_t, _ = turning_points(r.time_s, r.theta_rad)
+            if tp_t.size >= MIN_TURNING_POINTS:
+                continue
+            period = swing_period_s(r)
+            need = (
+                f"; at its period of about {period:.3g} s, a swing released from rest "
+                f"reaches them after {0.5 * (MIN_TURNING_POINTS + 1) * period:.3g} s"
+                if math.isfinite(period)
+                else ""
+            )
+            raise ValueError(
+                f"{_name(r)}: needs at least {MIN_TURNING_POINTS} turning points of free "
+                f"swing (one full cycle between the outer ones) to be diagnosed; this one "
+                f"has {tp_t.size} in {r.duration_s:.3g} s{need}"
+            )
         self.numerics(records)  # one sampling interval, the outputs available
 
     def require_columns(self, effects, records, explicit: bool):
@@ -400,7 +445,7 @@ class PendulumFamily(ModelFamily):
     def _parameter_layout(self, records, setups, extra, fixed, num):
         """Names, start values and bounds of the free parameters (shared first, then each
         record's initial state), the number of shared ones and each record's columns."""
-        omega_start, c_start = self._start_values(records)
+        omega_start, c_start = self._memo("start", records, self._start_values)
         if fixed is not None:
             omega_ref = float(fixed["omega0_rad_s"])
         else:
