@@ -9,7 +9,8 @@ from scipy.integrate import solve_ivp
 
 from pendctl.diagnosis import diagnose
 from pendctl.diagnosis.evidence import local_amplitude, outside_structure
-from pendctl.flightdata import FlightData
+from pendctl.diagnosis.pendulum import simulate_pendulum
+from pendctl.flightdata import FlightData, FlightDataWarning, read_flight
 
 OMEGA0, C_VISCOUS, DT = 7.0, 0.04, 0.01
 
@@ -122,3 +123,46 @@ def test_rows_not_matching_the_record_never_count_as_outside():
     res = np.random.default_rng(1).standard_normal((n - 100, 1))
     out = outside_structure([rec], _oscillation, res, [slice(0, n - 100)], res, [0.8, 1.2])
     assert out["fraction_outside"] == 0.0 and not out["significant"]
+
+
+def _jittered_csv(path, theta0, duration_s, seed, mu):
+    """A cart-pendulum style free decay: cubic stiffening, viscous and dry friction,
+    logged at 50-52 ms steps (angle only, noise 1e-3 rad), written as a flight-data CSV.
+    Made with the laboratory-pendulum model (the one integrator) on a 1-ms grid and
+    interpolated to the stamps (error 2e-6 rad)."""
+    fine = np.arange(0.0, duration_s + 0.2, 0.001)
+    theta, _ = simulate_pendulum(fine, theta0, 0.0, 4.0, 0.03, mu_rad_s2=mu,
+                                 k3_per_rad2_s2=0.3, coulomb_eps_rad_s=1e-3)  # fmt: skip
+    rng = np.random.default_rng(seed)
+    steps = rng.uniform(0.050, 0.052, int(duration_s / 0.051))
+    stamps = np.concatenate([[0.0], np.cumsum(steps)])
+    values = np.interp(stamps, fine, theta) + rng.normal(0.0, 1e-3, stamps.size)
+    path.write_text("time_s,theta_rad\n" + "".join(f"{a:.4f},{float(b)!r}\n"
+                    for a, b in zip(stamps, values, strict=True)))  # fmt: skip
+    with pytest.warns(FlightDataWarning, match="clock jitter: steps 0.05-0.052 s"):
+        return read_flight(path, kind="pendulum")
+
+
+@pytest.mark.slow
+def test_jittered_cart_pendulum_holdout_below_the_training_amplitudes(tmp_path):
+    """Training swing released at 1.2 rad, holdout at 0.1 rad, both on jittered clocks
+    (resampled with a warning). The stiffening k3 = 0.3 rad^-2 s^-2 (3.5 % of the
+    restoring torque at 1.2 rad) is named from the training swing. Dry friction of
+    0.005 rad/s^2 costs 4 mu / omega0^2 = 1.2e-3 rad per cycle: 4 % of the viscous loss at
+    1.2 rad, hidden there, but 40 % of it at 0.1 rad, where the holdout then decays faster
+    than the model trained on large swings. (Without the friction the same records give
+    a power ratio of 1.3, p = 0.06: not flagged.)"""
+    train = _jittered_csv(tmp_path / "train.csv", 1.2, 12.0, 1, 0.005)
+    holdout = _jittered_csv(tmp_path / "holdout.csv", 0.1, 12.0, 2, 0.005)
+    result = diagnose(
+        train, holdout, model="pendulum", effects=["cubic_stiffness", "coulomb_friction"]
+    )
+    assert result.verdict["effect"] == "cubic_stiffness"
+    # 5 %: noise, and the linear resampling of the jittered clock.
+    assert result.ranking[0].parameters["k3_per_rad2_s2"] == pytest.approx(0.3, rel=0.05)
+    assert not any(c.supported for c in result.ranking if c.effect == "coulomb_friction")
+    out = result.envelope["holdout_outside"]
+    assert out["fraction_outside"] == 1.0 and out["reference"] == "training"
+    assert out["significant"] and out["p_value"] < 1e-6 and out["power_ratio"] > 2.0
+    assert result.verdict["outside_training_envelope"]
+    assert any("outside the training envelope" in n for n in result.notes)

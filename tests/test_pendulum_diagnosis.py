@@ -152,7 +152,7 @@ def test_decay_envelope_reproduces_readme_band_table(pieces, published):
 
 @pytest.fixture(scope="module")
 def multiarm(pieces):
-    return diagnose(pieces[:4], pieces[4:], model="pendulum")
+    return diagnose(pieces[:4], pieces[4:], model="pendulum", cross_validation=False)
 
 
 @pytest.mark.slow
@@ -286,7 +286,7 @@ def test_synthetic_records_name_the_added_effect(effect):
     kw = {key: value} if key else {}
     train = [_truth(a, 8.0, i, **kw) for i, a in enumerate((1.3, 0.9, 0.5))]
     holdout = [_truth(a, 8.0, 10 + i, **kw) for i, a in enumerate((1.1, 0.4))]
-    result = diagnose(train, holdout, model="pendulum")
+    result = diagnose(train, holdout, model="pendulum", cross_validation=False)
     assert result.verdict["effect"] == effect
     if effect == "none":
         assert not any(c.supported for c in result.ranking)

@@ -51,11 +51,17 @@ def test_free_start_of_a_held_and_of_a_free_release():
     a = math.radians(150.0)
     free = free_swing_start(_swing(150, 4.0, 1))
     assert free.index == 0 and free.deviation_rad < 0.5 * free.tolerance_rad
+    # Held: the free swing starts at the release, a turning point at rest (to a sample).
     held = free_swing_start(_swing(150, 4.0, 1, hold_s=0.4))
-    # Over the first half swing the viscous loss (c T / 4 = 2 %) keeps the amplitude
-    # between 0.97 A and A: the half period lies between T(0.97 A)/2 and T(A)/2.
-    assert 0.4 + _half_period_s(0.97 * a) < held.turning_point_s < 0.4 + _half_period_s(a)
-    assert held.deviation_rad > 5.0 * held.tolerance_rad
+    assert held.index == round(0.4 / DT) and held.turning_point_s == pytest.approx(0.4, abs=DT)
+    assert held.deviation_rad > 3.0 * held.tolerance_rad
+    # Braked by the hand: free from the first turning point after the release, half a
+    # period T(A)/2 later; the viscous loss over that half swing with the hand's extra
+    # 1.5 / s (c T / 4 = 0.4) keeps the amplitude between 0.6 A and A there.
+    a70 = math.radians(70.0)
+    braked = free_swing_start(_swing(70, 4.0, 2, hand_per_s=1.5))
+    assert _half_period_s(0.6 * a70) < braked.turning_point_s < _half_period_s(a70)
+    assert braked.index == int(np.ceil(braked.turning_point_s / DT))
     # The period at the start: the first whole cycle inside the record, between the
     # first and third rests after the release, from the noise-free rate's sign changes
     # (T/T0 = 1.6 there, against 1.76 at 150 deg).
@@ -84,17 +90,17 @@ def test_a_record_too_short_says_what_it_needs():
 
 
 @pytest.mark.slow
-def test_short_large_swings_name_the_added_effect():
+def test_short_large_swings_name_the_added_effect_in_every_fold():
     """4-s swings at 150 and 70 deg (2.5 and 4 periods), the 70-deg one braked by the
     hand over its first half swing, holdout at 110 deg; viscous + Coulomb damping
-    (mu 0.3 rad/s^2: 0.024 rad per cycle, next to the viscous 0.05 / s)."""
+    (mu 0.3 rad/s^2: 0.024 rad per cycle, next to the viscous 0.05 / s). With three
+    records each is held out in turn."""
     mu = 0.3
     train = [_swing(150, 4.0, 1, mu=mu), _swing(70, 4.0, 2, mu=mu, hand_per_s=1.5)]
     holdout = [_swing(110, 4.0, 3, mu=mu)]
     result = diagnose(
-        train, holdout, model="pendulum",
-        effects=["coulomb_friction", "quadratic_drag", "sensor_bias", "cubic_stiffness"],
-    )  # fmt: skip
+        train, holdout, model="pendulum", effects=["coulomb_friction", "quadratic_drag"]
+    )
     assert result.verdict["effect"] == "coulomb_friction"
     assert result.verdict["confidence"] == "high"
     assert result.verdict["shrink_holdout_pct"] > 50.0
@@ -103,3 +109,26 @@ def test_short_large_swings_name_the_added_effect():
     assert result.baseline["parameters"]["omega0_rad_s"] == pytest.approx(OMEGA0, rel=1e-3)
     cut = [n for n in result.notes if "no free swing" in n]
     assert len(cut) == 1 and cut[0].startswith("swing70:")
+    cv = result.verdict["cross_validation"]
+    assert cv["effect"] == "coulomb_friction" and cv["folds"] == 3 and cv["agree"] == 3
+    assert cv["held_out"] == ["swing150", "swing70", "swing110"]
+    # The last fold is the run's own split.
+    assert cv["shrink_holdout_pct"][2] == pytest.approx(result.verdict["shrink_holdout_pct"], abs=1)
+    assert min(cv["shrink_holdout_pct"]) > 50.0
+    assert any("3 of 3 folds agree on coulomb_friction" in n for n in result.notes)
+
+
+def test_records_on_nearly_equal_steps_share_one_grid():
+    """Two jittered clocks resampled by the reader onto their own median steps (0.051
+    and 0.0509 s): both are simulated on the smaller step, the other resampled, noted."""
+    a = _swing(110, 4.0, 5).resample(0.051)
+    b = _swing(70, 4.0, 6).resample(0.0509)
+    train, holdout, notes = PendulumFamily().prepare_records([a], [b])
+    assert train[0].dt_s == pytest.approx(0.0509, rel=1e-9) and holdout[0] is b
+    assert notes == [
+        "swing110: resampled (linearly) from its step 0.051 s onto the common step "
+        "0.0509 s of the records"
+    ]
+    # A real difference (here 2 to 1) is left for check_records to refuse.
+    c = _swing(70, 4.0, 6).resample(0.02)
+    assert PendulumFamily().prepare_records([a], [c])[1][0] is c

@@ -80,6 +80,7 @@ import numpy as np
 
 from ..core.oscillation import dominant_frequency_fft
 from ..identification.output_error import OutputErrorResult
+from .crossval import cross_validation_note, leave_one_record_out
 from .evidence import (
     channel_effective_sizes,
     channel_gaps,
@@ -93,7 +94,6 @@ from .evidence import (
     spectral_lines,
     swing_share,
 )
-from .crossval import cross_validation_note, leave_one_record_out
 from .family import FitProblem, ModelFamily
 from .results import CandidateResult, DiagnosisResult
 

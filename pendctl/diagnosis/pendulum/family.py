@@ -94,8 +94,8 @@ from ..sparse import suggest_terms
 from .candidates import _EXTRA, _SHARED_BASE, AMPLITUDE_BANDS_RAD, PENDULUM_CANDIDATES, RATE
 from .decay import _cycles, decay_envelope
 from .dynamics import _hermite_delay, _steps_per_sample, period_law
-from .release import MIN_TURNING_POINTS, free_swing_start, swing_period_s
 from .records import _dt, _equilibrium, _local_amplitude, _name, _rate_column, turning_points
+from .release import MIN_TURNING_POINTS, free_swing_start, swing_period_s
 
 __all__ = ["PendulumFamily", "PendulumNumerics"]
 
@@ -282,7 +282,8 @@ class PendulumFamily(ModelFamily):
     def prepare_records(self, train, holdout):
         """Each record from where its swing is free (:func:`~.release.free_swing_start`):
         a record held at its release angle, or braked or pushed by the hand during its
-        first half swing, is fitted from its first turning point, with a note."""
+        first half swing, is fitted from its first turning point, with a note. Records
+        whose steps differ by less than 10 % are resampled onto the smallest step."""
         notes, sides = [], []
         for side in (train, holdout):
             kept = []
@@ -300,7 +301,28 @@ class PendulumFamily(ModelFamily):
                     r = r.window(t0, None, min_periods=0)
                 kept.append(r)
             sides.append(kept)
-        return sides[0], sides[1], notes
+        return (*self._common_step(sides[0], sides[1], notes), notes)
+
+    @staticmethod
+    def _common_step(train, holdout, notes, rtol=0.1):
+        """Records whose steps differ by less than ``rtol`` (jittered clocks resampled
+        by the reader onto their own median steps) are resampled onto the smallest step:
+        one simulation grid serves every record of a diagnosis."""
+        dts = [_dt(r) for r in train + holdout]
+        lo, hi = min(dts), max(dts)
+        if hi - lo <= 1e-6 * lo or hi > (1.0 + rtol) * lo:
+            return train, holdout  # one step already, or a real difference: refused later
+
+        def common(r):
+            if _dt(r) - lo <= 1e-6 * lo:
+                return r
+            notes.append(
+                f"{_name(r)}: resampled (linearly) from its step {_dt(r):.6g} s onto the "
+                f"common step {lo:.6g} s of the records"
+            )
+            return r.resample(lo)
+
+        return [common(r) for r in train], [common(r) for r in holdout]
 
     def swing_period_s(self, record):
         """The swing's own period at its start, from its turning points."""

@@ -90,25 +90,28 @@ def _run_from_turning_point(tau_s, theta_tp, omega0, c, dt):
 
 
 def _refine(t, theta, tp_t, tp_x, equilibrium, omega0, c):
-    """omega0, c and the turning-point angle fitted to the free swing after the first
-    turning point (up to two cycles): the period law over a cycle whose amplitude falls
-    is biased where the period depends steeply on the amplitude (large swings), and at
-    a peak rate of 2 omega0 sin(A/2) a timing error of a few milliseconds is a few
-    hundredths of a radian."""
+    """omega0, c, the turning point's angle and its time fitted to the free swing after
+    the first turning point (up to two cycles). The period law over a cycle whose
+    amplitude falls is biased where the period depends steeply on the amplitude (large
+    swings), and a turning point's time from a parabola through a few noisy samples is
+    off by milliseconds; at a peak rate of 2 omega0 sin(A/2) either is a few hundredths
+    of a radian."""
+    period = 2.0 * math.pi / omega0
+    shift = 0.1 * period
     end = tp_t[min(4, tp_t.size - 1)]
-    m = (t >= tp_t[0]) & (t <= end)
+    m = (t >= tp_t[0] + shift) & (t <= end)
+    x0 = np.array([omega0, c, float(tp_x[0]) - equilibrium, 0.0])
     if np.sum(m) < 8:
-        return omega0, c, float(tp_x[0]) - equilibrium
-    tau, data, dt = t[m] - tp_t[0], theta[m] - equilibrium, float(t[1] - t[0])
+        return x0
+    data, dt = theta[m] - equilibrium, float(t[1] - t[0])
 
     def residual(p):
-        return _run_from_turning_point(tau, p[2], p[0], p[1], dt) - data
+        return _run_from_turning_point(t[m] - tp_t[0] - p[3], p[2], p[0], p[1], dt) - data
 
-    x0 = np.array([omega0, c, float(tp_x[0]) - equilibrium])
-    lo = [0.5 * omega0, 0.0, x0[2] - 0.1 * abs(x0[2]) - 1e-3]
-    hi = [2.0 * omega0, max(2.0 * omega0, 1.0), x0[2] + 0.1 * abs(x0[2]) + 1e-3]
+    lo = [0.5 * omega0, 0.0, x0[2] - 0.1 * abs(x0[2]) - 1e-3, -shift]
+    hi = [2.0 * omega0, max(2.0 * omega0, 1.0), x0[2] + 0.1 * abs(x0[2]) + 1e-3, shift]
     fit = least_squares(residual, np.clip(x0, lo, hi), bounds=(lo, hi), x_scale="jac")
-    return float(fit.x[0]), float(fit.x[1]), float(fit.x[2])
+    return fit.x
 
 
 def swing_period_s(record) -> float:
@@ -139,9 +142,7 @@ def swing_period_s(record) -> float:
     return math.nan
 
 
-def free_swing_start(
-    record, *, tolerance_fraction: float = 0.03, max_checks: int = 4
-) -> FreeStart:
+def free_swing_start(record, *, tolerance_fraction: float = 0.03, max_checks: int = 4) -> FreeStart:
     """First sample of a record's free swing (module notes).
 
     Parameters
@@ -203,12 +204,15 @@ def _check_free(t, theta, tolerance_fraction) -> FreeStart:
     omega0, c = _free_parameters(tp_t, tp_x, eq)
     amplitude = abs(float(tp_x[0]) - eq)
     tol = max(5.0 * _noise_rad(theta), tolerance_fraction * amplitude)
-    before = np.flatnonzero(t < tp_t[0])
-    if before.size == 0 or not (math.isfinite(omega0) and omega0 > 0):
+    if not (math.isfinite(omega0) and omega0 > 0) or not np.any(t < tp_t[0]):
         return FreeStart(0, float(tp_t[0]), math.nan, tol)
-    omega0, c, theta_tp = _refine(t, theta, tp_t, tp_x, eq, omega0, c)
+    omega0, c, theta_tp, shift = _refine(t, theta, tp_t, tp_x, eq, omega0, c)
+    t_tp = float(tp_t[0] + shift)
+    before = np.flatnonzero(t < t_tp)
+    if before.size == 0:
+        return FreeStart(0, t_tp, math.nan, tol)
     dt = float((t[-1] - t[0]) / (t.size - 1))
-    model = eq + _run_from_turning_point(tp_t[0] - t[before], theta_tp, omega0, -c, dt)
+    model = eq + _run_from_turning_point(t_tp - t[before], theta_tp, omega0, -c, dt)
     deviation = float(np.max(np.abs(theta[before] - model)))
-    index = 0 if deviation <= tol else int(np.searchsorted(t, tp_t[0]))
-    return FreeStart(index, float(tp_t[0]), deviation, tol)
+    index = 0 if deviation <= tol else int(np.searchsorted(t, t_tp))
+    return FreeStart(index, t_tp, deviation, tol)
