@@ -8,7 +8,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pendctl.diagnosis import diagnose
-from pendctl.diagnosis.evidence import local_amplitude, outside_structure
+from pendctl.diagnosis.evidence import (
+    local_amplitude,
+    outside_axes,
+    outside_axes_notes,
+    outside_structure,
+)
 from pendctl.diagnosis.pendulum import simulate_pendulum
 from pendctl.flightdata import FlightData, FlightDataWarning, read_flight
 
@@ -166,3 +171,35 @@ def test_jittered_cart_pendulum_holdout_below_the_training_amplitudes(tmp_path):
     assert out["significant"] and out["p_value"] < 1e-6 and out["power_ratio"] > 2.0
     assert result.verdict["outside_training_envelope"]
     assert any("outside the training envelope" in n for n in result.notes)
+
+
+@pytest.mark.parametrize(("outside_gain", "flagged"), [(1.0, False), (1.6, True)])
+def test_outside_axes_altitude_and_density(outside_gain, flagged):
+    """Training at 8000-10000 ft and densities 0.0018-0.0020 slug/ft^3; a holdout record
+    inside both (9000 ft, 0.0019) and one outside both (2900-3000 ft, 0.0022), whose white
+    residual is the same or 1.6 times larger."""
+    n = 2000
+    t = np.arange(n) * 0.1
+    inside = FlightData(time_s=t, theta_rad=np.sin(t), altitude_ft=np.full(n, 9000.0),
+                        rho_slug_ft3=0.0019, name="in")  # fmt: skip
+    outside = FlightData(time_s=t, theta_rad=np.sin(t), altitude_ft=3000.0 - 0.5 * t,
+                         rho_slug_ft3=0.0022, name="out")  # fmt: skip
+    res = np.random.default_rng(5).standard_normal((2 * n, 2))
+    res[n:] *= outside_gain
+    train_env = {"altitude_ft": [8000.0, 10000.0], "rho_slug_ft3": [0.0018, 0.0020]}
+    found = outside_axes([inside, outside], res, [slice(0, n), slice(n, 2 * n)], res[:n],
+                         train_env)  # fmt: skip
+    alt, rho = found["altitude_ft"], found["rho_slug_ft3"]
+    for out in (alt, rho):
+        assert out["fraction_outside"] == 0.5 and out["reference"] == "holdout_inside"
+        assert out["significant"] is flagged
+        if flagged:
+            assert out["power_ratio"] == pytest.approx(1.6**2, rel=0.1)
+    assert alt["altitude_ft"] == pytest.approx([3000.0 - 0.05 * (n - 1), 3000.0])
+    assert rho["rho_slug_ft3"] == pytest.approx([0.0022, 0.0022])
+    notes = outside_axes_notes({"train": train_env, "holdout_outside_altitude_ft": alt,
+                                "holdout_outside_rho_slug_ft3": rho})  # fmt: skip
+    assert len(notes) == (2 if flagged else 0)
+    # Without the column or sidecar value on the holdout, the axis is not tested.
+    bare = FlightData(time_s=t, theta_rad=np.sin(t), name="bare")
+    assert outside_axes([bare], res[:n], [slice(0, n)], res[:n], train_env) == {}

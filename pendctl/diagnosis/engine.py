@@ -89,6 +89,8 @@ from .evidence import (
     holdout_score,
     localise,
     log_mse,
+    outside_axes,
+    outside_axes_notes,
     outside_structure,
     records_envelope,
     spectral_lines,
@@ -224,7 +226,10 @@ class GapDiagnosis:
         ranking = self._rank(train, holdout, base, context)
         verdict, notes = self._verdict(ranking, base, loc, train)
         env = self._envelope(train, holdout, base, ranking, verdict)
-        verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
+        axes = [k for k in ("", "_altitude_ft", "_rho_slug_ft3")
+                if env.get(f"holdout_outside{k}", {}).get("significant")]  # fmt: skip
+        verdict["outside_training_envelope"] = bool(axes)
+        verdict["outside_training_envelope_axes"] = [k[1:] or "amplitude_rad" for k in axes]
         notes.extend(self._envelope_notes(env))
         if self.cross_validation:
             cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context)
@@ -548,6 +553,10 @@ class GapDiagnosis:
             env["train"]["amplitude_rad"], alpha=self.alpha,
         )  # fmt: skip
         env["holdout_outside"] = out or {"significant": False}
+        for key, found in outside_axes(
+            holdout, res, base.hold_prob.slices, res_train, env["train"], alpha=self.alpha
+        ).items():
+            env[f"holdout_outside_{key}"] = found
         return env
 
     @staticmethod
@@ -576,7 +585,7 @@ class GapDiagnosis:
                     f"holdout altitudes {b0:.0f}-{b1:.0f} ft reach outside the training "
                     f"range {a0:.0f}-{a1:.0f} ft"
                 )
-        return notes
+        return notes + outside_axes_notes(env)
 
     # ---------------------------------------------------------------- verdict
     def _verdict(self, ranking, base: _Baseline, loc, train):

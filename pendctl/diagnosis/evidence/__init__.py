@@ -2,7 +2,13 @@
 (:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
 spectral lines (:mod:`.lines`) and the training envelope (:mod:`.envelope`)."""
 
-from .envelope import local_amplitude, outside_structure, records_envelope
+from .envelope import (
+    local_amplitude,
+    outside_axes,
+    outside_axes_notes,
+    outside_structure,
+    records_envelope,
+)
 from .lines import spectral_lines, swing_share
 from .localisation import localise
 from .measures import (
@@ -29,4 +35,6 @@ __all__ = [
     "records_envelope",
     "local_amplitude",
     "outside_structure",
+    "outside_axes",
+    "outside_axes_notes",
 ]

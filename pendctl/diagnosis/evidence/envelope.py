@@ -7,7 +7,9 @@ only near rest, a stiffening spring only at large angles); a verdict scored on a
 holdout outside the training envelope tests an extrapolation. :func:`records_envelope`
 states the ranges; :func:`outside_structure` flags a holdout residual that is
 significantly larger in the part of the holdout that lies outside the training
-amplitudes than where the model was trained.
+amplitudes than where the model was trained, and :func:`outside_axes` does the same
+for the training altitudes and densities (a density error shows only at the densities
+flown).
 """
 
 from __future__ import annotations
@@ -20,7 +22,13 @@ from scipy.stats import f as f_dist
 from ...core.oscillation import turning_points
 from .measures import effective_sample_size
 
-__all__ = ["local_amplitude", "records_envelope", "outside_structure"]
+__all__ = [
+    "local_amplitude",
+    "records_envelope",
+    "outside_structure",
+    "outside_axes",
+    "outside_axes_notes",
+]
 
 
 def local_amplitude(time_s, angle) -> np.ndarray:
@@ -148,15 +156,22 @@ def outside_structure(
             mask, a = np.zeros(sl.stop - sl.start, dtype=bool), np.zeros(sl.stop - sl.start)
         masks.append(mask)
         amps.append(a[mask])
+    return _outside_test(masks, amps, residuals, train_residuals, "amplitude_rad", alpha,
+                         materiality)  # fmt: skip
+
+
+def _outside_test(masks, values, residuals, train_residuals, key, alpha, materiality):
+    """The F test of :func:`outside_structure` on given outside masks (one per record)
+    and the coordinate values of the outside samples."""
     out = np.concatenate(masks)
     r = np.asarray(residuals, dtype=float)
     n_out = int(np.sum(out))
-    result = {"fraction_outside": float(n_out / out.size), "amplitude_rad": None,
+    result = {"fraction_outside": float(n_out / out.size), key: None,
               "reference": None, "power_ratio": None, "p_value": None,
               "significant": False}  # fmt: skip
     if n_out < 10:
         return result
-    result["amplitude_rad"] = _range(np.concatenate(amps))
+    result[key] = _range(np.concatenate(values))
     inside = out.size - n_out
     if inside >= max(0.1 * out.size, 50):
         ref, result["reference"] = r[~out], "holdout_inside"
@@ -174,3 +189,80 @@ def outside_structure(
     result["p_value"] = p
     result["significant"] = bool(p < alpha and max(ratios) > materiality)
     return result
+
+
+#: The axes besides the amplitude that :func:`outside_axes` tests: envelope key, the
+#: record attribute (a column, or a sidecar constant) and the result's range key.
+AXES = (("altitude_ft", "altitude_ft"), ("rho_slug_ft3", "rho_slug_ft3"))
+
+
+def outside_axes(
+    holdout, residuals, slices, train_residuals, train_envelope, *, alpha=0.01,
+    materiality=1.25, margin=0.1,
+) -> dict:  # fmt: skip
+    """Whether the holdout residual is larger where the holdout leaves the training
+    altitudes or densities: :func:`outside_structure` on these axes.
+
+    A holdout sample counts as outside when its altitude (the ``altitude_ft`` column) or
+    its record's density (sidecar ``rho_slug_ft3``) lies beyond the training range by
+    more than ``margin`` of the range's width, or of 1 % of its middle when the training
+    records share one value (a density error shows only at the densities flown).
+
+    Parameters
+    ----------
+    holdout : sequence of FlightData
+    residuals, slices, train_residuals, alpha, materiality :
+        As in :func:`outside_structure`.
+    train_envelope : dict
+        :func:`records_envelope` of the training records.
+    margin : float
+
+    Returns
+    -------
+    dict
+        ``{"altitude_ft": ..., "rho_slug_ft3": ...}``, each the result of
+        :func:`outside_structure` (its range key named after the axis), for the axes
+        that both sides have.
+    """
+    found = {}
+    for key, attr in AXES:
+        rng = train_envelope.get(key)
+        per_record = [getattr(r, attr, None) for r in holdout]
+        if rng is None or any(v is None for v in per_record):
+            continue
+        lo, hi = rng
+        pad = margin * (hi - lo) if hi > lo else 0.01 * abs(0.5 * (lo + hi))
+        masks, values = [], []
+        for v, sl in zip(per_record, slices, strict=True):
+            n = sl.stop - sl.start
+            v = np.broadcast_to(np.asarray(v, dtype=float), np.shape(v) or (n,))
+            if v.size != n:  # rows not placed on the record's samples: none outside
+                v = np.full(n, 0.5 * (lo + hi))
+            mask = (v < lo - pad) | (v > hi + pad)
+            masks.append(mask)
+            values.append(v[mask])
+        found[key] = _outside_test(masks, values, residuals, train_residuals, key, alpha,
+                                   materiality)  # fmt: skip
+    return found
+
+
+def outside_axes_notes(envelope: dict) -> list:
+    """Notes on the axes of :func:`outside_axes` where the holdout residual is larger
+    outside the training range (``envelope`` as the diagnosis result states it)."""
+    units = {
+        "altitude_ft": ("altitudes", "ft", ".0f"),
+        "rho_slug_ft3": ("densities", "slug/ft^3", ".4g"),
+    }
+    notes = []
+    for key, (what, unit, fmt) in units.items():
+        out = envelope.get(f"holdout_outside_{key}") or {}
+        if not out.get("significant"):
+            continue
+        (a, b), (lo, hi) = out[key], envelope["train"][key]
+        notes.append(
+            f"the holdout residual at {what} {a:{fmt}}-{b:{fmt}} {unit}, outside the "
+            f"training range {lo:{fmt}}-{hi:{fmt}} {unit}, is {out['power_ratio']:.1f} "
+            f"times larger than the reference (p = {out['p_value']:.3g}): the verdict holds "
+            f"for the training {what} only"
+        )
+    return notes
