@@ -86,7 +86,7 @@ def read_flight(
     *,
     plane_azimuth_deg: float | None = None,
     resample_dt_s: float | None = None,
-    min_periods: float = 3.0,
+    min_periods: float | None = None,
     kind: str = "parachute",
     check_plausibility: bool = True,
 ) -> FlightData:
@@ -104,9 +104,12 @@ def read_flight(
         sorting reversed and merging duplicated stamps. Without it a record with a gap,
         a misplaced, duplicated or reversed stamp is rejected; a jittered clock is
         resampled onto its median step with a :class:`FlightDataWarning`.
-    min_periods : float
+    min_periods : float, optional
         Least number of oscillation periods of theta
         (:func:`~pendctl.core.oscillation.oscillation_periods`); 0 disables the check.
+        Default 3 for a parachute record and 0 for a laboratory-pendulum record, whose
+        diagnosis counts the turning points of free swing itself and says what a short
+        record would need (docs/pendulum_diagnosis.md).
     kind : {"parachute", "pendulum"}
         ``"parachute"`` requires the velocity and wind channels; ``"pendulum"`` (the
         laboratory-pendulum records) only ``time_s`` and ``theta_rad``, reading the
@@ -140,6 +143,8 @@ def read_flight(
     """
     path = Path(path)
     label = str(path)
+    if min_periods is None:
+        min_periods = 0.0 if kind == "pendulum" else 3.0
     _check_options(kind, min_periods)
     if resample_dt_s is not None:
         resample_dt_s = require_positive_finite(f"{label}: resample dt_s", resample_dt_s)

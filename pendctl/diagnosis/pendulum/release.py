@@ -91,14 +91,14 @@ def _run_from_turning_point(tau_s, theta_tp, omega0, c, dt):
 
 def _refine(t, theta, tp_t, tp_x, equilibrium, omega0, c):
     """omega0, c, the turning point's angle and its time fitted to the free swing after
-    the first turning point (up to two cycles). The period law over a cycle whose
+    the first turning point (one cycle). The period law over a cycle whose
     amplitude falls is biased where the period depends steeply on the amplitude (large
     swings), and a turning point's time from a parabola through a few noisy samples is
     off by milliseconds; at a peak rate of 2 omega0 sin(A/2) either is a few hundredths
     of a radian."""
     period = 2.0 * math.pi / omega0
     shift = 0.1 * period
-    end = tp_t[min(4, tp_t.size - 1)]
+    end = tp_t[min(2, tp_t.size - 1)]
     m = (t >= tp_t[0] + shift) & (t <= end)
     x0 = np.array([omega0, c, float(tp_x[0]) - equilibrium, 0.0])
     if np.sum(m) < 8:
@@ -110,7 +110,9 @@ def _refine(t, theta, tp_t, tp_x, equilibrium, omega0, c):
 
     lo = [0.5 * omega0, 0.0, x0[2] - 0.1 * abs(x0[2]) - 1e-3, -shift]
     hi = [2.0 * omega0, max(2.0 * omega0, 1.0), x0[2] + 0.1 * abs(x0[2]) + 1e-3, shift]
-    fit = least_squares(residual, np.clip(x0, lo, hi), bounds=(lo, hi), x_scale="jac")
+    fit = least_squares(
+        residual, np.clip(x0, lo, hi), bounds=(lo, hi), x_scale="jac", ftol=1e-6, xtol=1e-6
+    )
     return fit.x
 
 
