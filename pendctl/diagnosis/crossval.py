@@ -67,7 +67,8 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
     -------
     dict or None
         None with fewer than :data:`MIN_RECORDS` records or no candidate; else
-        ``effect`` (the candidate cross-validated), ``folds``, ``agree``, and per fold
+        ``verdict`` (the run's), ``effect`` (the candidate cross-validated), ``folds``,
+        ``agree``, and per fold
         ``held_out`` (record names), ``supported``, ``shrink_holdout_pct``,
         ``gap_before`` and ``gap_after`` (the held-out record's gap without and with the
         candidate; None for a fold whose fit failed, which does not agree).
@@ -84,7 +85,8 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
     per_record = _per_record(base.prob.names, base.res.parameters)
     held = _per_record(base.hold_prob.names, base.hold_res.parameters)
     per_record.update({len(train) + i: v for i, v in held.items()})
-    out = {"effect": effect, "folds": len(records), "agree": 0, "held_out": [],
+    out = {"verdict": verdict["effect"], "effect": effect, "folds": len(records), "agree": 0,
+           "held_out": [],
            "supported": [], "shrink_holdout_pct": [], "gap_before": [],
            "gap_after": []}  # fmt: skip
     for k, record in enumerate(records):
@@ -115,7 +117,11 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
 def cross_validation_note(cv: dict) -> str:
     """One line on the folds of :func:`leave_one_record_out`."""
     shrink = ", ".join("-" if s is None else f"{s:.0f} %" for s in cv["shrink_holdout_pct"])
-    return (
-        f"leave-one-record-out: {cv['agree']} of {cv['folds']} folds agree on "
-        f"{cv['effect']} (holdout shrinkage per fold: {shrink})"
-    )
+    if cv["verdict"] in ("none", "unexplained"):
+        what = (
+            f"with the verdict {cv['verdict']} ({cv['effect']}, the best candidate, is "
+            f"supported in {sum(cv['supported'])}; holdout shrinkage per fold: {shrink})"
+        )
+    else:
+        what = f"on {cv['effect']} (holdout shrinkage per fold: {shrink})"
+    return f"leave-one-record-out: {cv['agree']} of {cv['folds']} folds agree {what}"
