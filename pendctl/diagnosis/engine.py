@@ -25,7 +25,11 @@ family (the parachute of docs/effects.md, the laboratory pendulum, ...):
 4. **How far**: gap before and after on training and holdout, per channel and overall.
 
 The gap measure is defined once, in :mod:`pendctl.diagnosis.evidence.measures`; the
-family protocol in :mod:`pendctl.diagnosis.family`.
+family protocol in :mod:`pendctl.diagnosis.family`. With three or more records the
+attribution is also cross-validated, each record held out in turn
+(:mod:`pendctl.diagnosis.crossval`), and the training envelope (amplitude, altitude,
+density) is tested for holdout structure outside it
+(:mod:`pendctl.diagnosis.evidence.envelope`).
 
 Verdict rules
 -------------
