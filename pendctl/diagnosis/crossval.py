@@ -79,7 +79,9 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
     named = verdict["effect"] not in ("none", "unexplained")
     if named:
         members = {verdict["effect"], *verdict.get("combined_with", [])}
-        effect = next(c.effect for c in ranking if set(c.effect.split("+")) == members)
+        effect = next((c.effect for c in ranking if set(c.effect.split("+")) == members), None)
+        if effect is None:
+            return None
     else:
         effect = ranking[0].effect
     per_record = _per_record(base.prob.names, base.res.parameters)
