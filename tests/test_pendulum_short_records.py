@@ -91,12 +91,12 @@ def test_a_record_too_short_says_what_it_needs():
 
 @pytest.mark.slow
 def test_short_large_swings_name_the_added_effect_in_every_fold():
-    """4-s swings at 150 and 70 deg (2.5 and 4 periods), the 70-deg one braked by the
-    hand over its first half swing, holdout at 110 deg; viscous + Coulomb damping
-    (mu 0.3 rad/s^2: 0.024 rad per cycle, next to the viscous 0.05 / s). With three
-    records each is held out in turn."""
+    """4-s swings at 70 and 150 deg (4 and 2.5 periods), the 70-deg one braked by the
+    hand over its first half swing, the 150-deg one held for 0.3 s before its release;
+    holdout at 110 deg; viscous + Coulomb damping (mu 0.3 rad/s^2: 0.024 rad per cycle,
+    next to the viscous 0.05 / s). With three records each is held out in turn."""
     mu = 0.3
-    train = [_swing(150, 4.0, 1, mu=mu), _swing(70, 4.0, 2, mu=mu, hand_per_s=1.5)]
+    train = [_swing(70, 4.0, 2, mu=mu, hand_per_s=1.5), _swing(150, 4.0, 1, mu=mu, hold_s=0.3)]
     holdout = [_swing(110, 4.0, 3, mu=mu)]
     result = diagnose(
         train, holdout, model="pendulum", effects=["coulomb_friction", "quadratic_drag"]
@@ -108,10 +108,13 @@ def test_short_large_swings_name_the_added_effect_in_every_fold():
     assert result.ranking[0].parameters["mu_rad_s2"] == pytest.approx(mu, rel=0.01)
     assert result.baseline["parameters"]["omega0_rad_s"] == pytest.approx(OMEGA0, rel=1e-3)
     cut = [n for n in result.notes if "no free swing" in n]
-    assert len(cut) == 1 and cut[0].startswith("swing70:")
+    assert [n.split(":")[0] for n in cut] == ["swing70", "swing150"]
+    # Fitted from the release at 0.3 s (to the sample after the fitted turning point).
+    start_s = float(cut[1].rsplit("fitted from ", 1)[1].rstrip(" s"))
+    assert 0.3 <= start_s <= 0.3 + 1.5 * DT
     cv = result.verdict["cross_validation"]
     assert cv["effect"] == "coulomb_friction" and cv["folds"] == 3 and cv["agree"] == 3
-    assert cv["held_out"] == ["swing150", "swing70", "swing110"]
+    assert cv["held_out"] == ["swing70", "swing150", "swing110"]
     # The last fold is the run's own split.
     assert cv["shrink_holdout_pct"][2] == pytest.approx(result.verdict["shrink_holdout_pct"], abs=1)
     assert min(cv["shrink_holdout_pct"]) > 50.0
