@@ -155,7 +155,7 @@ def test_jittered_cart_pendulum_holdout_below_the_training_amplitudes(tmp_path):
     0.005 rad/s^2 costs 4 mu / omega0^2 = 1.2e-3 rad per cycle: 4 % of the viscous loss at
     1.2 rad, hidden there, but 40 % of it at 0.1 rad, where the holdout then decays faster
     than the model trained on large swings. (Without the friction the same records give
-    a power ratio of 1.3, p = 0.06: not flagged.)"""
+    a power ratio of 1.1, p = 0.23: not flagged.)"""
     train = _jittered_csv(tmp_path / "train.csv", 1.2, 10.0, 1, 0.005)
     holdout = _jittered_csv(tmp_path / "holdout.csv", 0.1, 10.0, 2, 0.005)
     result = diagnose(train, holdout, model="pendulum", effects=["cubic_stiffness"])
@@ -166,7 +166,10 @@ def test_jittered_cart_pendulum_holdout_below_the_training_amplitudes(tmp_path):
     assert out["fraction_outside"] == 1.0 and out["reference"] == "training"
     assert out["significant"] and out["p_value"] < 1e-6 and out["power_ratio"] > 2.0
     assert result.verdict["outside_training_envelope"]
+    assert result.verdict["outside_training_envelope_axes"] == ["amplitude_rad"]
     assert any("outside the training envelope" in n for n in result.notes)
+    # Both swings are free from their first sample: neither is cut.
+    assert not any("no free swing" in n for n in result.notes)
 
 
 @pytest.mark.parametrize(("outside_gain", "flagged"), [(1.0, False), (1.6, True)])

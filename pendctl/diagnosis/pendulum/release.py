@@ -48,8 +48,10 @@ class FreeStart(NamedTuple):
         Largest distance of the samples before the record's first turning point from
         the free run backwards from it (NaN when it could not be checked).
     tolerance_rad : float
-        The distance allowed: ``max(5 sigma, tolerance_fraction A)`` with ``sigma`` the
-        record's noise and ``A`` the amplitude at the turning point.
+        The distance allowed: ``max(6 sigma, tolerance_fraction A)`` with ``sigma`` the
+        record's noise and ``A`` the amplitude at the turning point (the largest of a
+        few dozen noise samples reaches 3 sigma; the fitted run's own error adds to it
+        on a small swing).
     """
 
     index: int
@@ -91,14 +93,14 @@ def _run_from_turning_point(tau_s, theta_tp, omega0, c, dt):
 
 def _refine(t, theta, tp_t, tp_x, equilibrium, omega0, c):
     """omega0, c, the turning point's angle and its time fitted to the free swing after
-    the first turning point (one cycle). The period law over a cycle whose
+    the first turning point (up to two cycles). The period law over a cycle whose
     amplitude falls is biased where the period depends steeply on the amplitude (large
     swings), and a turning point's time from a parabola through a few noisy samples is
     off by milliseconds; at a peak rate of 2 omega0 sin(A/2) either is a few hundredths
     of a radian."""
     period = 2.0 * math.pi / omega0
     shift = 0.1 * period
-    end = tp_t[min(2, tp_t.size - 1)]
+    end = tp_t[min(4, tp_t.size - 1)]
     m = (t >= tp_t[0] + shift) & (t <= end)
     x0 = np.array([omega0, c, float(tp_x[0]) - equilibrium, 0.0])
     if np.sum(m) < 8:
@@ -205,7 +207,7 @@ def _check_free(t, theta, tolerance_fraction) -> FreeStart:
     eq = _equilibrium([tp_x])
     omega0, c = _free_parameters(tp_t, tp_x, eq)
     amplitude = abs(float(tp_x[0]) - eq)
-    tol = max(5.0 * _noise_rad(theta), tolerance_fraction * amplitude)
+    tol = max(6.0 * _noise_rad(theta), tolerance_fraction * amplitude)
     if not (math.isfinite(omega0) and omega0 > 0) or not np.any(t < tp_t[0]):
         return FreeStart(0, float(tp_t[0]), math.nan, tol)
     omega0, c, theta_tp, shift = _refine(t, theta, tp_t, tp_x, eq, omega0, c)
