@@ -74,6 +74,7 @@ def test_holdout_below_the_training_amplitudes_with_dry_friction_is_flagged():
     result = diagnose(
         train, holdout, model="pendulum", effects=["coulomb_friction", "quadratic_drag"]
     )
+    assert not any(c.supported for c in result.ranking if c.effect == "coulomb_friction")
     env = result.envelope
     lo, hi = env["train"]["amplitude_rad"]
     # Viscous decay over 5 s (exp(-c t / 2) = 0.90) from the release amplitude.
