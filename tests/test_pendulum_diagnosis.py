@@ -152,7 +152,7 @@ def test_decay_envelope_reproduces_readme_band_table(pieces, published):
 
 @pytest.fixture(scope="module")
 def multiarm(pieces):
-    return diagnose(pieces[:4], pieces[4:], model="pendulum")
+    return diagnose(pieces[:4], pieces[4:], model="pendulum", cross_validation=False)
 
 
 @pytest.mark.slow
@@ -286,7 +286,7 @@ def test_synthetic_records_name_the_added_effect(effect):
     kw = {key: value} if key else {}
     train = [_truth(a, 8.0, i, **kw) for i, a in enumerate((1.3, 0.9, 0.5))]
     holdout = [_truth(a, 8.0, 10 + i, **kw) for i, a in enumerate((1.1, 0.4))]
-    result = diagnose(train, holdout, model="pendulum")
+    result = diagnose(train, holdout, model="pendulum", cross_validation=False)
     assert result.verdict["effect"] == effect
     if effect == "none":
         assert not any(c.supported for c in result.ranking)
@@ -302,10 +302,11 @@ def test_synthetic_records_name_the_added_effect(effect):
 # --------------------------------------------------------------------------- bad input
 def test_bad_records_give_one_line_errors():
     good = [_truth(1.0, 4.0, 1), _truth(0.8, 4.0, 2)]
-    short = FlightData(time_s=good[0].time_s[:200], theta_rad=good[0].theta_rad[:200],
+    # 0.8 s: one turning point (the swing of 1 rad at omega0 = 7 has T = 0.98 s).
+    short = FlightData(time_s=good[0].time_s[:80], theta_rad=good[0].theta_rad[:80],
                        name="short")  # fmt: skip
     fam = PendulumFamily()
-    with pytest.raises(ValueError, match=r"short: holdout holds .* at least 3"):
+    with pytest.raises(ValueError, match=r"short: needs at least 3 turning points .* has 1"):
         fam.check_records(good, [short])
     coarse = good[1].resample(0.02)
     with pytest.raises(ValueError, match="different sampling intervals"):

@@ -25,7 +25,11 @@ family (the parachute of docs/effects.md, the laboratory pendulum, ...):
 4. **How far**: gap before and after on training and holdout, per channel and overall.
 
 The gap measure is defined once, in :mod:`pendctl.diagnosis.evidence.measures`; the
-family protocol in :mod:`pendctl.diagnosis.family`.
+family protocol in :mod:`pendctl.diagnosis.family`. With three or more records the
+attribution is also cross-validated, each record held out in turn
+(:mod:`pendctl.diagnosis.crossval`), and the training envelope (amplitude, altitude,
+density) is tested for holdout structure outside it
+(:mod:`pendctl.diagnosis.evidence.envelope`).
 
 Verdict rules
 -------------
@@ -80,6 +84,7 @@ import numpy as np
 
 from ..core.oscillation import dominant_frequency_fft
 from ..identification.output_error import OutputErrorResult
+from .crossval import cross_validation_note, leave_one_record_out
 from .evidence import (
     channel_effective_sizes,
     channel_gaps,
@@ -88,6 +93,8 @@ from .evidence import (
     holdout_score,
     localise,
     log_mse,
+    outside_axes,
+    outside_axes_notes,
     outside_structure,
     records_envelope,
     spectral_lines,
@@ -159,6 +166,9 @@ class GapDiagnosis:
         ``progress(message)`` for long runs.
     estimator_settings : dict, optional
         Passed to the output-error estimator.
+    cross_validation : bool
+        With three or more records, hold each out in turn and score the verdict's
+        candidate on it (:mod:`~pendctl.diagnosis.crossval`).
     """
 
     def __init__(
@@ -176,6 +186,7 @@ class GapDiagnosis:
         prior=None,
         progress=None,
         estimator_settings=None,
+        cross_validation=True,
     ):
         self.family = family
         self.effects = list(family.candidates) if effects is None else list(effects)
@@ -192,6 +203,7 @@ class GapDiagnosis:
         self.prior = dict(prior or {})
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
+        self.cross_validation = bool(cross_validation)
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- run
@@ -200,6 +212,7 @@ class GapDiagnosis:
         train, holdout = list(train), list(holdout)
         if not train or not holdout:
             raise ValueError("diagnose: needs at least one training and one holdout record")
+        train, holdout, prepared = self.family.prepare_records(train, holdout)
         self.family.check_records(train, holdout)
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
@@ -217,8 +230,16 @@ class GapDiagnosis:
         ranking = self._rank(train, holdout, base, context)
         verdict, notes = self._verdict(ranking, base, loc, train)
         env = self._envelope(train, holdout, base, ranking, verdict)
-        verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
+        axes = [k for k in ("", "_altitude_ft", "_rho_slug_ft3")
+                if env.get(f"holdout_outside{k}", {}).get("significant")]  # fmt: skip
+        verdict["outside_training_envelope"] = bool(axes)
+        verdict["outside_training_envelope_axes"] = [k[1:] or "amplitude_rad" for k in axes]
         notes.extend(self._envelope_notes(env))
+        if self.cross_validation:
+            cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context)
+            if cv is not None:
+                verdict["cross_validation"] = cv
+                notes.append(cross_validation_note(cv))
         result = DiagnosisResult(
             family=self.family.name,
             baseline=self._baseline_summary(base),
@@ -226,7 +247,7 @@ class GapDiagnosis:
             ranking=ranking,
             verdict=verdict,
             holdout_overlay=self._overlay(holdout, base, ranking, verdict),
-            notes=notes,
+            notes=prepared + notes,
             envelope=env,
         )
         self.result_ = result
@@ -245,12 +266,16 @@ class GapDiagnosis:
                     f"baseline ({', '.join(shared_names)})"
                 )
 
-    def _fit_baseline(self, train, holdout, context) -> _Baseline:
-        """Re-identify the baseline on the training records and score it on the holdout."""
-        bprob, bres = self._fit_from(train, self._warm_start(train, context), context)
+    def _fit_baseline(self, train, holdout, context, start=None, hold_start=None) -> _Baseline:
+        """Re-identify the baseline on the training records and score it on the holdout
+        (from ``start`` / ``hold_start`` when given, else along growing horizons)."""
+        if start is None:
+            start = self._warm_start(train, context)
+        bprob, bres = self._fit_from(train, start, context)
         base_shared = bprob.decode(bres.parameters)
         base_shared["__effect__"] = None
-        hold_start = self._warm_start(holdout, context, fixed=base_shared)
+        if hold_start is None:
+            hold_start = self._warm_start(holdout, context, fixed=base_shared)
         try:
             hprob0, hres0, gap_hold0 = self._score_holdout(
                 holdout, base_shared, context, start=hold_start
@@ -320,30 +345,32 @@ class GapDiagnosis:
         """Fit a growing horizon first: a self-excited oscillation fitted over a long record
         from a guessed phase and frequency can lock onto the wrong cycle (phase slip).
 
-        The first horizon is ``warmup_periods`` periods at the start of each record (short
-        enough that a 15 % frequency error costs less than half a cycle of phase); each
-        next horizon doubles it, warm-started from the last, until it covers two thirds
-        of the longest record (or exceeds ``max_periods`` periods). Returns the last start
+        The first horizon is ``warmup_periods`` of each record's own periods
+        (``family.swing_period_s``) at its start (short enough that a 15 % frequency
+        error costs less than half a cycle of phase); each next horizon doubles it,
+        warm-started from the last, until it covers two thirds of the longest record
+        (or exceeds ``max_periods`` periods). Returns the last start
         values (``start`` for short records), with ``with_score`` also the last fit's
         concentrated likelihood sum_k ln(mse_k).
         """
-        t, angle, _ = self.family.oscillation(records[0])
-        f0 = dominant_frequency_fft(t, angle, zero_pad=8)
+        # Horizons count each record's own periods (records of one rig swing at
+        # different periods: a large swing's period is twice a small one's).
+        periods = np.array([self.family.swing_period_s(r) for r in records])
         score = math.inf
-        if not (np.isfinite(f0) and f0 > 0):
+        if not np.all(np.isfinite(periods) & (periods > 0)):
             return (start, score) if with_score else start
         if fixed:
             effect = fixed["__effect__"]
-        longest = max(r.duration_s for r in records)
-        horizon = self.warmup_periods / f0
+        longest = max(r.duration_s / p for r, p in zip(records, periods, strict=True))
+        horizon = self.warmup_periods
         if max_periods is not None:
-            longest = min(longest, 1.5 * max_periods / f0)
+            longest = min(longest, 1.5 * max_periods)
         while 1.5 * horizon < longest:
             short = [
-                r.window(r.time_s[0], r.time_s[0] + horizon, min_periods=1.0)
-                if r.duration_s > 1.5 * horizon
+                r.window(r.time_s[0], r.time_s[0] + horizon * p, min_periods=0)
+                if r.duration_s > 1.5 * horizon * p
                 else r
-                for r in records
+                for r, p in zip(records, periods, strict=True)
             ]
             try:
                 prob, res = self._fit(short, context, effect=effect, fixed=fixed, start=start)
@@ -530,6 +557,10 @@ class GapDiagnosis:
             env["train"]["amplitude_rad"], alpha=self.alpha,
         )  # fmt: skip
         env["holdout_outside"] = out or {"significant": False}
+        for key, found in outside_axes(
+            holdout, res, base.hold_prob.slices, res_train, env["train"], alpha=self.alpha
+        ).items():
+            env[f"holdout_outside_{key}"] = found
         return env
 
     @staticmethod
@@ -558,7 +589,7 @@ class GapDiagnosis:
                     f"holdout altitudes {b0:.0f}-{b1:.0f} ft reach outside the training "
                     f"range {a0:.0f}-{a1:.0f} ft"
                 )
-        return notes
+        return notes + outside_axes_notes(env)
 
     # ---------------------------------------------------------------- verdict
     def _verdict(self, ranking, base: _Baseline, loc, train):
