@@ -42,6 +42,14 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line instead of usage + message
         raise UsageError(f"{self.prog}: {message}")
 
+    def format_help(self):
+        # Help built from a heavy import (the effect libraries): only when it is shown.
+        for action in self._actions:
+            factory = getattr(action, "help_factory", None)
+            if factory is not None:
+                action.help = factory()
+        return super().format_help()
+
 
 #: A decimal number as a user types it: no digit-group underscores (Python's float()
 #: reads "2_35" as 235), no hexadecimal, no "inf" or "nan".
@@ -139,6 +147,20 @@ def _info(message: str):
     print(message, file=sys.stderr)
 
 
+def _progress(args):
+    """The ``progress`` argument of the API for a command: a tqdm bar on stderr when it is
+    a terminal, none with ``--quiet`` (never on stdout)."""
+    return False if args.quiet else "auto"
+
+
+def _add_quiet_option(p: argparse.ArgumentParser):
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress on stderr (otherwise a progress bar when stderr is a terminal)",
+    )
+
+
 def _prepare_outputs(args) -> None:
     """Check every output's folder before the computation; clear killed runs' temps."""
     outputs = [("--out", getattr(args, "out", None)), ("--json", getattr(args, "json", None))]
@@ -212,7 +234,8 @@ def _cmd_analyze(args) -> int:
 
     params = _params_from_args(args)
     _info(f"analysing {params.name} (eq11_sign={args.eq11_sign})...")
-    result = analyze(params, eq11_sign=args.eq11_sign, progress=lambda m: _info(f"  {m}"))
+    lines = None if args.quiet else (lambda m: _info(f"  {m}"))
+    result = analyze(params, eq11_sign=args.eq11_sign, progress=lines)
     for line in result.summary_lines():
         _info(line)
     _write_json(args.json, result.to_dict())
@@ -238,15 +261,43 @@ def _prior_from_args(args):
     return aerodynamic_prior(database, sd_pct=sd_pct)
 
 
+def _effects_from_args(args):
+    """The ``--effects`` list, every name (each part of an ``a+b`` too) checked against the
+    library of ``--model``; None for the whole library."""
+    if args.effects is None:
+        return None
+    from .diagnosis.api import effect_choices
+
+    choices = effect_choices(args.model)
+    effects = [effect.strip() for effect in args.effects.split(",")]
+    for name in (part.strip() for effect in effects for part in effect.split("+")):
+        if name not in choices:
+            raise UsageError(
+                f"pendctl diagnose: --effects: unknown effect {name!r} for --model "
+                f"{args.model}; choose from {', '.join(choices)}"
+            )
+    return effects
+
+
+def _effects_help() -> str:
+    """The ``--effects`` help: the choices of every family, from their libraries."""
+    from .diagnosis.api import MODEL_FAMILIES, effect_choices
+
+    lists = "; ".join(
+        f"--model {model}: {', '.join(effect_choices(model))}" for model in MODEL_FAMILIES
+    )
+    return f"comma-separated candidate effects (default: the library of --model); {lists}"
+
+
 def _cmd_diagnose(args) -> int:
     from .diagnosis.api import diagnose
     from .flightdata import read_flight
 
+    effects = _effects_from_args(args)
+    prior = _prior_from_args(args)
     kind = "pendulum" if args.model == "pendulum" else "parachute"
     train = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.train]
     holdout = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.holdout]
-    effects = args.effects.split(",") if args.effects else None
-    prior = _prior_from_args(args)
     _info(f"diagnosing {', '.join(f.name or '?' for f in train)} ({args.model} model)...")
     result = diagnose(
         train,
@@ -254,7 +305,7 @@ def _cmd_diagnose(args) -> int:
         model=args.model,
         effects=effects,
         prior=prior,
-        progress=lambda m: _info(f"  {m}"),
+        progress=_progress(args),
     )
     v = result.verdict
     _info(
@@ -292,7 +343,7 @@ def _cmd_montecarlo(args) -> int:
             args.runs, dispersions, params=params, seed=args.seed, engine=engine,
             scheduler=args.scheduler, scheduler_file=args.scheduler_file, workers=args.workers,
             out_dir=out_dir, chunk_size=args.chunk_size, overwrite=args.overwrite,
-            progress=True,
+            progress=_progress(args),
         )  # fmt: skip
     except StudyInterrupted as exc:
         resume = _resume_command(args, out_dir)
@@ -390,7 +441,7 @@ def _cmd_gapbench(args) -> int:
         n_cases=args.cases,
         seed=args.seed,
         duration_s=args.duration,
-        progress=_info,
+        progress=_progress(args),
         prior=None if args.no_prior else "population",
     )
     text = result.markdown()
@@ -441,9 +492,11 @@ def _cmd_identify(args) -> int:
         flight,
         params,
         estimate_initial_state=not args.no_initial_state,
-        progress=lambda message: _info(f"  {message}"),
+        progress=_progress(args),
         **settings,
     )
+    for note in est.flight.notes[len(flight.notes) :]:  # the decimation to the model's rate
+        _info(f"{args.flight}: {note}")
     _info(est.report())
     _write_json(args.json, est.to_dict())
     if args.json is not None:
@@ -568,7 +621,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
     p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
     _add_resample_option(p)
-    p.add_argument("--effects", help="comma-separated candidate effects (default: the library)")
+    effects = p.add_argument(
+        "--effects", metavar="NAME[,NAME...]", help="comma-separated candidate effects"
+    )
+    effects.help_factory = _effects_help
     p.add_argument(
         "--prior",
         metavar="PRESET|FILE.toml",
@@ -579,6 +635,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
     )
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
+    _add_quiet_option(p)
     p.set_defaults(func=_cmd_diagnose)
 
     p = command("gapbench", help="blind benchmark of diagnose on sealed truth cases")
@@ -592,6 +649,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", type=Path, help="write the Markdown table here")
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
+    _add_quiet_option(p)
     p.set_defaults(func=_cmd_gapbench)
 
     p = command(
@@ -601,6 +659,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--eq11-sign", action="store_true", help="use the C_Nadot sign printed in Eq. 11"
     )
+    _add_quiet_option(p)
     p.set_defaults(func=_cmd_analyze)
 
     p = command("montecarlo", help="touchdown risk by Monte Carlo (Dask or in-process)")
@@ -625,6 +684,7 @@ def _build_parser() -> argparse.ArgumentParser:
         help="results folder (default: montecarlo-results/<set>-seed<S>-runs<N>-<hash>)",
     )
     p.add_argument("--overwrite", action="store_true", help="discard the folder, do not resume")
+    _add_quiet_option(p)
     p.set_defaults(func=_cmd_montecarlo)
 
     p = command(
@@ -645,6 +705,7 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="exit 0 also when the status is not 'converged' (the JSON says which)",
     )
+    _add_quiet_option(p)
     p.set_defaults(func=_cmd_identify)
 
     p = command("predict", help="fit metrics of identified parameters on another flight")

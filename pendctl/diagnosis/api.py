@@ -9,10 +9,23 @@ from .family import ModelFamily
 from .parachute import ParachuteFamily
 from .pendulum import PendulumFamily
 
-__all__ = ["diagnose", "make_family", "MODEL_FAMILIES"]
+__all__ = ["diagnose", "make_family", "effect_choices", "MODEL_FAMILIES"]
 
 #: Model families by the name ``diagnose(model=...)`` takes.
 MODEL_FAMILIES = ("parachute", "pendulum")
+
+_FAMILY_CLASSES = {"parachute": ParachuteFamily, "pendulum": PendulumFamily}
+
+
+def effect_choices(model: str = "parachute") -> tuple[str, ...]:
+    """The candidate effects of the family ``model``, in library order (docs/effects.md).
+
+    >>> effect_choices("pendulum")[:2]
+    ('coulomb_friction', 'quadratic_drag')
+    """
+    if model not in _FAMILY_CLASSES:
+        raise ValueError(f"model: unknown model family {model!r}; choose parachute or pendulum")
+    return tuple(_FAMILY_CLASSES[model].candidates)
 
 
 @parameter_set_argument(optional=True)
@@ -27,7 +40,7 @@ def make_family(model: str = "parachute", params=None) -> ModelFamily:
 
 @parameter_set_argument(optional=True)
 def diagnose(
-    train, holdout, *, model="parachute", effects=None, params=None, prior=None, progress=None,
+    train, holdout, *, model="parachute", effects=None, params=None, prior=None, progress="auto",
     **options,
 ):  # fmt: skip
     """Diagnose the gap between a model family and measured records.
@@ -49,6 +62,10 @@ def diagnose(
         :func:`~pendctl.diagnosis.parachute.aerodynamic_prior` of a wind-tunnel database.
         Effects that the re-identified baseline absorbs on a limit-cycle record (added
         mass, a C_N shape) can then be named by the parameters they reconcile with it.
+    progress : "auto", bool, None or callable
+        A tqdm bar over the candidates on stderr: ``"auto"`` (default) when stderr is a
+        terminal, True always, False or None never; or a callable, called with one line
+        per step instead (:mod:`pendctl.core.progress`).
     **options
         Passed to :class:`~pendctl.diagnosis.engine.GapDiagnosis` (bic_threshold,
         min_shrink_pct, ...).

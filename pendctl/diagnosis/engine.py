@@ -79,6 +79,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.oscillation import dominant_frequency_fft
+from ..core.progress import AUTO, Progress, check_progress
 from ..identification.output_error import OutputErrorResult
 from .evidence import (
     channel_effective_sizes,
@@ -155,8 +156,10 @@ class GapDiagnosis:
         ``{name: (mean, sd)}``: Gaussian prior knowledge of shared baseline parameters
         (an aerodynamic database), used in every training fit (maximum a posteriori)
         and in the evidence (module notes, "Prior knowledge").
-    progress : callable, optional
-        ``progress(message)`` for long runs.
+    progress : "auto", bool, None or callable
+        A tqdm bar over the candidates on stderr: ``"auto"`` (default) when stderr is a
+        terminal, True always, False or None never; or ``progress(message)``, called with
+        one line per step instead (:mod:`pendctl.core.progress`).
     estimator_settings : dict, optional
         Passed to the output-error estimator.
     """
@@ -174,7 +177,7 @@ class GapDiagnosis:
         dominant_line_share: float = 0.5,
         candidate_max_iterations: int = 20,
         prior=None,
-        progress=None,
+        progress=AUTO,
         estimator_settings=None,
     ):
         self.family = family
@@ -190,7 +193,7 @@ class GapDiagnosis:
         self.dominant_line_share = float(dominant_line_share)
         self.candidate_max_iterations = int(candidate_max_iterations)
         self.prior = dict(prior or {})
-        self.progress = progress or (lambda message: None)
+        self.progress = check_progress(progress)
         self.estimator_settings = dict(estimator_settings or {})
         self.result_: DiagnosisResult | None = None
 
@@ -201,12 +204,19 @@ class GapDiagnosis:
         if not train or not holdout:
             raise ValueError("diagnose: needs at least one training and one holdout record")
         self.family.check_records(train, holdout)
+        n = len(self.effects)
+        with Progress(n, desc="diagnose", unit="candidate", progress=self.progress) as bar:
+            self.result_ = self._diagnose(train, holdout, bar)
+        return self.result_
+
+    def _diagnose(self, train, holdout, bar) -> DiagnosisResult:
+        """:meth:`fit` once the records are checked; ``bar`` a :class:`Progress`."""
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
         self._check_prior(train, context)
-        self.progress("fitting the baseline")
+        bar.status("baseline", "fitting the baseline")
         base = self._fit_baseline(train, holdout, context)
-        self.progress("localising the residual")
+        bar.status("localisation", "localising the residual")
         loc = self._localise(train, base.prob, base.res)
         loc.update(
             self.family.localisation_extras(
@@ -214,7 +224,8 @@ class GapDiagnosis:
                  "holdout": (holdout, base.hold_prob, base.hold_res)}
             )
         )  # fmt: skip
-        ranking = self._rank(train, holdout, base, context)
+        ranking = self._rank(train, holdout, base, context, bar)
+        bar.status("verdict")
         verdict, notes = self._verdict(ranking, base, loc, train)
         env = self._envelope(train, holdout, base, ranking, verdict)
         verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
@@ -229,7 +240,6 @@ class GapDiagnosis:
             notes=notes,
             envelope=env,
         )
-        self.result_ = result
         return result
 
     def _check_prior(self, train, context):
@@ -358,20 +368,23 @@ class GapDiagnosis:
         return (start, score) if with_score else start
 
     # ---------------------------------------------------------------- candidates
-    def _rank(self, train, holdout, base, context) -> list:
+    def _rank(self, train, holdout, base, context, bar) -> list:
         """Every candidate (and, when none is supported, the pairs) fitted, scored, marked
         and sorted: supported first, then by holdout score."""
         ranking = []
         for i, effect in enumerate(self.effects):
-            self.progress(f"candidate {i + 1}/{len(self.effects)}: {effect}")
+            bar.status(effect, f"candidate {i + 1}/{len(self.effects)}: {effect}")
             ranking.append(self._evaluate(effect, train, holdout, base, context))
+            bar.advance()
         self._mark(ranking)
         if self.family.combinations and not any(c.supported for c in ranking):
             backed = {c.effect for c in ranking if c.delta_bic < -self.bic_threshold}
             pairs = [(a, b) for a, b in itertools.combinations(self.effects, 2) if {a, b} & backed]
+            bar.extend(len(pairs))
             for i, (a, b) in enumerate(pairs):
-                self.progress(f"pair {i + 1}/{len(pairs)}: {a}+{b}")
+                bar.status(f"{a}+{b}", f"pair {i + 1}/{len(pairs)}: {a}+{b}")
                 ranking.append(self._evaluate(f"{a}+{b}", train, holdout, base, context))
+                bar.advance()
             self._mark(ranking)
         ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
         return ranking

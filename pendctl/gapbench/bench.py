@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.progress import Progress, check_progress
 from ..diagnosis.api import diagnose
 from ..diagnosis.parachute import aerodynamic_prior
 from ..params import preset
@@ -142,15 +143,18 @@ class GapBenchResult:
 
 
 def run_gapbench(
-    n_cases=60, seed=2026, duration_s=300.0, progress=None, cases=None, prior="population",
+    n_cases=60, seed=2026, duration_s=300.0, progress="auto", cases=None, prior="population",
     **options,
 ):  # fmt: skip
     """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes).
 
     ``prior`` is ``"population"`` (:func:`population_prior`), None (flights alone) or a
-    prior mapping for :func:`~pendctl.diagnosis.diagnose`.
+    prior mapping for :func:`~pendctl.diagnosis.diagnose`. ``progress``: a tqdm bar over
+    the cases on stderr (``"auto"``, the default: when stderr is a terminal; True always;
+    False or None never), or a callable called with one line per case
+    (:mod:`pendctl.core.progress`).
     """
-    progress = progress or (lambda message: None)
+    check_progress(progress)
     if isinstance(prior, str):
         if prior != "population":
             raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
@@ -162,31 +166,40 @@ def run_gapbench(
         result.prior_label = "aerodynamic database " + ", ".join(
             f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in prior.items()
         )
-    for i, case in enumerate(cases):
-        t0 = time.perf_counter()
-        sealed = make_case(case.effect, case.magnitude, case.seed, duration_s, duration_s)
-        # Only the flights go in; the answer stays in `case`.
-        d = diagnose(sealed.train, sealed.holdout, **options)
-        v = d.verdict
-        top = [c.effect for c in d.ranking if c.supported][:2]
-        top2 = set(top) | set(v.get("indistinguishable_from", [])) | {v["effect"]}
-        best = next((c for c in d.ranking if c.effect == v["effect"]), None)
-        row = {
-            "truth": case.effect or "none",
-            "magnitude": case.magnitude,
-            "verdict": v["effect"],
-            "top2": sorted(top2),
-            "shrink_train_pct": best.shrink_train_pct if best else 0.0,
-            "shrink_holdout_pct": v["shrink_holdout_pct"],
-            "seconds": time.perf_counter() - t0,
-        }
-        result.verdicts.append(v)
-        result.rows.append(row)
-        progress(
-            f"[{i + 1}/{len(cases)}] truth {row['truth']} ({case.magnitude:.2f}) -> "
-            f"{row['verdict']} in {row['seconds']:.0f} s"
-        )
+    with Progress(len(cases), desc="gapbench", unit="case", progress=progress) as bar:
+        for i, case in enumerate(cases):
+            bar.status(f"truth {case.effect or 'none'} ({case.magnitude:.2f})")
+            row, verdict = _run_case(case, duration_s, options)
+            result.verdicts.append(verdict)
+            result.rows.append(row)
+            bar.advance(
+                f"[{i + 1}/{len(cases)}] truth {row['truth']} ({case.magnitude:.2f}) -> "
+                f"{row['verdict']} in {row['seconds']:.0f} s",
+                short=f"{row['truth']} -> {row['verdict']}",
+            )
     return result
+
+
+def _run_case(case, duration_s, options):
+    """One sealed case diagnosed blind: its row of the table and the verdict."""
+    t0 = time.perf_counter()
+    sealed = make_case(case.effect, case.magnitude, case.seed, duration_s, duration_s)
+    # Only the flights go in; the answer stays in `case`. One bar: the cases'.
+    d = diagnose(sealed.train, sealed.holdout, **{"progress": False, **options})
+    v = d.verdict
+    top = [c.effect for c in d.ranking if c.supported][:2]
+    top2 = set(top) | set(v.get("indistinguishable_from", [])) | {v["effect"]}
+    best = next((c for c in d.ranking if c.effect == v["effect"]), None)
+    row = {
+        "truth": case.effect or "none",
+        "magnitude": case.magnitude,
+        "verdict": v["effect"],
+        "top2": sorted(top2),
+        "shrink_train_pct": best.shrink_train_pct if best else 0.0,
+        "shrink_holdout_pct": v["shrink_holdout_pct"],
+        "seconds": time.perf_counter() - t0,
+    }
+    return row, v
 
 
 def _rate(hits: list) -> float | None:

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ..core.oscillation import oscillation_periods
+from ..core.progress import AUTO, Progress
 from ..flightdata import FlightData
 from ..params import AERO_NAMES, Parameters, parameter_set_argument
 from .flight_model import FlightModel
@@ -53,7 +54,9 @@ def horizon_ends_s(flight: FlightData, horizon_periods: float | None) -> list[fl
 
 
 @parameter_set_argument()
-def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, settings, progress=None):
+def fit_growing_horizon(
+    flight, params, free, horizon_periods, max_step_s, settings, progress=AUTO
+):
     """Output-error fits on growing leading windows of ``flight``; the last on all of it.
 
     Free-run output error of a self-excited oscillation is multimodal in the
@@ -84,8 +87,10 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
     settings : dict
         :class:`~pendctl.identification.OutputErrorEstimator` settings of the last stage;
         earlier stages are capped at :data:`STAGE_MAX_ITERATIONS` iterations.
-    progress : callable, optional
-        Called with a one-line message after each stage.
+    progress : "auto", bool, None or callable
+        A bar over the stages on stderr (``"auto"``: when stderr is a terminal), or a
+        callable called with a one-line message after each stage
+        (:mod:`pendctl.core.progress`).
 
     Returns
     -------
@@ -98,8 +103,15 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
         each stage.
     """
     ends = horizon_ends_s(flight, horizon_periods)
+    with Progress(len(ends), desc="identify", unit="stage", progress=progress) as bar:
+        return _fit_stages(flight, params, free, ends, max_step_s, settings, bar)
+
+
+def _fit_stages(flight, params, free, ends, max_step_s, settings, bar):
+    """The stages of :func:`fit_growing_horizon`, one per end time in ``ends``."""
     p, stages = None, []
     for k, t_end in enumerate(ends):
+        bar.status(f"{flight.time_s[0]:g}-{t_end:g} s")
         last = k == len(ends) - 1
         piece = flight if last else flight.window(None, t_end, min_periods=0)
         model = FlightModel(piece, params, free=free, max_step_s=max_step_s)
@@ -119,8 +131,7 @@ def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, setti
         p = result.parameters
         params = params.with_aero_vector(model.full_vectors(p)[0, :5])
         stages.append(_stage_record(model, result))
-        if progress is not None:
-            progress(_stage_message(k, len(ends), model, result))
+        bar.advance(_stage_message(k, len(ends), model, result))
     return model, result, stages
 
 

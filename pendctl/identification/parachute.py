@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.progress import check_progress
 from ..flightdata import FlightData, check_against_parameters, read_flight
 from ..flightdata.decimation import for_model
 from ..params import AERO_NAMES, DEFAULT_BOUNDS, Parameters, as_parameters, preset
@@ -88,7 +89,7 @@ def identify(
     free_aero=AERO_NAMES,
     horizon_periods: float | None = 2.0,
     max_step_s: float = 0.05,
-    progress=None,
+    progress="auto",
     **settings,
 ) -> IdentificationResult:
     """Identify Theta = [CA0, CA_alpha, alpha_o, CN_alpha, CN_alphadot] from one flight.
@@ -117,8 +118,11 @@ def identify(
         simulated swing in phase with the data over the entire record.
     max_step_s : float
         Longest integration step, s.
-    progress : callable, optional
-        Called with a one-line message after each stage.
+    progress : "auto", bool, None or callable
+        A tqdm bar over the stages on stderr: ``"auto"`` (default) when stderr is a
+        terminal, True always, False or None never; or a callable, called with a
+        one-line message after each stage (and the decimation note) instead of a bar
+        (:mod:`pendctl.core.progress`).
     **settings
         Passed to :class:`~pendctl.identification.OutputErrorEstimator` (for the last
         stage; earlier stages are capped at :data:`STAGE_MAX_ITERATIONS` iterations).
@@ -141,12 +145,13 @@ def identify(
     >>> abs(est.estimates["CN_alpha"][0] - 0.40) < 3 * est.estimates["CN_alpha"][2]
     True
     """
+    check_progress(progress)
     if isinstance(flight, (str, Path)):
         flight = read_flight(flight)
     params = _resolve_params(flight, params)
     check_against_parameters(flight, params)
     model_flight = for_model(flight)  # a high-rate record at the rate the model needs
-    if model_flight is not flight and progress is not None:
+    if model_flight is not flight and callable(progress):  # a bar: the note is in .notes
         progress(model_flight.notes[-1])
     flight = model_flight
     free = tuple(free_aero) + (INITIAL_STATE_NAMES if estimate_initial_state else ())

@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.progress import progress_enabled, tqdm_bar
 from ..model.domain import ALPHA_LIMIT_RAD, VALIDITY_LIMITS, first_exit
 from ..params import Parameters, parameter_set_argument, preset
 from .dispersions import Dispersions, draw_runs
@@ -80,12 +81,10 @@ class StudyInterrupted(RuntimeError):
         self.out_dir, self.runs_present, self.runs = out_dir, runs_present, runs
 
 
-def _progress(total, initial, enabled):
-    from tqdm.auto import tqdm
-
-    return tqdm(
-        total=total, initial=initial, unit="run", desc="montecarlo", disable=not enabled,
-        file=sys.stderr, smoothing=0.1,
+def _progress(total, initial, progress):
+    return tqdm_bar(
+        total, desc="montecarlo", unit="run", initial=initial,
+        disable=not progress_enabled(progress), smoothing=0.1,
     )  # fmt: skip
 
 
@@ -196,7 +195,7 @@ def run_montecarlo(
     dt_s: float = 0.5,
     max_step_s: float = 0.1,
     overwrite: bool = False,
-    progress: bool = False,
+    progress="auto",
     max_chunks: int | None = None,
 ):
     """Run (or resume) a touchdown Monte Carlo study.
@@ -237,8 +236,9 @@ def run_montecarlo(
         Output interval and longest integration step, s (see the module notes).
     overwrite : bool
         Discard what ``out_dir`` holds instead of resuming it.
-    progress : bool
-        Show a progress bar on stderr.
+    progress : "auto", bool or None
+        A progress bar on stderr: ``"auto"`` (default) when stderr is a terminal, True
+        always, False or None never (:mod:`pendctl.core.progress`).
     max_chunks : int, optional
         Compute at most this many missing chunks, then stop and return what the folder
         holds (the table then lacks runs; a later call completes it).
@@ -292,9 +292,11 @@ def run_montecarlo(
         todo = missing if max_chunks is None else missing[: max(0, int(max_chunks))]
         done_runs = runs - sum(study.chunk_runs(k, runs).size for k in missing)
         bar = _progress(runs, done_runs, progress)
+        present = [done_runs]  # counted here: a disabled bar counts nothing
 
         def sink(k, frame):
             _write_parquet(frame, _chunk_path(out_dir, k))
+            present[0] += len(frame)
             bar.update(len(frame))
 
         lost = _lost_errors() if engine != "sequential" else ()
@@ -310,11 +312,10 @@ def run_montecarlo(
                     if todo:
                         _run_dask(dask_client, study, todo, runs, sink)
         except lost as exc:
-            present = bar.n
             raise StudyInterrupted(
-                f"the Dask cluster was lost after {present} of {runs} runs "
+                f"the Dask cluster was lost after {present[0]} of {runs} runs "
                 f"({type(exc).__name__}: {exc}); the finished chunks are kept in {out_dir}",
-                out_dir, present, runs,
+                out_dir, present[0], runs,
             ) from exc  # fmt: skip
         finally:
             bar.close()

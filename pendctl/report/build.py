@@ -35,6 +35,7 @@ from pathlib import Path
 
 from ..core.atomicio import atomic_write_text
 from ..core.jsonsafe import dumps
+from ..core.progress import is_terminal, tqdm_bar
 from .cache import ResultCache, _versions
 from .context import BuildContext, BuildSettings
 from .document import Report
@@ -146,10 +147,8 @@ class _Progress:
         self.index = 0
         self.title = ""
         self._bar = None
-        if enabled and _is_terminal(self.stream):
-            from tqdm.auto import tqdm
-
-            self._bar = tqdm(total=total, desc="report", unit="step", file=self.stream)
+        if enabled and is_terminal(self.stream):
+            self._bar = tqdm_bar(total, desc="report", unit="step", stream=self.stream)
 
     def _print(self, text: str):
         if not self.enabled:
@@ -191,13 +190,6 @@ class _Progress:
     def close(self):
         if self._bar is not None:
             self._bar.close()
-
-
-def _is_terminal(stream) -> bool:
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError):
-        return False
 
 
 def _report_sources() -> list[Path]:
