@@ -444,3 +444,46 @@ def test_progress_bar_on_a_terminal_lines_in_a_log_nothing_when_quiet():
     assert "[2/2] second step: " in log
     quiet = run(_Stream(tty=True), enabled=False)
     assert quiet == "cache: dropped x (reason); recomputing\n"  # only the cache note
+
+
+@pytest.mark.slow
+def test_residual_panels_read_like_the_main_panels_and_their_legends_cover_no_trace():
+    """Fit figures: residual labels and ticks at the main panels' size; every legend beside
+    the axes, not over the traces."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.transforms import Bbox
+
+    from pendctl.flightdata import FlightData
+    from pendctl.report.figures import STYLE, fit_residual_figure, styled
+
+    t = np.arange(0.0, 60.0, 0.1)
+    swing = 0.3 * np.sin(2 * np.pi * t / 14)
+    flight = FlightData(time_s=t, theta_rad=swing, v_down_air_fps=32 + 3 * swing,
+                        v_lat_air_fps=4 * swing, name="x")  # fmt: skip
+    simulated = {"theta_rad": 0.98 * swing, "v_down_air_fps": 32 + 2.9 * swing,
+                 "v_lat_air_fps": 3.9 * swing}  # fmt: skip
+    with styled():
+        fig = fit_residual_figure(flight, simulated, "x")  # laid out by tight_layout
+        renderer = fig.canvas.get_renderer()
+        axes = fig.axes
+        assert len(axes) == 6
+        for main, resid in zip(axes[0::2], axes[1::2], strict=True):
+            for ax in (main, resid):
+                assert ax.yaxis.label.get_size() == pytest.approx(STYLE["axes.labelsize"])
+                tick = ax.get_yticklabels()[0]
+                assert tick.get_size() == pytest.approx(STYLE["ytick.labelsize"])
+            legend = resid.get_legend()
+            assert legend is not None and "rms" in legend.get_texts()[0].get_text()
+        for ax in axes:
+            legend = ax.get_legend()
+            if legend is None:
+                continue
+            box = legend.get_window_extent(renderer)
+            inside = Bbox.intersection(box, ax.get_window_extent(renderer))
+            assert inside is None or inside.width <= 0 or inside.height <= 0
+        # The residual labels fit their panels' height (no overlap with the next label).
+        for resid in axes[1::2]:
+            label = resid.yaxis.label.get_window_extent(renderer)
+            assert label.height <= resid.get_window_extent(renderer).height

@@ -40,9 +40,7 @@ def check_progress(progress):
         return progress
     if isinstance(progress, str) and progress == AUTO:
         return progress
-    raise ValueError(
-        f"progress: expected 'auto', True, False or a callable, got {progress!r}"
-    )
+    raise ValueError(f"progress: expected 'auto', True, False or a callable, got {progress!r}")
 
 
 def progress_enabled(progress, stream=None) -> bool:

@@ -54,9 +54,7 @@ def horizon_ends_s(flight: FlightData, horizon_periods: float | None) -> list[fl
 
 
 @parameter_set_argument()
-def fit_growing_horizon(
-    flight, params, free, horizon_periods, max_step_s, settings, progress=AUTO
-):
+def fit_growing_horizon(flight, params, free, horizon_periods, max_step_s, settings, progress=AUTO):
     """Output-error fits on growing leading windows of ``flight``; the last on all of it.
 
     Free-run output error of a self-excited oscillation is multimodal in the

@@ -211,15 +211,22 @@ def fit_residual_figure(flight, simulated: dict, title: str, label: str = "model
         ax.set_ylabel(f"{what} [{unit}]")
         residual = data - model
         rms = float(np.sqrt(np.mean(residual**2)))
-        ax_r.plot(t, residual, color="0.3", lw=0.6, label=f"residual (rms {rms:.3g} {unit})")
+        ax_r.plot(t, residual, color="0.3", lw=0.6, label=f"data − {label}\nrms {rms:.3g} {unit}")
         ax_r.axhline(0.0, color=MODEL_COLOR, lw=0.6)
-        ax_r.set_ylabel(f"data − {label} [{unit}]", fontsize=7)
-        ax_r.legend(loc="upper right", fontsize=7)
-    axes[0].legend(loc="upper right")
+        # The main panels' label size; two lines so the label fits the low panel.
+        ax_r.set_ylabel(f"residual\n[{unit}]")
+        _legend_outside(ax_r)
+    _legend_outside(axes[0])
     axes[0].set_title(title)
     axes[-1].set_xlabel("time [s]")
+    fig.align_ylabels(axes)
     fig.tight_layout()
     return fig
+
+
+def _legend_outside(ax):
+    """The legend right of the axes, beside the traces instead of over them."""
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), borderaxespad=0.0)
 
 
 def aero_vs_database_figure(
