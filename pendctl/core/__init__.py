@@ -13,6 +13,8 @@ oscillation
     turning points, dominant frequency.
 plotting
     The plotting convention of every ``.plot()``: ``ax=`` in, ``control.ControlPlot`` out.
+progress
+    The ``progress=`` convention: tqdm bars on stderr when it is a terminal.
 validation
     Argument checks raising one-line ``ValueError`` messages that name the parameter.
 """
