@@ -353,6 +353,16 @@ def test_report_document_round_trip(tmp_path):
     rows = _csv_rows(tmp_path / "tables" / "demo_table.csv")
     assert float(rows[0]["value"]) == 1.23456789  # full precision in the CSV
     assert pdf_path.read_bytes().startswith(b"%PDF")
+    # The figure is drawn from its own PDF (vectors), as a form on a page.
+    from pypdf import PdfReader
+
+    assert (tmp_path / "figures" / "demo_figure.pdf").stat().st_size > 1000
+    forms = [
+        x.get_object()["/Subtype"]
+        for page in PdfReader(pdf_path).pages
+        for x in page["/Resources"].get("/XObject", {}).values()
+    ]
+    assert forms.count("/Form") == 1
     with pytest.raises(ValueError, match="demo_empty"):
         rep.table([], "demo_empty", "no rows")
     with pytest.raises(ValueError, match="layout"):

@@ -269,8 +269,8 @@ def test_pdf_pages_render_and_are_numbered(pdf, tmp_path):
 
 
 def test_pdf_figures_are_sharp(pdf):
-    """Every bitmap on a page (figures, formulas) has at least MIN_FIGURE_PPI; vector
-    drawing has no resolution to check."""
+    """Every bitmap on a page (the formulas; a figure is one only without its vector PDF)
+    has at least MIN_FIGURE_PPI; vector drawing has no resolution to check."""
     listing = _run(_poppler("pdfimages"), "-list", pdf).splitlines()
     header = listing[0].split()
     rows = [dict(zip(header, line.split(), strict=False)) for line in listing[2:]]
@@ -283,6 +283,25 @@ def test_pdf_figures_are_sharp(pdf):
     assert not blurry, f"{len(blurry)} of {len(images)} bitmaps below {MIN_FIGURE_PPI:g} ppi: " + (
         "; ".join(blurry[:5])
     )
+
+
+def test_pdf_figures_are_vectors(pdf):
+    """Every figure is drawn in the PDF from its own PDF: that file holds no bitmap, and its
+    words (axis labels, legends, titles) are text of the report's PDF."""
+    pdfimages, pdftotext = _poppler("pdfimages"), _poppler("pdftotext")
+    folder = pdf.parent / "figures"
+    figures = sorted(folder.glob("*.pdf"))
+    assert len(figures) == len(list(folder.glob("*.png"))) >= 10
+    report_text = " ".join(_run(pdftotext, pdf, "-").split())
+    missing = {}
+    for figure in figures:
+        assert len(_run(pdfimages, "-list", figure).splitlines()) == 2, f"{figure.name}: bitmap"
+        words = {w for w in _run(pdftotext, figure, "-").split() if len(w) >= 4 and w.isalpha()}
+        assert words, f"{figure.name}: no text"
+        lost = sorted(w for w in words if w not in report_text)
+        if len(lost) > 0.05 * len(words):
+            missing[figure.name] = lost[:5]
+    assert not missing, f"figure words not found as text in the PDF: {missing}"
 
 
 def test_pdf_text_is_extractable(pdf):

@@ -4,8 +4,8 @@
 
 * ``pendulum_report.html``: self-contained (figures embedded as PNG, equations as SVG
   drawn by matplotlib's mathtext; it opens offline);
-* ``pendulum_report.pdf``: the same document typeset with matplotlib;
-* ``figures/*.png`` and ``figures/*.svg``, ``tables/*.csv``;
+* ``pendulum_report.pdf``: the same document typeset with matplotlib, figures as vectors;
+* ``figures/*.png``, ``figures/*.svg`` and ``figures/*.pdf``, ``tables/*.csv``;
 * ``pendulum_report.json``: every number the report shows, by section;
 * ``.cache/``: results and rendered sections keyed by their inputs (see
   :mod:`pendctl.report.cache`), so that a re-run with unchanged inputs recomputes nothing.

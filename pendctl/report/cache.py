@@ -342,7 +342,7 @@ class ResultCache:
             shutil.rmtree(tmp, ignore_errors=True)
             files = {}
             for block in blocks:
-                for k in ("png", "svg", "csv"):
+                for k in ("png", "svg", "pdf", "csv"):
                     if k in block:
                         rel = block[k]
                         data = (Path(out_dir) / rel).read_bytes()

@@ -3,8 +3,9 @@
 A :class:`Report` is a list of plain blocks (JSON-ready dicts) with two renderings: a
 self-contained HTML page (:meth:`Report.write`; PNG figures and SVG equations embedded, so
 it opens offline and needs no network access) and a PDF (:meth:`Report.write_pdf`, drawn
-with matplotlib alone, see :mod:`pendctl.report.pdf`). Figures are also written as PNG and
-SVG under ``figures/`` and tables as CSV under ``tables/`` beside the page.
+with matplotlib, see :mod:`pendctl.report.pdf`). Figures are also written as PNG, SVG and
+PDF (the PDF report's vectors) under ``figures/`` and tables as CSV under ``tables/``
+beside the page.
 
 Examples
 --------
@@ -176,14 +177,16 @@ class Report:
     # ------------------------------------------------------------------ figures, tables
     def figure(self, fig, name: str, caption: str, dpi: int | None = None):
         """Save ``fig`` as PNG (``dpi``, default :attr:`figure_dpi`, raised where needed for
-        200 ppi across the PDF's text width) and SVG under ``figures/``; the page embeds the
-        PNG."""
+        200 ppi across the PDF's text width), SVG and PDF under ``figures/``; the page embeds
+        the PNG, the PDF report the figure's PDF (vectors)."""
         dpi = self.figure_dpi if dpi is None else dpi
         fig_dir = self.out_dir / "figures"
         fig_dir.mkdir(exist_ok=True)
         png, svg = fig_dir / f"{name}.png", fig_dir / f"{name}.svg"
         png.write_bytes(_print_sharp_png(fig, dpi))
         fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None})
+        vector = fig_dir / f"{name}.pdf"
+        fig.savefig(vector, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
         self.figures[name] = png
         self.blocks.append(
             {
@@ -192,6 +195,7 @@ class Report:
                 "caption": caption,
                 "png": f"figures/{name}.png",
                 "svg": f"figures/{name}.svg",
+                "pdf": f"figures/{name}.pdf",
             }
         )
 

@@ -3,7 +3,9 @@
 :func:`write_pdf` flows the blocks of a :class:`~pendctl.report.document.Report` down A4
 pages drawn as matplotlib figures and collected by ``PdfPages``: headings and wrapped
 paragraphs as text, formulas with mathtext (scaled down to the text width when they are
-wider), figures as their PNG (embedded at its full resolution) with the caption below,
+wider), figures as vectors (each figure's own PDF placed in its box afterwards,
+:mod:`pendctl.report.pdfvector`; a figure without one as its PNG, embedded at its full
+resolution) with the caption below,
 tables as a grid (font shrunk to fit) or, for wide text tables, one record per row. A block
 never straddles a page, except a table, which continues with its header repeated.
 """
@@ -22,6 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from .mathtex import MATH_FONTSET, is_renderable, render_png, split_inline_math, to_mathtext
+from .pdfvector import Placement, figure_size_pt, place_figures
 
 __all__ = ["write_pdf"]
 
@@ -56,6 +59,7 @@ class _Layout:
         self.pdf = pdf
         self.footer = footer
         self.page_number = 0
+        self.placements = []  # the vector figures, placed once the pages are written
         self.fig = None
         self.y = 0.0  # inches from the top of the page
         self._char_w = {}
@@ -247,22 +251,36 @@ class _Layout:
         self._formula(latex, 12.0, MARGIN_X_IN + 0.2, TEXT_W_IN - 0.2, center=True)
         self.y += 0.06
 
-    def figure(self, png_path: Path, caption: str):
-        img = mpimg.imread(png_path)
-        h_px, w_px = img.shape[:2]
+    def figure(self, png_path: Path, caption: str, pdf_path: Path | None = None):
+        """A figure across the text width, its caption below: the vectors of ``pdf_path``
+        (placed by :func:`~pendctl.report.pdfvector.place_figures`) or the PNG's pixels."""
+        if pdf_path is not None:
+            img = None
+            w_pt, h_pt = figure_size_pt(pdf_path)
+            aspect = h_pt / w_pt
+        else:
+            img = mpimg.imread(png_path)
+            aspect = img.shape[0] / img.shape[1]
         width = TEXT_W_IN
-        height = width * h_px / w_px
+        height = width * aspect
         max_h = (PAGE_H_IN - MARGIN_TOP_IN - MARGIN_BOTTOM_IN) * 0.78
         if height > max_h:
             width, height = width * max_h / height, max_h
         cap_lines = self._wrapped(caption, 8.5, width_in=TEXT_W_IN)
         self._ensure(height + 0.1 + len(cap_lines) * self._line_h(8.5))
         x0 = MARGIN_X_IN + (TEXT_W_IN - width) / 2
-        ax = self.fig.add_axes(
-            (self._fx(x0), self._fy(self.y + height), width / PAGE_W_IN, height / PAGE_H_IN)
-        )
-        ax.imshow(img, interpolation="none")
-        ax.set_axis_off()
+        if img is None:
+            bottom_in = PAGE_H_IN - self.y - height
+            self.placements.append(
+                Placement(self.page_number - 1, 72 * x0, 72 * bottom_in, 72 * width,
+                          72 * height, pdf_path)
+            )  # fmt: skip
+        else:
+            ax = self.fig.add_axes(
+                (self._fx(x0), self._fy(self.y + height), width / PAGE_W_IN, height / PAGE_H_IN)
+            )
+            ax.imshow(img, interpolation="none")
+            ax.set_axis_off()
         self.y += height + 0.1
         self._place_lines(cap_lines, 8.5, MARGIN_X_IN, TEXT_W_IN, color="0.15")
         self.y += 0.18
@@ -445,11 +463,16 @@ def write_pdf(report, path) -> Path:
             elif kind == "equation":
                 layout.equation(block["latex"], block.get("label", ""))
             elif kind == "figure":
-                layout.figure(report.out_dir / block["png"], block["caption"])
+                vector = report.out_dir / block["pdf"] if block.get("pdf") else None
+                if vector is not None and not vector.is_file():
+                    vector = None
+                layout.figure(report.out_dir / block["png"], block["caption"], vector)
             elif kind == "table":
                 layout.table(block)
             else:
                 raise ValueError(f"block kind: unknown {kind!r}")
         layout.close()
+    if layout.placements:
+        place_figures(tmp, layout.placements)
     tmp.replace(path)
     return path
