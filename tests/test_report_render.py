@@ -25,6 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import pytest  # noqa: E402
 
+from pendctl.report.pdf import TEXT_W_IN  # noqa: E402
+
 pytestmark = pytest.mark.slow
 
 #: Window widths a reader has: a laptop and a narrow (half-screen, tablet) window [px].
@@ -285,23 +287,43 @@ def test_pdf_figures_are_sharp(pdf):
     )
 
 
+def _bitmap_areas_in2(pdfimages: str, path) -> list[float]:
+    """Areas that the bitmaps of ``path`` cover at their placed sizes, square inches."""
+    listing = _run(pdfimages, "-list", path).splitlines()
+    header = listing[0].split()
+    rows = [dict(zip(header, line.split(), strict=False)) for line in listing[2:]]
+    return [
+        int(r["width"]) / float(r["x-ppi"]) * int(r["height"]) / float(r["y-ppi"]) for r in rows
+    ]
+
+
 def test_pdf_figures_are_vectors(pdf):
-    """Every figure is drawn in the PDF from its own PDF: that file holds no bitmap, and its
-    words (axis labels, legends, titles) are text of the report's PDF."""
-    pdfimages, pdftotext = _poppler("pdfimages"), _poppler("pdftotext")
+    """Every figure is drawn in the PDF from its own PDF: that file is vectors (a bitmap at
+    most for a colour bar's gradient, which matplotlib rasterises), and its words (axis
+    labels, legends, titles) are text of the report's PDF."""
+    pdfimages, pdfinfo = _poppler("pdfimages"), _poppler("pdfinfo")
+    pdftotext = _poppler("pdftotext")
     folder = pdf.parent / "figures"
     figures = sorted(folder.glob("*.pdf"))
     assert len(figures) == len(list(folder.glob("*.png"))) >= 10
     report_text = " ".join(_run(pdftotext, pdf, "-").split())
-    missing = {}
+    missing, placed_in2 = {}, []
     for figure in figures:
-        assert len(_run(pdfimages, "-list", figure).splitlines()) == 2, f"{figure.name}: bitmap"
+        w_pt, h_pt = map(
+            float, re.search(r"Page size:\s+([\d.]+) x ([\d.]+)", _run(pdfinfo, figure)).groups()
+        )
+        bitmaps = sum(_bitmap_areas_in2(pdfimages, figure))
+        assert bitmaps < 0.05 * w_pt * h_pt / 72**2, f"{figure.name}: {bitmaps:.2f} in2 bitmap"
+        placed_in2.append(TEXT_W_IN**2 * h_pt / w_pt)  # at most this big on the page
         words = {w for w in _run(pdftotext, figure, "-").split() if len(w) >= 4 and w.isalpha()}
         assert words, f"{figure.name}: no text"
         lost = sorted(w for w in words if w not in report_text)
         if len(lost) > 0.05 * len(words):
             missing[figure.name] = lost[:5]
     assert not missing, f"figure words not found as text in the PDF: {missing}"
+    # No bitmap on the report's pages is figure-sized (formulas and colour bars are small).
+    largest = max(_bitmap_areas_in2(pdfimages, pdf), default=0.0)
+    assert largest < 0.5 * min(placed_in2), f"a {largest:.1f}-in2 bitmap on a page"
 
 
 def test_pdf_text_is_extractable(pdf):

@@ -35,6 +35,8 @@ import math
 import re
 from pathlib import Path
 
+from matplotlib import rcParams
+
 from ..core.atomicio import atomic_write_text
 from .mathtex import is_renderable, split_inline_math, svg_data_uri, to_mathtext
 
@@ -80,6 +82,15 @@ def _print_sharp_png(fig, dpi: float) -> bytes:
     if width_px < needed_px:
         png = _png(fig, 1.02 * dpi * needed_px / width_px)
     return png
+
+
+def _raster_dpi(width_in: float) -> float:
+    """Resolution of the rasterised parts of a vector figure (a colour bar's gradient):
+    :data:`~pendctl.report.pdf.MIN_PRINT_PPI` or more once the figure, ``width_in`` wide, is
+    scaled to the PDF's text width."""
+    from .pdf import MIN_PRINT_PPI, TEXT_W_IN
+
+    return max(300.0, 1.05 * MIN_PRINT_PPI * TEXT_W_IN / width_in)
 
 
 def format_cell(value, fmt: str = "{:.6g}") -> str:
@@ -184,9 +195,14 @@ class Report:
         fig_dir.mkdir(exist_ok=True)
         png, svg = fig_dir / f"{name}.png", fig_dir / f"{name}.svg"
         png.write_bytes(_print_sharp_png(fig, dpi))
-        fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None})
+        # One tight box for both vector files: "tight" would lay the figure out twice more.
+        box = fig.get_tightbbox().padded(rcParams["savefig.pad_inches"])
+        fig.savefig(svg, format="svg", bbox_inches=box, metadata={"Date": None})
         vector = fig_dir / f"{name}.pdf"
-        fig.savefig(vector, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
+        fig.savefig(
+            vector, format="pdf", bbox_inches=box, dpi=_raster_dpi(box.width),
+            metadata={"CreationDate": None},
+        )  # fmt: skip
         self.figures[name] = png
         self.blocks.append(
             {
