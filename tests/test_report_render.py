@@ -301,17 +301,16 @@ def test_pdf_figures_are_vectors(pdf):
     """Every figure is drawn in the PDF from its own PDF: that file is vectors (a bitmap at
     most for a colour bar's gradient, which matplotlib rasterises), and its words (axis
     labels, legends, titles) are text of the report's PDF."""
-    pdfimages, pdfinfo = _poppler("pdfimages"), _poppler("pdfinfo")
-    pdftotext = _poppler("pdftotext")
+    from pendctl.report.pdfvector import figure_size_pt
+
+    pdfimages, pdftotext = _poppler("pdfimages"), _poppler("pdftotext")
     folder = pdf.parent / "figures"
     figures = sorted(folder.glob("*.pdf"))
     assert len(figures) == len(list(folder.glob("*.png"))) >= 10
     report_text = " ".join(_run(pdftotext, pdf, "-").split())
     missing, placed_in2 = {}, []
     for figure in figures:
-        w_pt, h_pt = map(
-            float, re.search(r"Page size:\s+([\d.]+) x ([\d.]+)", _run(pdfinfo, figure)).groups()
-        )
+        w_pt, h_pt = figure_size_pt(figure)
         bitmaps = sum(_bitmap_areas_in2(pdfimages, figure))
         assert bitmaps < 0.05 * w_pt * h_pt / 72**2, f"{figure.name}: {bitmaps:.2f} in2 bitmap"
         placed_in2.append(TEXT_W_IN**2 * h_pt / w_pt)  # at most this big on the page
