@@ -357,11 +357,11 @@ def test_report_document_round_trip(tmp_path):
     from pypdf import PdfReader
 
     assert (tmp_path / "figures" / "demo_figure.pdf").stat().st_size > 1000
-    forms = [
-        x.get_object()["/Subtype"]
-        for page in PdfReader(pdf_path).pages
-        for x in page["/Resources"].get("/XObject", {}).values()
-    ]
+    forms = []
+    for page in PdfReader(pdf_path).pages:
+        xobjects = page["/Resources"].get_object().get("/XObject")
+        if xobjects is not None:
+            forms += [x.get_object()["/Subtype"] for x in xobjects.get_object().values()]
     assert forms.count("/Form") == 1
     with pytest.raises(ValueError, match="demo_empty"):
         rep.table([], "demo_empty", "no rows")
