@@ -3,8 +3,9 @@
 A :class:`Report` is a list of plain blocks (JSON-ready dicts) with two renderings: a
 self-contained HTML page (:meth:`Report.write`; PNG figures and SVG equations embedded, so
 it opens offline and needs no network access) and a PDF (:meth:`Report.write_pdf`, drawn
-with matplotlib alone, see :mod:`pendctl.report.pdf`). Figures are also written as PNG and
-SVG under ``figures/`` and tables as CSV under ``tables/`` beside the page.
+with matplotlib, see :mod:`pendctl.report.pdf`). Figures are also written as PNG, SVG and
+PDF (the PDF report's vectors) under ``figures/`` and tables as CSV under ``tables/``
+beside the page.
 
 Examples
 --------
@@ -33,6 +34,8 @@ import io
 import math
 import re
 from pathlib import Path
+
+from matplotlib import rcParams
 
 from ..core.atomicio import atomic_write_text
 from .mathtex import is_renderable, split_inline_math, svg_data_uri, to_mathtext
@@ -79,6 +82,15 @@ def _print_sharp_png(fig, dpi: float) -> bytes:
     if width_px < needed_px:
         png = _png(fig, 1.02 * dpi * needed_px / width_px)
     return png
+
+
+def _raster_dpi(width_in: float) -> float:
+    """Resolution of the rasterised parts of a vector figure (a colour bar's gradient):
+    :data:`~pendctl.report.pdf.MIN_PRINT_PPI` or more once the figure, ``width_in`` wide, is
+    scaled to the PDF's text width."""
+    from .pdf import MIN_PRINT_PPI, TEXT_W_IN
+
+    return max(300.0, 1.05 * MIN_PRINT_PPI * TEXT_W_IN / width_in)
 
 
 def format_cell(value, fmt: str = "{:.6g}") -> str:
@@ -176,14 +188,21 @@ class Report:
     # ------------------------------------------------------------------ figures, tables
     def figure(self, fig, name: str, caption: str, dpi: int | None = None):
         """Save ``fig`` as PNG (``dpi``, default :attr:`figure_dpi`, raised where needed for
-        200 ppi across the PDF's text width) and SVG under ``figures/``; the page embeds the
-        PNG."""
+        200 ppi across the PDF's text width), SVG and PDF under ``figures/``; the page embeds
+        the PNG, the PDF report the figure's PDF (vectors)."""
         dpi = self.figure_dpi if dpi is None else dpi
         fig_dir = self.out_dir / "figures"
         fig_dir.mkdir(exist_ok=True)
         png, svg = fig_dir / f"{name}.png", fig_dir / f"{name}.svg"
         png.write_bytes(_print_sharp_png(fig, dpi))
-        fig.savefig(svg, format="svg", bbox_inches="tight", metadata={"Date": None})
+        # One tight box for both vector files: "tight" would lay the figure out twice more.
+        box = fig.get_tightbbox().padded(rcParams["savefig.pad_inches"])
+        fig.savefig(svg, format="svg", bbox_inches=box, metadata={"Date": None})
+        vector = fig_dir / f"{name}.pdf"
+        fig.savefig(
+            vector, format="pdf", bbox_inches=box, dpi=_raster_dpi(box.width),
+            metadata={"CreationDate": None},
+        )  # fmt: skip
         self.figures[name] = png
         self.blocks.append(
             {
@@ -192,6 +211,7 @@ class Report:
                 "caption": caption,
                 "png": f"figures/{name}.png",
                 "svg": f"figures/{name}.svg",
+                "pdf": f"figures/{name}.pdf",
             }
         )
 
