@@ -219,11 +219,12 @@ class GapDiagnosis:
         self.family.check_records(train, holdout)
         n = len(self.effects)
         with Progress(n, desc="diagnose", unit="candidate", progress=self.progress) as bar:
-            self.result_ = self._diagnose(train, holdout, bar)
+            self.result_ = self._diagnose(train, holdout, bar, prepared)
         return self.result_
 
-    def _diagnose(self, train, holdout, bar) -> DiagnosisResult:
-        """:meth:`fit` once the records are checked; ``bar`` a :class:`Progress`."""
+    def _diagnose(self, train, holdout, bar, prepared) -> DiagnosisResult:
+        """:meth:`fit` once the records are checked; ``bar`` a :class:`Progress`,
+        ``prepared`` the notes of the records' preparation."""
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
         self._check_prior(train, context)

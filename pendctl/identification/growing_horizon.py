@@ -108,10 +108,10 @@ def fit_growing_horizon(
     """
     ends = horizon_ends_s(flight, horizon_periods)
     with Progress(len(ends), desc="identify", unit="stage", progress=progress) as bar:
-        return _fit_stages(flight, params, free, ends, max_step_s, settings, bar)
+        return _fit_stages(flight, params, free, ends, max_step_s, settings, bar, model_class)
 
 
-def _fit_stages(flight, params, free, ends, max_step_s, settings, bar):
+def _fit_stages(flight, params, free, ends, max_step_s, settings, bar, model_class):
     """The stages of :func:`fit_growing_horizon`, one per end time in ``ends``."""
     p, stages = None, []
     for k, t_end in enumerate(ends):
