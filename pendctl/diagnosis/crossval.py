@@ -45,7 +45,9 @@ def _start(shared, per_record, indices) -> dict:
     return start
 
 
-def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context) -> dict | None:
+def leave_one_record_out(
+    engine, train, holdout, base, verdict, ranking, context, bar=None
+) -> dict | None:
     """Hold each record out in turn and score the verdict's candidate on it.
 
     Parameters
@@ -62,6 +64,8 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
         first entry).
     context : list of FlightData
         The records that set the numerical settings (all of them, as in the run).
+    bar : pendctl.core.progress.Progress, optional
+        The run's progress, told of each fold.
 
     Returns
     -------
@@ -92,7 +96,9 @@ def leave_one_record_out(engine, train, holdout, base, verdict, ranking, context
            "supported": [], "shrink_holdout_pct": [], "gap_before": [],
            "gap_after": []}  # fmt: skip
     for k, record in enumerate(records):
-        engine.progress(f"cross-validation fold {k + 1}/{len(records)}")
+        if bar is not None:
+            fold = f"cross-validation fold {k + 1}/{len(records)}"
+            bar.status(fold, fold)
         keep = [j for j in range(len(records)) if j != k]
         fold_train = [records[j] for j in keep]
         try:

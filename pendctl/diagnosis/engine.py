@@ -248,7 +248,7 @@ class GapDiagnosis:
         verdict["outside_training_envelope_axes"] = [k[1:] or "amplitude_rad" for k in axes]
         notes.extend(self._envelope_notes(env))
         if self.cross_validation:
-            cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context)
+            cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context, bar)
             if cv is not None:
                 verdict["cross_validation"] = cv
                 notes.append(cross_validation_note(cv))
