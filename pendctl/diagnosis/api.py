@@ -41,7 +41,8 @@ def diagnose(
         The model family and its effect library.
     effects : sequence of str, optional
         Candidates to try (default the whole library; an effect whose data columns are
-        missing is then skipped with a note, or an error when asked for by name).
+        missing is then skipped with a note, or an error when asked for by name). A pair
+        ``"a+b"`` is fitted jointly, exactly that pair (``["a+b"]`` fits nothing else).
     params : Parameters, optional
         Parachute Table 1 values and start values.
     prior : mapping, optional
@@ -63,10 +64,14 @@ def diagnose(
     # The engine checks the effect names; the records' columns may then drop some.
     engine = GapDiagnosis(family, effects, prior=prior, progress=progress, **options)
     notes = []
-    needs = family.require_columns(engine.effects, train + holdout, explicit=effects is not None)
-    for effect, col in needs:
-        engine.effects.remove(effect)
-        notes.append(f"effect {effect} skipped: the records have no {col} column")
+    # Columns are the members' business: a pair a+b needs what a and b need.
+    members = list(dict.fromkeys(m for e in engine.effects for m in e.split("+")))
+    needs = dict(family.require_columns(members, train + holdout, explicit=effects is not None))
+    for effect in list(engine.effects):
+        col = next((needs[m] for m in effect.split("+") if m in needs), None)
+        if col is not None:
+            engine.effects.remove(effect)
+            notes.append(f"effect {effect} skipped: the records have no {col} column")
     result = engine.fit(train, holdout)
     result.notes = notes + result.notes
     return result

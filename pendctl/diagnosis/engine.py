@@ -83,12 +83,15 @@ from ..identification.output_error import OutputErrorResult
 from .evidence import (
     channel_effective_sizes,
     channel_gaps,
+    compare_candidates,
     delta_bic,
     gap,
     holdout_score,
+    local_amplitude,
     localise,
     log_mse,
     outside_structure,
+    partner_score,
     records_envelope,
     spectral_lines,
     swing_share,
@@ -151,6 +154,16 @@ class GapDiagnosis:
     candidate_max_iterations : int
         Iteration limit of every candidate fit (the baseline keeps the family's limit);
         a candidate that has not converged by then is scored where it stands.
+    max_pairs : int
+        At most this many pairs are tried when no single candidate is supported (those
+        whose members have the best training Delta BIC alone).
+    max_partners : int
+        When the best supported candidate leaves significant structure in its residual,
+        it is paired with at most this many others (the best by training Delta BIC alone).
+    indistinguishable_margin : float
+        Separation margin of the evidence between two supported candidates
+        (:mod:`~.evidence.discrimination`): below it on both sides they are reported as an
+        indistinguishable set.
     prior : mapping, optional
         ``{name: (mean, sd)}``: Gaussian prior knowledge of shared baseline parameters
         (an aerodynamic database), used in every training fit (maximum a posteriori)
@@ -173,15 +186,17 @@ class GapDiagnosis:
         warmup_periods: float = 1.5,
         dominant_line_share: float = 0.5,
         candidate_max_iterations: int = 20,
+        max_pairs: int = 10,
+        max_partners: int = 3,
+        indistinguishable_margin: float = 2.0,
         prior=None,
         progress=None,
         estimator_settings=None,
     ):
         self.family = family
         self.effects = list(family.candidates) if effects is None else list(effects)
-        unknown = [e for e in self.effects if e not in family.candidates]
-        if unknown:
-            raise ValueError(f"effects: unknown effect {unknown[0]!r} for the {family.name} family")
+        for e in self.effects:
+            _check_effect_name(e, family)
         self.bic_threshold = float(bic_threshold)
         self.min_shrink_pct = float(min_shrink_pct)
         self.tie_tolerance = float(tie_tolerance)
@@ -189,6 +204,9 @@ class GapDiagnosis:
         self.warmup_periods = float(warmup_periods)
         self.dominant_line_share = float(dominant_line_share)
         self.candidate_max_iterations = int(candidate_max_iterations)
+        self.max_pairs = int(max_pairs)
+        self.max_partners = int(max_partners)
+        self.indistinguishable_margin = float(indistinguishable_margin)
         self.prior = dict(prior or {})
         self.progress = progress or (lambda message: None)
         self.estimator_settings = dict(estimator_settings or {})
@@ -207,7 +225,7 @@ class GapDiagnosis:
         self.progress("fitting the baseline")
         base = self._fit_baseline(train, holdout, context)
         self.progress("localising the residual")
-        loc = self._localise(train, base.prob, base.res)
+        loc = self._localise(train, base.prob, base.res.residuals)
         loc.update(
             self.family.localisation_extras(
                 {"train": (train, base.prob, base.res),
@@ -216,6 +234,8 @@ class GapDiagnosis:
         )  # fmt: skip
         ranking = self._rank(train, holdout, base, context)
         verdict, notes = self._verdict(ranking, base, loc, train)
+        discrimination = self._discriminate(ranking, verdict, train, base)
+        notes.extend(self._indistinguishable(verdict, discrimination))
         env = self._envelope(train, holdout, base, ranking, verdict)
         verdict["outside_training_envelope"] = bool(env["holdout_outside"]["significant"])
         notes.extend(self._envelope_notes(env))
@@ -228,6 +248,7 @@ class GapDiagnosis:
             holdout_overlay=self._overlay(holdout, base, ranking, verdict),
             notes=notes,
             envelope=env,
+            discrimination=discrimination,
         )
         self.result_ = result
         return result
@@ -359,22 +380,66 @@ class GapDiagnosis:
 
     # ---------------------------------------------------------------- candidates
     def _rank(self, train, holdout, base, context) -> list:
-        """Every candidate (and, when none is supported, the pairs) fitted, scored, marked
-        and sorted: supported first, then by holdout score."""
+        """Every candidate (and the pairs of the module notes) fitted, scored, marked and
+        sorted: supported first, then by holdout score."""
         ranking = []
         for i, effect in enumerate(self.effects):
             self.progress(f"candidate {i + 1}/{len(self.effects)}: {effect}")
             ranking.append(self._evaluate(effect, train, holdout, base, context))
         self._mark(ranking)
-        if self.family.combinations and not any(c.supported for c in ranking):
-            backed = {c.effect for c in ranking if c.delta_bic < -self.bic_threshold}
-            pairs = [(a, b) for a, b in itertools.combinations(self.effects, 2) if {a, b} & backed]
-            for i, (a, b) in enumerate(pairs):
-                self.progress(f"pair {i + 1}/{len(pairs)}: {a}+{b}")
-                ranking.append(self._evaluate(f"{a}+{b}", train, holdout, base, context))
+        _sort(ranking)
+        pairs = self._pairs_to_try(ranking, train, base) if self.family.combinations else []
+        for i, effect in enumerate(pairs):
+            self.progress(f"pair {i + 1}/{len(pairs)}: {effect}")
+            ranking.append(self._evaluate(effect, train, holdout, base, context))
+        if pairs:
             self._mark(ranking)
-        ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
+            _sort(ranking)
         return ranking
+
+    def _pairs_to_try(self, ranking, train, base) -> list:
+        """The pairs ``a+b`` worth a joint fit (module notes, "Pairs"), not yet tried.
+
+        With no supported candidate: pairs with at least one member backed by the training
+        data alone, best summed Delta BIC first, at most ``max_pairs``. With a supported
+        best single candidate: that candidate with the others whose output change takes up
+        part of its training residual (:func:`~.evidence.discrimination.partner_score`
+        above ``bic_threshold``), or, when its residual still shows significant structure
+        in the localisation (with its line test) although no other scores that high, with
+        the best-scoring ones; at most ``max_partners``.
+        """
+        singles = {c.effect: c for c in ranking if "+" not in c.effect}
+        tried = {frozenset(c.effect.split("+")) for c in ranking}
+        dbic = {e: np.nan_to_num(c.delta_bic, nan=math.inf) for e, c in singles.items()}
+        supported = [c for c in ranking if c.supported]
+        if not supported:
+            backed = {e for e, d in dbic.items() if d < -self.bic_threshold}
+            pairs = [
+                (a, b) for a, b in itertools.combinations(singles, 2)
+                if {a, b} & backed and frozenset((a, b)) not in tried
+            ]  # fmt: skip
+            pairs.sort(key=lambda ab: dbic[ab[0]] + dbic[ab[1]])
+            return [f"{a}+{b}" for a, b in pairs[: self.max_pairs]]
+        lead = supported[0]
+        if "+" in lead.effect or lead.train_residuals is None:
+            return []
+        # Which others would take up what the lead leaves (score test), and whether its
+        # residual still holds structure at all (localisation, line test).
+        score = {
+            e: partner_score(base.res.residuals, lead.train_residuals, c.train_residuals)
+            for e, c in singles.items()
+            if e != lead.effect and c.train_residuals is not None
+            and frozenset((lead.effect, e)) not in tried
+        }  # fmt: skip
+        partners = sorted(score, key=score.get, reverse=True)[: self.max_partners]
+        if not any(score[e] > self.bic_threshold for e in partners):
+            loc = self._localise(train, base.prob, lead.train_residuals)
+            if not loc.get("significant"):
+                return []
+        else:
+            partners = [e for e in partners if score[e] > self.bic_threshold]
+        self.progress(f"{lead.effect} leaves structure that others may take up: trying pairs")
+        return [f"{lead.effect}+{e}" for e in partners]
 
     def _candidate_fit(self, effect, members, train, base, context):
         """A candidate's training fit, from the baseline optimum and the family's starts."""
@@ -454,6 +519,7 @@ class GapDiagnosis:
             holdout_score=holdout_score(gap_hold, n_hold, k_hold, d_chi2),
             delta_chi2_prior=d_chi2,
             prior_z=self._prior_z(shared),
+            n_extra=(len(cprob.names) - len(bprob.names), k_hold),
         )
 
     def _mark(self, results) -> None:
@@ -471,6 +537,38 @@ class GapDiagnosis:
                 and c.delta_bic_holdout + c.delta_chi2_prior < 0.0
             )
             c.supported = bool(c.delta_bic < -self.bic_threshold and (by_data or by_prior))
+        singles = {c.effect: c for c in results if "+" not in c.effect}
+        for c in results:
+            if "+" in c.effect and c.supported:
+                self._mark_pair(c, singles)
+
+    def _mark_pair(self, pair, singles) -> None:
+        """A pair must also earn its second member: against each member supported alone,
+        the same rules with that member as the baseline (training Delta BIC below
+        ``-bic_threshold``; on the holdout a shrinkage above ``min_shrink_pct`` of the
+        member's gap and a negative Delta BIC). Otherwise a single effect would always
+        gain a spurious partner that fits a little of the noise or of its own form error."""
+        for m in pair.effect.split("+"):
+            alone = singles.get(m)
+            if alone is None or not alone.supported or alone.train_residuals is None:
+                continue
+            k_train = pair.n_extra[0] - alone.n_extra[0]
+            k_hold = pair.n_extra[1] - alone.n_extra[1]
+            ev = {
+                "delta_bic": (pair.delta_chi2_prior - alone.delta_chi2_prior)
+                + delta_bic(pair.train_residuals, alone.train_residuals, k_train),
+                "delta_bic_holdout": delta_bic(
+                    pair.holdout_residuals, alone.holdout_residuals, k_hold
+                ),
+                "shrink_holdout_pct": 100.0 * (1.0 - pair.gap_holdout / alone.gap_holdout),
+            }
+            pair.pair_evidence[m] = ev
+            if not (
+                ev["delta_bic"] < -self.bic_threshold
+                and ev["shrink_holdout_pct"] > self.min_shrink_pct
+                and ev["delta_bic_holdout"] < 0
+            ):
+                pair.supported = False
 
     def _prior_z(self, shared) -> dict:
         """Shared parameters against the prior, in prior standard deviations."""
@@ -500,12 +598,13 @@ class GapDiagnosis:
                     found.append(ln)
         return found
 
-    def _localise(self, train, bprob, bres):
+    def _localise(self, train, bprob, residuals):
+        """The localisation of a training residual (all records)."""
         locs = []
         for i, sl, t, angle, rate, f0, scale in self._records(train, bprob):
             locs.append(
                 localise(
-                    t, bres.residuals[sl], bprob.output_names, scale,
+                    t, residuals[sl], bprob.output_names, scale,
                     angle=angle, rate=rate, fundamental_hz=f0, alpha=self.alpha,
                     extra_bands=self.family.extra_bands(train[i]),
                 )
@@ -521,7 +620,7 @@ class GapDiagnosis:
         training amplitudes (:func:`~.evidence.envelope.outside_structure`)."""
         osc = self.family.oscillation
         env = {"train": records_envelope(train, osc), "holdout": records_envelope(holdout, osc)}
-        best = next((c for c in ranking if c.effect == verdict["effect"]), None)
+        best = _verdict_candidate(ranking, verdict)
         res, res_train = base.hold_res.residuals, base.res.residuals
         if best is not None and best.holdout_residuals is not None:
             res, res_train = best.holdout_residuals, best.train_residuals
@@ -590,6 +689,8 @@ class GapDiagnosis:
                 "shrink_holdout_pct": 0.0,
                 "delta_bic": 0.0,
                 "delta_chi2_prior": 0.0,
+                "indistinguishable": [],
+                "indistinguishable_reason": "",
             },
             notes,
         )
@@ -641,6 +742,8 @@ class GapDiagnosis:
             "shrink_holdout_pct": best.shrink_holdout_pct,
             "delta_bic": best.delta_bic,
             "delta_chi2_prior": best.delta_chi2_prior,
+            "indistinguishable": [],
+            "indistinguishable_reason": "",
         }
         if "+" in best.effect:
             notes.append(self._pair_verdict(verdict, best, ranking, confidence, base.gap_holdout))
@@ -667,21 +770,74 @@ class GapDiagnosis:
     @staticmethod
     def _pair_verdict(verdict, best, ranking, confidence, gap_hold0) -> str:
         """Rewrite ``verdict`` for a supported pair; returns its note."""
-        # Lead with the member that does better alone on the holdout.
+        # Lead with the member that does better alone on the holdout (in the order
+        # named when the members were not tried alone).
         alone = {c.effect: c for c in ranking if "+" not in c.effect}
+        names = best.effect.split("+")
         members = sorted(
-            best.effect.split("+"),
-            key=lambda m: np.nan_to_num(alone[m].gap_holdout, nan=math.inf),
+            names,
+            key=lambda m: (
+                np.nan_to_num(alone[m].gap_holdout, nan=math.inf) if m in alone else math.inf
+            ),
         )
         verdict["effect"] = members[0]
         verdict["combined_with"] = members[1:]
         verdict["confidence"] = "low" if confidence == "low" else "medium"
-        return (
-            f"no single candidate closes the gap; {members[0]} together with "
-            f"{' and '.join(members[1:])} does (holdout gap {gap_hold0:.4g} -> "
-            f"{best.gap_holdout:.4g}); alone: "
-            + ", ".join(f"{m} {alone[m].gap_holdout:.4g}" for m in members)
+        gaps = ", ".join(f"{m} {alone[m].gap_holdout:.4g}" for m in members if m in alone)
+        head = (
+            "no single candidate closes the gap; "
+            if not any(c.supported for c in alone.values())
+            else f"{members[0]} alone leaves significant structure; "
         )
+        over = "; ".join(
+            f"against {m} alone: Delta BIC {ev['delta_bic']:+.1f}, holdout "
+            f"{ev['shrink_holdout_pct']:.1f} % smaller"
+            for m, ev in best.pair_evidence.items()
+        )
+        return (
+            head + f"{members[0]} together with {' and '.join(members[1:])} does (holdout gap "
+            f"{gap_hold0:.4g} -> {best.gap_holdout:.4g})"
+            + (f"; alone: {gaps}" if gaps else "")
+            + (f"; {over}" if over else "")
+        )
+
+    def _discriminate(self, ranking, verdict, train, base: _Baseline) -> list:
+        """The evidence between the verdict's candidate and every other supported one
+        that is not nested in it (a pair and its own member): what each changes, and
+        whether the records can tell them apart (:mod:`~.evidence.discrimination`)."""
+        best = _verdict_candidate(ranking, verdict)
+        if best is None or best.train_residuals is None:
+            return []
+        i, sl, t, angle, _, f0, _ = next(self._records(train, base.prob))
+        record = (sl, t, f0, local_amplitude(t, angle))
+        own = set(best.effect.split("+"))
+        out = []
+        for c in ranking:
+            nested = own <= set(c.effect.split("+")) or set(c.effect.split("+")) <= own
+            if not c.supported or nested or c.train_residuals is None:
+                continue
+            out.append(
+                compare_candidates(
+                    best, c, base.res.residuals, base.hold_res.residuals,
+                    base.prob.output_names, record, self.indistinguishable_margin,
+                )
+            )  # fmt: skip
+        return out
+
+    @staticmethod
+    def _indistinguishable(verdict, discrimination) -> list:
+        """Name the set the evidence cannot separate in the verdict; returns its note."""
+        rivals = [d for d in discrimination if d["indistinguishable"]]
+        if not rivals:
+            return []
+        lead = rivals[0]["effects"][0]
+        verdict["indistinguishable"] = [lead] + [d["effects"][1] for d in rivals]
+        verdict["indistinguishable_reason"] = "; ".join(d["reason"] for d in rivals)
+        verdict["confidence"] = "low"
+        return [
+            f"the records cannot separate {', '.join(verdict['indistinguishable'])}; "
+            f"{lead} leads by the ranking rule only ({verdict['indistinguishable_reason']})"
+        ]
 
     def _unexplained_notes(self, loc, train, bres) -> list:
         """What the residual shows when no candidate closes it."""
@@ -705,7 +861,8 @@ class GapDiagnosis:
         hprob0, hres0 = base.hold_prob, base.hold_res
         sl = hprob0.slices[0]
         t, _, _ = self.family.oscillation(holdout[0])
-        after = next((c.holdout_fit for c in ranking if c.effect == verdict["effect"]), None)
+        best = _verdict_candidate(ranking, verdict)
+        after = best.holdout_fit if best is not None else None
         return {
             "time_s": t,
             "measured": hprob0.z[sl, 0],
@@ -713,3 +870,28 @@ class GapDiagnosis:
             "after": after,
             "label": hprob0.output_names[0],
         }
+
+
+def _check_effect_name(effect, family) -> None:
+    """A one-line ValueError naming the valid choices for an effect name that the family
+    does not know (a single candidate, or a pair ``a+b`` when the family fits pairs)."""
+    members = effect.split("+") if isinstance(effect, str) else [effect]
+    bad = next((m for m in members if m not in family.candidates), None)
+    pair_ok = family.combinations or len(members) == 1
+    if bad is None and pair_ok and len(set(members)) == len(members) <= 2:
+        return
+    choices = ", ".join(family.candidates)
+    pairs = " or a pair a+b of two of them" if family.combinations else ""
+    what = f"unknown effect {bad!r}" if bad is not None else f"cannot fit {effect!r}"
+    raise ValueError(f"effects: {what} for the {family.name} family; choose from {choices}{pairs}")
+
+
+def _sort(ranking) -> None:
+    """Supported first, then by holdout score (in place)."""
+    ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
+
+
+def _verdict_candidate(ranking, verdict):
+    """The ranking entry behind the verdict (a pair when it has ``combined_with``)."""
+    members = {verdict["effect"], *verdict.get("combined_with", [])}
+    return next((c for c in ranking if set(c.effect.split("+")) == members), None)

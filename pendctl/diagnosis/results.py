@@ -42,6 +42,11 @@ class CandidateResult:
     delta_chi2_prior: float = 0.0
     #: Shared parameters against the prior, in prior standard deviations.
     prior_z: dict = field(default_factory=dict)
+    #: Extra parameters against the baseline, (training, holdout).
+    n_extra: tuple = (0, 0)
+    #: A pair against each member supported alone: ``member -> {delta_bic,
+    #: delta_bic_holdout, shrink_holdout_pct}`` of the pair relative to that member.
+    pair_evidence: dict = field(default_factory=dict)
 
     def to_dict(self):
         return {
@@ -57,6 +62,9 @@ class CandidateResult:
             "channel_gaps_holdout": [_num(x) for x in self.channel_gaps_holdout],
             "supported": bool(self.supported),
             "converged": bool(self.converged),
+            "pair_evidence": {
+                m: {k: _num(v) for k, v in ev.items()} for m, ev in self.pair_evidence.items()
+            },
         }
 
 
@@ -82,6 +90,9 @@ class DiagnosisResult:
     #: What each side covers (amplitude, altitude, density, time) and whether the
     #: holdout's residual holds structure outside the training envelope.
     envelope: dict = field(default_factory=dict)
+    #: The evidence between the verdict's candidate and each other supported one
+    #: (:func:`~pendctl.diagnosis.evidence.discrimination.compare_candidates`).
+    discrimination: list = field(default_factory=list)
 
     def to_pandas(self):
         """The ranking: one row per candidate, best first (the JSON ``ranking`` numbers)."""
@@ -89,7 +100,7 @@ class DiagnosisResult:
 
         rows = []
         for c in self.ranking:
-            row = {k: v for k, v in c.to_dict().items() if k not in ("parameters",)}
+            row = {k: v for k, v in c.to_dict().items() if k not in ("parameters", "pair_evidence")}
             row["channel_gaps_holdout"] = list(c.channel_gaps_holdout)
             row["holdout_score"] = c.holdout_score
             rows.append(row)
@@ -104,6 +115,7 @@ class DiagnosisResult:
             "ranking": [c.to_dict() for c in self.ranking],
             "verdict": self.verdict,
             "envelope": self.envelope,
+            "discrimination": self.discrimination,
             "notes": list(self.notes),
         }
 

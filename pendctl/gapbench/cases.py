@@ -1,5 +1,6 @@
 """Sealed diagnosis cases: a training and a holdout truth flight of one vehicle carrying one
-hidden effect (:func:`make_case`), the answer kept apart in a :class:`TruthCase`.
+hidden effect, or two at once (:func:`make_case`), the answer kept apart in a
+:class:`TruthCase`.
 
 The vehicle is ``cdt311`` with its five aerodynamic parameters varied by up to
 :data:`VEHICLE_SPREAD`; the two flights differ in winds, initial state, altitude and noise.
@@ -33,9 +34,9 @@ class TruthCase:
     Attributes
     ----------
     effect : str
-        ``"none"`` or a name of :data:`EFFECTS` (the answer).
-    magnitude : float
-        Its magnitude in [0, 1] (the answer; 0 for ``"none"``).
+        ``"none"``, a name of :data:`EFFECTS` or a pair ``"a+b"`` of them (the answer).
+    magnitude : float or tuple of float
+        Its magnitude in [0, 1] (the answer; 0 for ``"none"``; one per member for a pair).
     seed : int
     train, holdout : FlightData
         The records handed to the diagnosis (no trace of the answer).
@@ -127,9 +128,10 @@ def make_case(
     Parameters
     ----------
     effect : str or None
-        A name of :data:`EFFECTS`, or None / ``"none"`` for a flight without effect.
-    magnitude : float
-        In [0, 1] (ignored for no effect).
+        A name of :data:`EFFECTS`, a pair ``"a+b"`` of two of them (both on at once), or
+        None / ``"none"`` for a flight without effect.
+    magnitude : float or pair of float
+        In [0, 1] (ignored for no effect); a pair takes one for both members or one each.
     seed : int
         Everything follows from it: the vehicle's aerodynamic parameters (``cdt311``
         varied uniformly by up to +/- :data:`VEHICLE_SPREAD`), the effect's random
@@ -156,9 +158,19 @@ def make_case(
     """
     if effect is None or effect == "none":
         effect, magnitude = "none", 0.0
-    elif effect not in EFFECTS:
-        raise ValueError(f"effect: unknown {effect!r}; choose none or one of {', '.join(EFFECTS)}")
-    magnitude = _check_magnitude(magnitude, effect)
+    members = [] if effect == "none" else effect.split("+")
+    bad = next((m for m in members if m not in EFFECTS), None)
+    if bad is not None or len(set(members)) != len(members) or len(members) > 2:
+        raise ValueError(
+            f"effect: unknown {effect!r}; choose none, one of {', '.join(EFFECTS)} or a pair a+b"
+        )
+    if len(members) == 2:
+        mags = tuple(magnitude) if np.ndim(magnitude) else (magnitude, magnitude)
+        if len(mags) != 2:
+            raise ValueError(f"magnitude: a pair needs one or two magnitudes, got {magnitude!r}")
+        magnitude = tuple(_check_magnitude(m, e) for m, e in zip(mags, members, strict=True))
+    elif members:
+        magnitude = _check_magnitude(magnitude, effect)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
     params_seq, settings_seq, train_seq, holdout_seq = np.random.SeedSequence(int(seed)).spawn(4)
@@ -168,10 +180,15 @@ def make_case(
     params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
 
     settings = {}
-    if effect != "none" and magnitude > 0.0:
+    if len(members) == 1 and magnitude > 0.0:
         settings = {
             effect: EFFECTS[effect].settings(magnitude, np.random.default_rng(settings_seq))
         }
+    elif len(members) == 2:
+        # One independent stream of random signs per member.
+        for m, mag, seq in zip(members, magnitude, settings_seq.spawn(2), strict=True):
+            if mag > 0.0:
+                settings[m] = EFFECTS[m].settings(mag, np.random.default_rng(seq))
     train_run, train = _case_flight(params, settings, train_seq, f"{name}_train", duration_s, dt_s)
     holdout_run, holdout = _case_flight(
         params, settings, holdout_seq, f"{name}_holdout", holdout_duration_s, dt_s

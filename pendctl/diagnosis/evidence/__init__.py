@@ -1,7 +1,9 @@
 """The evidence of the gap diagnosis: gap measures, effective sizes and Delta BIC
 (:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
-spectral lines (:mod:`.lines`) and the training envelope (:mod:`.envelope`)."""
+spectral lines (:mod:`.lines`), the training envelope (:mod:`.envelope`) and what tells
+two candidates apart (:mod:`.discrimination`)."""
 
+from .discrimination import compare_candidates, partner_score
 from .envelope import local_amplitude, outside_structure, records_envelope
 from .lines import spectral_lines, swing_share
 from .localisation import localise
@@ -29,4 +31,6 @@ __all__ = [
     "records_envelope",
     "local_amplitude",
     "outside_structure",
+    "compare_candidates",
+    "partner_score",
 ]

@@ -90,6 +90,8 @@ class ParachuteFamily(ModelFamily):
     name = "parachute"
     output_names = OUTPUTS
     candidates = PARACHUTE_CANDIDATES
+    #: Pairs ``"a+b"`` are fitted jointly (engine notes, "Pairs").
+    combinations = True
     #: As :meth:`pendctl.identification.parachute.FlightModel.estimator` (small difference step:
     #: V_lat,air has kinks).
     #: Candidate screening needs the optimum to a tenth of a standard error, not better.
@@ -172,9 +174,11 @@ class ParachuteFamily(ModelFamily):
         ``context`` changes nothing here."""
         setups = [self._setup(f) for f in records]
         base = self.params if self.params is not None else records[0].parameters()
-        cand = self.candidates[effect] if effect else None
-        shared_extra = list(cand.shared) if cand else []
-        per_extra = list(cand.per_record) if cand else []
+        # A pair "a+b" carries the extras of both members; the augmented kernel holds
+        # every candidate term, each off at its "off" value, so the terms simply add.
+        members = [self.candidates[m] for m in effect.split("+")] if effect else []
+        shared_extra = [n for c in members for n in c.shared]
+        per_extra = [n for c in members for n in c.per_record]
         names, p0, lo, hi, per_names, layout = _parameter_layout(
             setups, base, shared_extra, per_extra, fixed
         )
