@@ -59,14 +59,38 @@ does not object: its gap there no more than ``min_shrink_pct`` worse and its hol
 BIC plus the chi-square change negative. The notes say when a verdict rests on the prior.
 Without a prior every rule above is unchanged.
 
-Pairs (families with ``combinations = True`` only): when no single candidate is
-supported, the pairs ``a+b`` of tried candidates in which at least one member alone is
-backed by the training data (Delta BIC below ``-bic_threshold``) are fitted and scored the
-same way and held to the same rules. Two effects present at once can each be compensated by the
-baseline's own parameters when added alone (a viscous coefficient that is a compromise
-between a constant and a quadratic loss); only the pair then closes the gap. A supported
-pair is the verdict: ``effect`` is the member that does better alone on the holdout,
-``combined_with`` names the other, and the confidence is at most ``medium``.
+Pairs (families with ``combinations = True`` only; both families here): a pair ``a+b``
+is fitted jointly (the extras of both members, with the baseline parameters and initial
+states) and scored by the same rules. Pairs are tried
+
+- when no single candidate is supported: the pairs in which at least one member alone is
+  backed by the training data (Delta BIC below ``-bic_threshold``), best summed Delta BIC
+  first, at most ``max_pairs``. Two effects present at once can each be compensated by
+  the baseline's own parameters when added alone (a viscous coefficient that is a
+  compromise between a constant and a quadratic loss); only the pair then closes the gap;
+- when the best supported single candidate leaves structure that another candidate's
+  output change takes up (a linearised score test of that change in its residual,
+  :func:`~.evidence.discrimination.partner_score`, above ``bic_threshold``), or that the
+  localisation flags as significant: that candidate with at most ``max_partners`` others.
+
+A pair must also earn its second member: against each member supported alone, its
+training Delta BIC (with the member as the baseline) is below ``-bic_threshold``, its
+holdout gap more than ``min_shrink_pct`` below the member's and its holdout Delta BIC
+against the member negative. A supported pair is ranked with the single candidates; as
+the verdict, ``effect`` is the member that does better alone on the holdout,
+``combined_with`` names the other, and the confidence is at most ``medium``. A pair can
+also be named (``effects=["a+b"]``): exactly that pair is fitted.
+
+Candidates sharing channels
+---------------------------
+Between the verdict's candidate and every other supported one not nested in it, the
+result's ``discrimination`` holds what differs (the collinearity and channel shares of
+their output changes, the per-channel residual reduction each achieves, the harmonic
+amplitude ratio and phase of their changes, the reduction over the lower and upper swing
+amplitudes) and whether the training or the holdout records separate them
+(:mod:`~.evidence.discrimination`). When neither does, the verdict's ``indistinguishable``
+lists the set, ``indistinguishable_reason`` says why, the confidence is ``low``, and the
+lead is named by the ranking rule only.
 """
 
 from __future__ import annotations
@@ -787,7 +811,7 @@ class GapDiagnosis:
         head = (
             "no single candidate closes the gap; "
             if not any(c.supported for c in alone.values())
-            else f"{members[0]} alone leaves significant structure; "
+            else f"{members[0]} alone leaves structure in its residual; "
         )
         over = "; ".join(
             f"against {m} alone: Delta BIC {ev['delta_bic']:+.1f}, holdout "

@@ -92,6 +92,7 @@ class GapBenchResult:
         in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
         none = [r for r in self.rows if r["truth"] == "none"]
         out = [r for r in self.rows if r["truth"] in OUT_OF_LIBRARY_EFFECTS]
+        pairs = [r for r in self.rows if "+" in r["truth"]]
         # A class with no cases has no rate: None (null in the JSON), not NaN.
         return {
             "n_cases": len(self.rows),
@@ -99,6 +100,8 @@ class GapBenchResult:
             "top2_in_library": _rate([r["truth"] in r["top2"] for r in in_lib]),
             "false_alarm_rate": _rate([r["verdict"] != "none" for r in none]),
             "out_of_library_unexplained": _rate([r["verdict"] == "unexplained" for r in out]),
+            # Both members named: verdict + combined_with, or within the indistinguishable set.
+            "pairs_both_named": _rate([_both_named(r) for r in pairs]),
         }
 
     def confusion(self):
@@ -119,8 +122,10 @@ class GapBenchResult:
             f"false alarms (no-effect cases): {_pct(s['false_alarm_rate'])} (target <= 10 %)",
             "out-of-library called unexplained: "
             f"{_pct(s['out_of_library_unexplained'])} (target >= 80 %)",
-            "",
         ]
+        if s["pairs_both_named"] is not None:
+            lines.append(f"pairs, both members named: {_pct(s['pairs_both_named'])}")
+        lines.append("")
         truths, verdicts, table = self.confusion()
         short = [v[:10] for v in verdicts]
         lines.append("| truth \\ verdict | " + " | ".join(short) + " |")
@@ -170,11 +175,14 @@ def run_gapbench(
         v = d.verdict
         top = [c.effect for c in d.ranking if c.supported][:2]
         top2 = set(top) | set(v.get("indistinguishable_from", [])) | {v["effect"]}
+        top2 |= set(v.get("indistinguishable", []))
         best = next((c for c in d.ranking if c.effect == v["effect"]), None)
         row = {
             "truth": case.effect or "none",
             "magnitude": case.magnitude,
             "verdict": v["effect"],
+            "combined_with": list(v.get("combined_with", [])),
+            "indistinguishable": list(v.get("indistinguishable", [])),
             "top2": sorted(top2),
             "shrink_train_pct": best.shrink_train_pct if best else 0.0,
             "shrink_holdout_pct": v["shrink_holdout_pct"],
@@ -195,3 +203,9 @@ def _rate(hits: list) -> float | None:
 
 def _pct(rate: float | None) -> str:
     return "n/a (no such cases)" if rate is None else f"{100 * rate:.1f} %"
+
+
+def _both_named(row) -> bool:
+    named = {row["verdict"], *row.get("combined_with", []), *row.get("indistinguishable", [])}
+    named = {m for e in named for m in e.split("+")}
+    return set(row["truth"].split("+")) <= named
