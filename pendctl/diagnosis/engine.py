@@ -182,8 +182,8 @@ class GapDiagnosis:
         At most this many pairs are tried when no single candidate is supported (those
         whose members have the best training Delta BIC alone).
     max_partners : int
-        When the best supported candidate leaves significant structure in its residual,
-        it is paired with at most this many others (the best by training Delta BIC alone).
+        When the best supported candidate leaves structure in its residual, it is paired
+        with at most this many others (those whose output change takes up most of it).
     indistinguishable_margin : float
         Separation margin of the evidence between two supported candidates
         (:mod:`~.evidence.discrimination`): below it on both sides they are reported as an
@@ -832,7 +832,7 @@ class GapDiagnosis:
         best = _verdict_candidate(ranking, verdict)
         if best is None or best.train_residuals is None:
             return []
-        i, sl, t, angle, _, f0, _ = next(self._records(train, base.prob))
+        _, sl, t, angle, _, f0, _ = next(self._records(train, base.prob))
         record = (sl, t, f0, local_amplitude(t, angle))
         own = set(best.effect.split("+"))
         out = []

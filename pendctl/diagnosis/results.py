@@ -115,7 +115,8 @@ class DiagnosisResult:
             "ranking": [c.to_dict() for c in self.ranking],
             "verdict": self.verdict,
             "envelope": self.envelope,
-            "discrimination": self.discrimination,
+            # A cosine of a vanishing change is undefined: null, not NaN.
+            "discrimination": to_json(self.discrimination, nonfinite="null"),
             "notes": list(self.notes),
         }
 
