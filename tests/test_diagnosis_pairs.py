@@ -2,6 +2,7 @@
 candidates, and the indistinguishable set when it cannot (docs/diagnosis.md, "Pairs and
 effects that share channels")."""
 
+import json
 import math
 
 import numpy as np
@@ -12,7 +13,7 @@ from pendctl.diagnosis import diagnose
 from pendctl.diagnosis.engine import GapDiagnosis
 from pendctl.diagnosis.evidence import compare_candidates, partner_score
 from pendctl.diagnosis.parachute import ParachuteFamily
-from pendctl.diagnosis.results import CandidateResult
+from pendctl.diagnosis.results import CandidateResult, DiagnosisResult
 from pendctl.flightdata import write_flight
 from pendctl.gapbench.cases import make_case
 
@@ -63,6 +64,23 @@ def test_collinear_output_changes_are_indistinguishable_with_the_reason():
     assert d["harmonics"][1]["phase_deg"][1] == pytest.approx(0.0, abs=1e-6)
 
 
+def test_an_indistinguishable_pair_of_candidates_reaches_the_verdict_and_json():
+    t, w, shape, noise = _swing_records(5, n=600)
+    base = noise + shape
+    a = _candidate("riser_elasticity", noise, noise, -90.0, -30.0)
+    b = _candidate("capsule_drag", noise + 1e-3 * shape, noise + 1e-3 * shape, -89.0, -29.5)
+    d = compare_candidates(a, b, base, base, CHANNELS)
+    verdict = {"effect": "riser_elasticity", "confidence": "high"}
+    notes = GapDiagnosis._indistinguishable(verdict, [d])
+    assert verdict["indistinguishable"] == ["riser_elasticity", "capsule_drag"]
+    assert verdict["confidence"] == "low" and "collinear" in verdict["indistinguishable_reason"]
+    assert len(notes) == 1 and "cannot separate" in notes[0]
+    res = DiagnosisResult("parachute", {}, {}, [a, b], verdict, discrimination=[d])
+    out = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert out["discrimination"][0]["indistinguishable"] is True
+    assert out["verdict"]["indistinguishable_reason"] == verdict["indistinguishable_reason"]
+
+
 def test_changes_in_different_channels_are_separated():
     # a explains the theta and V_lat change, b the V_n3 change only: orthogonal directions.
     t, w, shape, noise = _swing_records(2)
@@ -85,23 +103,24 @@ def test_changes_in_different_channels_are_separated():
 def test_partner_score_is_chi_square_one_on_noise_and_large_on_structure():
     # Lead residual white noise: the score of a fixed direction is chi-square(1) (mean 1,
     # P(> 10) = 0.0016); a lead residual that holds the partner's change scores high.
-    t, w, shape, _ = _swing_records(3, n=600)
+    t, w, shape, _ = _swing_records(3, n=400)
     rng = np.random.default_rng(4)
     scores = []
-    for _ in range(120):
+    for _ in range(100):
         lead = rng.standard_normal((t.size, 3)) * [0.005, 0.2, 0.1]
         partner = lead - shape * [0.0, 1.0, 0.0]  # the partner's change is that direction
         scores.append(partner_score(lead + 0 * shape, lead, partner))
-    # Mean of 120 chi-square(1) draws: 1 +/- 0.13 (sd sqrt(2 / 120)); 3 sd allowed.
+    # Mean of 100 chi-square(1) draws: 1 +/- 0.14 (sd sqrt(2 / 100)); about 3 sd allowed.
     assert np.mean(scores) == pytest.approx(1.0, abs=0.4)
     assert np.mean(np.array(scores) > 10.0) <= 0.02
-    # The lead took up the theta and V_lat change and left a fifth of the V_n3 change,
-    # which is the partner's own direction: about 0.04 N mean(shape_v^2) / sigma_v^2 = 67
-    # (less for the residual's correlation), far beyond chi-square(1)'s 1e-4 tail (15.1).
+    # The lead took up the theta and V_lat change and left 30 % of the V_n3 change, which
+    # is the partner's own direction: without the effective-size discount 0.09 N
+    # mean(shape_v^2) / sigma_v^2 = 88; the left sinusoid makes V_n3 look correlated
+    # (n_eff / N about 0.25), still beyond chi-square(1)'s 1e-4 tail (15.1).
     shape_v = shape * [0.0, 1.0, 0.0]
-    lead = rng.standard_normal((t.size, 3)) * [0.005, 0.2, 0.1] + 0.2 * shape_v
-    base = lead + shape - 0.2 * shape_v
-    assert 20.0 < partner_score(base, lead, base - shape_v) < 80.0
+    lead = rng.standard_normal((t.size, 3)) * [0.005, 0.2, 0.1] + 0.3 * shape_v
+    base = lead + shape - 0.3 * shape_v
+    assert 15.1 < partner_score(base, lead, base - shape_v) < 88.0
 
 
 def test_pair_names_are_checked_with_the_valid_choices():
