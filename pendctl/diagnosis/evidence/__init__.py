@@ -1,7 +1,9 @@
 """The evidence of the gap diagnosis: gap measures, effective sizes and Delta BIC
 (:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
-spectral lines (:mod:`.lines`) and the training envelope (:mod:`.envelope`)."""
+spectral lines (:mod:`.lines`), the training envelope (:mod:`.envelope`) and what tells
+two candidates apart (:mod:`.discrimination`)."""
 
+from .discrimination import compare_candidates, partner_score
 from .envelope import (
     local_amplitude,
     outside_axes,
@@ -35,6 +37,8 @@ __all__ = [
     "records_envelope",
     "local_amplitude",
     "outside_structure",
+    "compare_candidates",
+    "partner_score",
     "outside_axes",
     "outside_axes_notes",
 ]
