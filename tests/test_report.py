@@ -52,6 +52,14 @@ def identified(cdt311_flight, start):
     return pendctl.identify(cdt311_flight, start)
 
 
+@pytest.fixture(scope="module")
+def identified_cycles(identified):
+    """find_limit_cycle of the identified parameters, both models."""
+    from pendctl.analysis import find_limit_cycle
+
+    return {m: find_limit_cycle(identified.parameters, m) for m in ("rotational", "full")}
+
+
 def _csv_rows(path):
     with open(path, newline="", encoding="utf-8") as f:
         return list(csv.DictReader(f))
@@ -203,10 +211,10 @@ def test_table2_equals_identify(built, page, identified, start):
 
 
 @pytest.mark.slow
-def test_limit_cycle_table_equals_the_analysis_api(built, identified):
+def test_limit_cycle_table_equals_the_analysis_api(built, identified, identified_cycles):
     """The analysis is of the identified parameters (not of the truth)."""
     out, _, _ = built
-    from pendctl.analysis import find_limit_cycle, parachute_describing_function
+    from pendctl.analysis import parachute_describing_function
 
     P = identified.parameters
     rows = {
@@ -214,7 +222,7 @@ def test_limit_cycle_table_equals_the_analysis_api(built, identified):
         for r in _csv_rows(out / "tables" / "limit_cycle_three_ways.csv")
     }
     for model in ("rotational", "full"):
-        lc = find_limit_cycle(P, model)
+        lc = identified_cycles[model]
         row = rows[("shooting", model)]
         assert float(row["amplitude [rad]"]) == pytest.approx(lc.amplitude_rad, rel=1e-9)
         assert float(row["period [s]"]) == pytest.approx(lc.period_s, rel=1e-9)
@@ -231,6 +239,75 @@ def test_limit_cycle_table_equals_the_analysis_api(built, identified):
     full = float(rows[("shooting", "full")]["amplitude [rad]"])
     err = float(row["amplitude error [%]"])
     assert err == pytest.approx(100 * (df.amplitude_rad - full) / full, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_beyond_the_plane_equals_the_spatial_api(built, page, identified, identified_cycles):
+    """The 3-D section: its figures in the page, its multipliers those of the spatial API
+    called here, the in-plane ones the planar model's, the counts behind the map and the
+    trigger plot stated."""
+    from pendctl.analysis.spatial import coning_solution, embedded_planar_cycle
+    from pendctl.analysis.spatial_trigger import steady_descent_eigenvalues
+    from pendctl.report.spatial_study import FAST
+
+    out, first, _ = built
+    text, tables = page
+    assert '<h2 id="beyond-the-plane-the-cluster-in-3-d">' in text
+    for name in ("spatial_trajectories", "spatial_regime_map", "spatial_trigger_probability"):
+        assert f'<figure id="{name}"><img' in text
+    P = identified.parameters
+    cyc = embedded_planar_cycle(P, planar=identified_cycles["full"])
+    cone = coning_solution(P)
+    got = {}
+    for r in _csv_rows(out / "tables" / "spatial_floquet.csv"):
+        got.setdefault((r["solution"], r["block"]), []).append(
+            complex(float(r["Re μ"]), float(r["Im μ"]))
+        )
+    for key, want in (
+        (("planar cycle", "in-plane"), cyc.in_plane_multipliers),
+        (("planar cycle", "out-of-plane"), cyc.out_of_plane_multipliers),
+        (("steady coning", "all"), cone.floquet_multipliers),
+    ):
+        assert np.allclose(got[key], want, rtol=1e-6, atol=1e-9), key
+    # reflection symmetry: the in-plane block is the planar full model's cycle, and the
+    # cycle turned about the vertical is a cycle (multiplier 1)
+    planar = sorted(identified_cycles["full"].floquet_multipliers, key=abs)
+    assert np.allclose(sorted(got[("planar cycle", "in-plane")], key=abs), planar, atol=1e-6)
+    assert abs(got[("planar cycle", "out-of-plane")][0] - 1.0) < 1e-6
+    modes = {r["motion"]: r for r in _csv_rows(out / "tables" / "spatial_modes.csv")}
+    co = modes["steady coning"]
+    assert float(co["amplitude or cone angle [rad]"]) == pytest.approx(
+        cone.cone_angle_rad, rel=1e-8
+    )
+    assert float(co["rotation rate Ω [rad/s]"]) == pytest.approx(cone.rotation_rate_rad_s, rel=1e-8)
+    assert float(co["period [s]"]) == pytest.approx(
+        2 * np.pi / abs(cone.rotation_rate_rad_s), rel=1e-6
+    )
+    assert (co["stable in 3-D"] == "True") == cone.stable
+    html_row = dict(zip(tables["spatial_modes"][0], tables["spatial_modes"][2], strict=True))
+    assert html_row["amplitude or cone angle [rad]"] == f"{cone.cone_angle_rad:.5g}"
+    row = modes["planar limit cycle in 3-D"]
+    assert float(row["amplitude or cone angle [rad]"]) == pytest.approx(cyc.amplitude_rad, rel=1e-9)
+    # the map and the trigger plot state how many simulations are behind them
+    numbers = first.numbers["spatial"]
+    n_map = len(FAST.cn_alpha_factors) * len(FAST.alpha_o_factors) * len(FAST.cn_alphadot_factors)
+    assert numbers["regime_map"]["n_simulations"] == n_map * FAST.n_initial
+    counts = np.array(numbers["regime_map"]["counts"])
+    assert counts.shape == (2, 2, 3, 5) and np.all(counts.sum(axis=-1) == FAST.n_initial)
+    assert f"{n_map * FAST.n_initial} simulations at h = 0.1 s" in text
+    assert f"{FAST.trigger_runs} simulations of {FAST.trigger_duration_s:g} s" in text
+    assert text.count(" s wall time") >= 2
+    lam = steady_descent_eigenvalues(P)[0].real
+    assert numbers["trigger"]["lam_per_s"] == pytest.approx(lam, rel=1e-9)
+    # the onsets plotted grow as exp(lambda t): ten times the gradient, ln(10)/lambda sooner
+    tr = numbers["trigger"]
+    g, on, gust = (
+        np.array(tr[k], dtype=float) for k in ("gradient_per_s", "onset_time_s", "has_gust")
+    )
+    use = (gust == 0) & np.isfinite(on)
+    assert use.sum() >= 10
+    slope = np.polyfit(np.log(g[use]), on[use], 1)[0]
+    assert slope == pytest.approx(-1.0 / lam, rel=0.02)
 
 
 @pytest.mark.slow

@@ -41,6 +41,7 @@ from .document import Report
 from .inputs import ReportInputs
 from .mathtex import disk_cache
 from .sections import SECTIONS, json_safe
+from .sections.spatial import spatial_summary
 
 __all__ = ["BuildResult", "build_report", "REPORT_NAME", "FIGURES", "TABLES"]
 
@@ -66,6 +67,9 @@ FIGURES = (
     "continuation_hopf",
     "lyapunov_annulus",
     "linearisation_eigenvalues",
+    "spatial_trajectories",
+    "spatial_regime_map",
+    "spatial_trigger_probability",
     "diagnosis_flights_localisation",
     "diagnosis_flights_shrinkage",
     "diagnosis_case_localisation",
@@ -87,6 +91,8 @@ TABLES = (
     "lyapunov",
     "lyapunov_certificate",
     "equilibria",
+    "spatial_modes",
+    "spatial_floquet",
     "errata",
     "diagnosis_flights_ranking",
     "diagnosis_case_ranking",
@@ -271,6 +277,7 @@ def _summary(rep: Report, numbers: dict, ctx: BuildContext) -> list[dict]:
                 if ly["periodic_orbit_certified"]
                 else "is not certified."
             ),
+            spatial_summary(numbers["spatial"]),
             f"Errata: {numbers['errata']['errata']['count']} rows, "
             f"{numbers['errata']['errata']['by_status'].get('erratum', 0)} of them errors in "
             "print (among them the sign of Eq. 11's C_Nα̇ term and of Eq. 14's linear stiffness).",

@@ -17,6 +17,7 @@ One module per section or closely related group:
   :mod:`.limit_cycle` (the cycle three ways) and :mod:`.continuation` (the Hopf point);
 - :mod:`.lyapunov`: Sec. IV.C, Eq. 19 and the certificate;
 - :mod:`.linearisation`: equilibria and eigenvalues;
+- :mod:`.spatial`: beyond the plane, the cluster in 3-D (modes, regime map, triggers);
 - :mod:`.errata`: the errata table;
 - :mod:`.diagnosis`: the sim-to-real gap diagnosis;
 - :mod:`.formatting`: the number, eigenvalue, formula and figure helpers they share;
@@ -33,6 +34,7 @@ from .lyapunov import lyapunov_section
 from .model import model_section
 from .phase_plane import phase_plane_section
 from .registry import SECTIONS, Section
+from .spatial import spatial_section
 
 __all__ = [
     "Section",
@@ -45,6 +47,7 @@ __all__ = [
     "describing_function_section",
     "lyapunov_section",
     "linearisation_section",
+    "spatial_section",
     "errata_section",
     "diagnosis_section",
 ]

@@ -16,6 +16,7 @@ from .linearisation import linearisation_section
 from .lyapunov import lyapunov_section
 from .model import model_section
 from .phase_plane import phase_plane_section
+from .spatial import spatial_section
 
 __all__ = ["Section", "SECTIONS"]
 
@@ -82,6 +83,12 @@ SECTIONS = (
         "linearisation, equilibria",
         linearisation_section,
         ("pendctl.analysis.overview", "pendctl.analysis.linearization"),
+    ),
+    Section(
+        "spatial",
+        "beyond the plane: 3-D modes, regime map, triggers",
+        spatial_section,
+        ("pendctl.report.spatial_study",),
     ),
     Section("errata", "derivation errata", errata_section, ("pendctl.derivation",)),
     Section(
