@@ -161,10 +161,12 @@ def onset_fit(trigger: dict):
 
 def _decades(ax):
     """Plain-text decade labels (1e-9, ...) on a log x axis: no mathtext to typeset."""
-    from matplotlib.ticker import FuncFormatter, NullFormatter
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
+    lo, hi = (math.floor(math.log10(v)) for v in ax.get_xlim())
+    ax.xaxis.set_major_locator(FixedLocator([10.0**k for k in range(lo, hi + 2)]))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"1e{math.log10(v):.0f}"))
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.xaxis.set_minor_locator(NullLocator())
 
 
 def trigger_figure(trigger: dict, bin_edges):

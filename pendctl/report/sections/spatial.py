@@ -69,7 +69,10 @@ def spatial_section(rep: Report, ctx: BuildContext) -> dict:
         "3-D (docs/spatial.md): the link's two tilt angles θ and φ, the canopy's normal force "
         "in the plane of the link and its air-relative velocity, C_N of the total angle of "
         "attack, the unsteady term acting on both transverse rates of the link. Everything "
-        "below is of the identified parameters, in still air unless a wind is stated.",
+        "below is of the identified parameters, in still air unless a wind is stated: "
+        f"{study.settings.n_simulations} 3-D flights and two shooting solves, "
+        f"{sum(study.timings_s.values()):.1f} s of computation"
+        + (" (read from the cache)." if _cached(ctx) else "."),
     )
     numbers = {"settings": study.settings.to_dict(), "timings_s": study.timings_s}
     numbers["modes"] = _modes(rep, study)
@@ -259,7 +262,9 @@ def _regime_map(rep: Report, ctx: BuildContext, study: SpatialStudy) -> dict:
         "Regime map",
         f"Which motion the cluster settles into, from {s.n_initial} starts per point (tilt "
         "0.01-0.6 rad, both link rates within ±0.3 rad/s), over multiples of the identified "
-        f"C_Nα, α_o and C_Nα̇. Over the whole map: {shares} flights.{own_text}",
+        f"C_Nα, α_o and C_Nα̇. Over the whole map: {shares} flights, "
+        f"{int(m.unsettled.sum())} of them still changing by more than 5 % over the "
+        f"classification window.{own_text}",
     )
     with styled():
         fig = regime_map_figure(m)
