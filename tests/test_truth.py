@@ -363,9 +363,13 @@ def test_canopy_breathing_is_a_line_off_the_swing_harmonics():
 
 
 @pytest.mark.slow
-def test_out_of_plane_transverse_mode_and_yawing_plane():
+def test_transverse_swing_mode_and_yawing_plane():
     swing = simulate_truth(
-        P, {"out_of_plane": {"transverse_swing_deg": 5.0, "yaw_deg": 0.0}}, None, _still(), 300.0
+        P,
+        {"transverse_swing": {"transverse_swing_deg": 5.0, "yaw_deg": 0.0}},
+        None,
+        _still(),
+        300.0,
     )
     # without yaw the record is the in-plane angle; the transverse swing adds to V_lat,air
     np.testing.assert_allclose(swing.theta_rad, swing.states[:, 4], rtol=0, atol=1e-15)
@@ -377,7 +381,11 @@ def test_out_of_plane_transverse_mode_and_yawing_plane():
     assert period == pytest.approx(2 * math.pi / math.sqrt(k), rel=0.01)
 
     yawed = simulate_truth(
-        P, {"out_of_plane": {"transverse_swing_deg": 0.0, "yaw_deg": 30.0}}, None, _still(), 300.0
+        P,
+        {"transverse_swing": {"transverse_swing_deg": 0.0, "yaw_deg": 30.0}},
+        None,
+        _still(),
+        300.0,
     )
     psi = math.radians(30.0) * yawed.time_s / 300.0
     projected = np.arctan(np.tan(yawed.states[:, 4]) * np.cos(psi))

@@ -98,6 +98,10 @@ class Candidate:
         swing frequency: each is carried along the first horizons of the growing-horizon
         fit and the best one grows to the whole record; the holdout of such a candidate is
         fitted along a growing horizon too.
+    model : str
+        The family's model that simulates the candidate (``""``: the family's augmented
+        baseline model); a family with several models (the parachute's planar and 3-D
+        dumbbells) dispatches on it.
     """
 
     name: str
@@ -106,6 +110,7 @@ class Candidate:
     per_record: tuple = ()
     requires: tuple = ()
     start_grid: tuple = ()
+    model: str = ""
 
 
 class ModelFamily(abc.ABC):

@@ -1,14 +1,17 @@
 """The blind benchmark of the gap diagnosis (``pendctl gapbench``, ``make gapbench``).
 
 Sealed cases come from the truth simulator (:mod:`pendctl.gapbench.truth`): one hidden
-effect each at a randomised magnitude, winds and seeds, plus no-effect cases and cases
-with effects outside the candidate library. :func:`run_gapbench` hands only the flights
-to :func:`pendctl.diagnosis.diagnose` and keeps the answers to score it afterwards:
+effect each at a randomised magnitude, winds and seeds, plus no-effect cases, cases
+with effects outside the candidate library and the ``out_of_plane`` group (flights of
+the 3-D model, coning onset and precessing plane, seen in the recorded plane).
+:func:`run_gapbench` hands only the flights to :func:`pendctl.diagnosis.diagnose` and
+keeps the answers to score it afterwards:
 
 - confusion matrix (true effect x verdict), top-1 and top-2 accuracy on in-library cases
   (top-2: the true effect is the verdict, in its indistinguishable set, or second);
 - false-alarm rate: no-effect cases given any verdict other than ``none``;
 - the share of out-of-library cases called ``unexplained``;
+- top-1 on the ``out_of_plane`` group, reported apart from the planar in-library cases;
 - predicted (training) vs realised (holdout) shrinkage of the verdict's effect.
 
 Prior knowledge: by default the diagnosis is given the aerodynamic database the sealed
@@ -34,7 +37,7 @@ from ..diagnosis.api import diagnose
 from ..diagnosis.parachute import aerodynamic_prior
 from ..params import preset
 from .cases import VEHICLE_SPREAD, make_case
-from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS
+from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, OUT_OF_PLANE_EFFECTS
 
 __all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
 
@@ -53,10 +56,14 @@ class BenchCase:
 
 
 def sealed_cases(n_cases: int = 60, seed: int = 2026, magnitude_range=(0.3, 1.0), n_none=None,
-                 n_out=None) -> list:  # fmt: skip
-    """The case list: in-library effects in turn, no-effect and out-of-library cases mixed in.
+                 n_out=None, n_out_of_plane=None) -> list:  # fmt: skip
+    """The case list: in-library effects in turn, no-effect and out-of-library cases mixed in,
+    then the ``out_of_plane`` group.
 
-    With the defaults, 60 cases = 4 per library effect (44), 10 no-effect, 6 out-of-library.
+    With the defaults, 60 cases = 4 per library effect (44), 10 no-effect, 6 out-of-library,
+    followed by 6 ``out_of_plane`` cases (``n_out_of_plane``, default a tenth of
+    ``n_cases``), drawn from a stream of their own so that the first ``n_cases`` are the
+    same with or without them.
     """
     rng = np.random.default_rng(seed)
     n_none = max(1, round(n_cases / 6)) if n_none is None else n_none
@@ -68,10 +75,19 @@ def sealed_cases(n_cases: int = 60, seed: int = 2026, magnitude_range=(0.3, 1.0)
     seeds = rng.integers(1, 2**31 - 1, len(effects))
     mags = rng.uniform(*magnitude_range, len(effects))
     order = rng.permutation(len(effects))
-    return [
+    cases = [
         BenchCase(effects[i], 0.0 if effects[i] is None else float(mags[i]), int(seeds[i]))
         for i in order
     ]
+    n_oop = max(1, round(n_cases / 10)) if n_out_of_plane is None else n_out_of_plane
+    rng_oop = np.random.default_rng([seed, 1])
+    oop_seeds = rng_oop.integers(1, 2**31 - 1, n_oop)
+    oop_mags = rng_oop.uniform(*magnitude_range, n_oop)
+    cases += [
+        BenchCase(OUT_OF_PLANE_EFFECTS[i % len(OUT_OF_PLANE_EFFECTS)], float(m), int(s))
+        for i, (m, s) in enumerate(zip(oop_mags, oop_seeds, strict=True))
+    ]
+    return cases
 
 
 @dataclass
@@ -92,6 +108,7 @@ class GapBenchResult:
         in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
         none = [r for r in self.rows if r["truth"] == "none"]
         out = [r for r in self.rows if r["truth"] in OUT_OF_LIBRARY_EFFECTS]
+        oop = [r for r in self.rows if r["truth"] in OUT_OF_PLANE_EFFECTS]
         # A class with no cases has no rate: None (null in the JSON), not NaN.
         return {
             "n_cases": len(self.rows),
@@ -99,6 +116,8 @@ class GapBenchResult:
             "top2_in_library": _rate([r["truth"] in r["top2"] for r in in_lib]),
             "false_alarm_rate": _rate([r["verdict"] != "none" for r in none]),
             "out_of_library_unexplained": _rate([r["verdict"] == "unexplained" for r in out]),
+            "out_of_plane_top1": _rate([r["verdict"] == r["truth"] for r in oop]),
+            "n_out_of_plane": len(oop),
         }
 
     def confusion(self):
@@ -119,6 +138,8 @@ class GapBenchResult:
             f"false alarms (no-effect cases): {_pct(s['false_alarm_rate'])} (target <= 10 %)",
             "out-of-library called unexplained: "
             f"{_pct(s['out_of_library_unexplained'])} (target >= 80 %)",
+            f"out_of_plane group ({s['n_out_of_plane']} cases), top-1: "
+            f"{_pct(s['out_of_plane_top1'])} (target >= 80 %)",
             "",
         ]
         truths, verdicts, table = self.confusion()

@@ -19,6 +19,7 @@ import numpy as np
 __all__ = [
     "LIBRARY_EFFECTS",
     "OUT_OF_LIBRARY_EFFECTS",
+    "OUT_OF_PLANE_EFFECTS",
     "ALL_EFFECTS",
     "EffectSpec",
     "EFFECTS",
@@ -40,8 +41,10 @@ LIBRARY_EFFECTS = (
     "apparent_mass",
 )
 #: Effects outside the library, for the blind benchmark (expected verdict: ``unexplained``).
-OUT_OF_LIBRARY_EFFECTS = ("canopy_breathing", "out_of_plane")
-ALL_EFFECTS = LIBRARY_EFFECTS + OUT_OF_LIBRARY_EFFECTS
+OUT_OF_LIBRARY_EFFECTS = ("canopy_breathing", "transverse_swing")
+#: Effects of the 3-D model (the ``out_of_plane`` candidate), a benchmark group of their own.
+OUT_OF_PLANE_EFFECTS = ("out_of_plane",)
+ALL_EFFECTS = LIBRARY_EFFECTS + OUT_OF_LIBRARY_EFFECTS + OUT_OF_PLANE_EFFECTS
 
 _SECH2_ONE = 1.0 / math.cosh(1.0) ** 2
 
@@ -50,6 +53,18 @@ _SECH2_ONE = 1.0 / math.cosh(1.0) ** 2
 def _sign(rng) -> float:
     """+1 without a generator, else a random sign (the direction of a bias, a drift, a yaw)."""
     return 1.0 if rng is None else float(rng.choice((-1.0, 1.0)))
+
+
+def _out_of_plane_settings(m, rng) -> dict:
+    """Coning onset (tilt out of the swing plane) or a precessing plane (an elliptic
+    swing), drawn with equal odds; without a generator the coning onset."""
+    precessing = rng is not None and bool(rng.random() < 0.5)
+    return {
+        "start_tilt_deg": 0.0 if precessing else 2.0 * m,
+        "ellipse_ratio": 0.5 * m if precessing else 0.0,
+        "azimuth_max_deg": 45.0 * m,
+        "cross_wind_share": m,
+    }
 
 
 def _check_magnitude(magnitude, name: str) -> float:
@@ -262,7 +277,7 @@ EFFECTS: dict[str, EffectSpec] = {
             in_library=False,
         ),
         _spec(
-            "out_of_plane",
+            "transverse_swing",
             "2-D pendulum: a lightly damped transverse swing phi (stable transverse C_N slope, "
             "coupled through q and C_A, driven by the cross-plane wind), the swing plane yawing "
             "linearly away from the recorded plane; the record holds the in-plane projection "
@@ -279,6 +294,22 @@ EFFECTS: dict[str, EffectSpec] = {
                 "cross_wind_share": m,
             },
             in_library=False,
+        ),
+        _spec(
+            "out_of_plane",
+            "the dumbbell free in 3-D (pendctl.model.spatial, axisymmetric canopy: the "
+            "pendulum plane is transversely unstable, coning the attractor) from an "
+            "out-of-plane start, in the recorded plane's wind plus a share of the cross-plane "
+            "wind; the record holds the projection onto the recorded plane and |V_hor,air|",
+            "start_tilt_deg",
+            "deg",
+            "coning onset (half of the cases): a swing whose plane is turned by up to 45 m "
+            "deg from the recorded plane, tilted 2 m deg out of it; precessing plane (the "
+            "other half): the same swing opened into an ellipse of axis ratio 0.5 m; a share "
+            "m of the cross-plane wind",
+            "the 3-D model through the diagnosis' integrator, in the recorded plane's wind "
+            "only, started from its own fitted out-of-plane state",
+            lambda m, rng: _out_of_plane_settings(m, rng),
         ),
     )
 }

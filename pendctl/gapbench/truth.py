@@ -17,8 +17,9 @@ Each effect of :data:`~.effects.EFFECTS` is switched on with a dimensionless mag
 formula in :attr:`~.effects.EffectSpec.mapping`); magnitude 0 switches it off, so the run
 is exactly the baseline. The truth forms differ on purpose from the candidate
 augmentations the diagnosis fits (:attr:`~.effects.EffectSpec.candidate`);
-``docs/effects_truth.md`` gives the formulas. ``canopy_breathing`` and ``out_of_plane``
-lie outside the diagnosis' library.
+``docs/effects_truth.md`` gives the formulas. ``canopy_breathing`` and
+``transverse_swing`` lie outside the diagnosis' library. ``out_of_plane`` is the
+dumbbell free in 3-D (:mod:`.truth_spatial`), seen in the recorded plane.
 
 A sealed case (:func:`~.cases.make_case`) is a training and a holdout flight of one
 vehicle (the ``cdt311`` parameters with the five aerodynamic parameters varied by up to
@@ -55,6 +56,7 @@ from ..simulation import Wind
 from ..synthetic import FlightRecipe, _gauss_markov
 from .effects import ALL_EFFECTS, resolve_effects
 from .truth_model import _integrate, _realise, _TruthModel, icao_density_ratio
+from .truth_spatial import spatial_truth
 
 __all__ = [
     "FLIGHT_COLUMNS",
@@ -73,6 +75,9 @@ FLIGHT_COLUMNS = (
     "wind_plane_fps",
     "altitude_ft",
 )
+# The noise's seed stream: the one after the thirteen effects before ``out_of_plane``,
+# whose stream comes after it, so that adding it left every other flight as it was.
+_NOISE_STREAM = 13
 #: Rigid-equivalent states of :attr:`TruthRun.states` (CM and the canopy-capsule line).
 STATE_NAMES = ("x_ft", "z_ft", "u_fps", "w_fps", "theta_rad", "theta_dot_rad_s")
 
@@ -95,7 +100,8 @@ class TruthRun:
         CM altitude.
     states : ndarray, shape (N, 6)
         True CM position and velocity and the canopy-capsule line's angle and rate
-        (:data:`STATE_NAMES`); for ``out_of_plane`` in the yawed swing plane.
+        (:data:`STATE_NAMES`); for ``transverse_swing`` in the yawed swing plane, for
+        ``out_of_plane`` the angle seen in the recorded plane and its rate.
     clean : dict of ndarray
         The three measured channels without noise.
     truth : dict of ndarray
@@ -231,7 +237,7 @@ def simulate_truth(
         Altitude of the CM at t = 0 (density and the ``altitude_ft`` column).
     wind_perp_fps : array_like, optional
         Horizontal wind across the recorded plane on ``wind.time_s``; only
-        ``out_of_plane`` uses it. Default zero.
+        ``transverse_swing`` and ``out_of_plane`` use it. Default zero.
     noise : bool or pendctl.synthetic.FlightRecipe, optional
         Measurement noise by the synthetic-flight recipe (white + AR(1)); True takes the
         default :class:`~pendctl.synthetic.FlightRecipe` levels. Default none.
@@ -244,7 +250,8 @@ def simulate_truth(
 
     Notes
     -----
-    Magnitudes give the random signs of ``sensor_bias`` and ``out_of_plane`` as +1;
+    Magnitudes give the random signs of ``sensor_bias`` and ``transverse_swing`` as +1
+    (and ``out_of_plane`` its coning-onset form);
     :func:`make_case` draws them. With ``sensor_delay`` the angle before the record comes
     from integrating back from t = 0 over the delay plus eight filter time constants (an
     ``aero_lag`` state is held there, since a lag integrated backwards diverges); the
@@ -263,14 +270,22 @@ def simulate_truth(
     )
     settings = resolve_effects(effects)
     streams = np.random.SeedSequence(int(seed)).spawn(len(ALL_EFFECTS) + 1)
-    noise_stream = streams[-1]
-    rngs = {name: np.random.default_rng(streams[i]) for i, name in enumerate(ALL_EFFECTS)}
+    noise_stream = streams[_NOISE_STREAM]
+    rngs = {
+        name: np.random.default_rng(streams[i + (i >= _NOISE_STREAM)])
+        for i, name in enumerate(ALL_EFFECTS)
+    }
     realisation = {
         name: _realise(name, s, rngs[name], params, duration_s) for name, s in settings.items()
     }
 
     n_out = int(round(duration_s / dt_s)) + 1
     time_s = np.arange(n_out) * float(dt_s)
+    if "out_of_plane" in settings:
+        return _spatial_run(
+            params, settings, realisation, wind, perp, initial_state, time_s, altitude0_ft,
+            noise, noise_stream, seed,
+        )  # fmt: skip
     duration = float(time_s[-1])
     model = _TruthModel(params, settings, realisation, wind, perp, altitude0_ft, duration)
     grid = _sensor_grid(settings.get("sensor_delay"), time_s, dt_s)
@@ -311,6 +326,36 @@ def simulate_truth(
         "riser_tension_lbf": column("tension_lbf"),
         "phi_rad": Y_out[:, model.i_oop + 1] if model.oop else np.zeros(n_out),
     }
+    return TruthRun(
+        time_s=time_s,
+        theta_rad=measured["theta_rad"],
+        v_down_air_fps=measured["v_down_air_fps"],
+        v_lat_air_fps=measured["v_lat_air_fps"],
+        wind_plane_fps=np.asarray(wx_known, dtype=float),
+        altitude_ft=float(altitude0_ft) - states[:, 1],
+        states=states,
+        clean=clean,
+        truth=truth,
+        params=params,
+        settings=settings,
+        realisation=realisation,
+        seed=int(seed),
+    )
+
+
+def _spatial_run(params, settings, realisation, wind, perp, initial_state, time_s, altitude0_ft,
+                 noise, noise_stream, seed) -> TruthRun:  # fmt: skip
+    """An ``out_of_plane`` flight: the 3-D model (:mod:`.truth_spatial`), the same noise."""
+    if len(settings) > 1:
+        others = ", ".join(k for k in settings if k != "out_of_plane")
+        raise ValueError(f"effects: out_of_plane (the 3-D truth) does not combine with {others}")
+    S0 = _start_state(initial_state, wind, params, settings, realisation)
+    clean, states, truth = spatial_truth(
+        params, settings["out_of_plane"], realisation["out_of_plane"], wind, perp, S0, time_s
+    )
+    dt_s = float(time_s[1] - time_s[0])
+    measured = _with_noise(clean, noise, noise_stream, time_s.size, dt_s)
+    wx_known, _ = wind.at(time_s)
     return TruthRun(
         time_s=time_s,
         theta_rad=measured["theta_rad"],

@@ -33,6 +33,7 @@ from scipy.integrate import solve_ivp
 
 from ..params import G_FTPS2, Parameters
 from .effects import _SECH2_ONE
+from .truth_spatial import realise_out_of_plane
 
 __all__ = ["icao_density_ratio"]
 
@@ -166,9 +167,9 @@ class _TruthModel:
             self.lag_tau = 0.5 * settings["aero_lag"]["time_constant_s"]
             self.lag_share = settings["aero_lag"]["lagged_fraction"]
 
-        self.oop = on("out_of_plane")
+        self.oop = on("transverse_swing")
         if self.oop:
-            s = settings["out_of_plane"]
+            s = settings["transverse_swing"]
             self.cn_phi = s["transverse_CN_slope"]
             self.cross_share = s["cross_wind_share"]
             self.yaw_rate = math.radians(s["yaw_deg"]) / self.duration
@@ -197,7 +198,7 @@ class _TruthModel:
         )  # fmt: skip
 
     def psi(self, t):
-        """Yaw of the swing plane from the recorded plane, rad (out_of_plane)."""
+        """Yaw of the swing plane from the recorded plane, rad (transverse_swing)."""
         return self.yaw_rate * np.clip(t, 0.0, self.duration)
 
     def air(self, t: float):
@@ -402,7 +403,7 @@ class _TruthModel:
         else:
             y[:6] = x, z, u, w, th, thd
         if self.oop:
-            r = realisation["out_of_plane"]
+            r = realisation["transverse_swing"]
             self.set_piece(t0, t0 + 1.0)
             y[self.i_oop] = self.air(t0)[2]  # drifting with the transverse wind
             y[self.i_oop + 1] = r["phi0_rad"]
@@ -492,6 +493,8 @@ def _realise(name, settings, rng, params: Parameters, duration_s):
             "extra_lateral_fps": settings["lateral_std_fps"] * rng.standard_normal(),
         }
     if name == "out_of_plane":
+        return realise_out_of_plane(settings, rng)
+    if name == "transverse_swing":
         amp = math.radians(settings["transverse_swing_deg"])
         phase = rng.uniform(0.0, 2.0 * math.pi)
         c = params.n_chutes * params.q_ss_psf * params.S_ref_ft2 / (params.m_C_slug * params.L_ft)

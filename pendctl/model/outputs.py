@@ -11,7 +11,7 @@ import numpy as np
 
 from .formulas import point_air_velocity
 
-__all__ = ["measured_outputs", "canopy_angle_of_attack"]
+__all__ = ["measured_outputs", "projected_outputs", "canopy_angle_of_attack"]
 
 
 def measured_outputs(u_fps, w_fps, theta_rad, wind_x_fps=0.0, wind_z_fps=0.0):
@@ -21,6 +21,22 @@ def measured_outputs(u_fps, w_fps, theta_rad, wind_x_fps=0.0, wind_z_fps=0.0):
     channel is a speed: its sign is not measured).
     """
     return theta_rad, w_fps - wind_z_fps, np.abs(u_fps - wind_x_fps)
+
+
+def projected_outputs(u_fps, v_fps, w_fps, theta_rad, phi_rad, wind_x_fps=0.0, wind_y_fps=0.0,
+                      wind_z_fps=0.0):  # fmt: skip
+    """(theta_rad, v_down_air_fps, v_lat_air_fps) of a record from the 3-D model's states.
+
+    The record's plane is the (n1, n3) plane of :mod:`pendctl.model.spatial` (n1 along the
+    plane azimuth, docs/flight-data.md). Its swing angle is the angle of the link's
+    projection onto that plane from the vertical, positive towards +n1:
+    ``atan2(b1 . n1, b1 . n3) = atan2(sin(theta), cos(theta) cos(phi))``;
+    ``v_down_air_fps = w - W_z`` and ``v_lat_air_fps = |(u - W_x, v - W_y)|``, the
+    magnitude of the horizontal air-relative velocity (docs/spatial.md, "The planar
+    projection"). At phi = v = W_y = 0 these are :func:`measured_outputs` exactly.
+    """
+    theta = np.arctan2(np.sin(theta_rad), np.cos(theta_rad) * np.cos(phi_rad))
+    return theta, w_fps - wind_z_fps, np.hypot(u_fps - wind_x_fps, v_fps - wind_y_fps)
 
 
 def canopy_angle_of_attack(u_fps, w_fps, theta_rad, theta_dot_rad_s, R_C_ft, wind_x_fps=0.0,

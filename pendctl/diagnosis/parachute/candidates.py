@@ -6,7 +6,13 @@ from __future__ import annotations
 from ...model import augmented as A
 from ..family import Candidate
 
-__all__ = ["PARACHUTE_CANDIDATES", "EXTRA_PARAMETERS", "KNOT_SPACING_S"]
+__all__ = [
+    "PARACHUTE_CANDIDATES",
+    "EXTRA_PARAMETERS",
+    "KNOT_SPACING_S",
+    "OUT_OF_PLANE_STATE",
+    "OUT_OF_PLANE_GRID",
+]
 
 # Vertical-wind knots: 7.5 s resolves gusts of periods down to about 15 s (the swing period;
 # the swing-synchronous V_n3,air structure is at twice the swing frequency, finer still).
@@ -39,6 +45,12 @@ PARACHUTE_CANDIDATES = {
                   start_grid=tuple({"normal_force_lag_s": tau} for tau in (0.5, 1.5, 4.0))),
         Candidate("apparent_mass", "normal added mass of the canopy",
                   shared=("normal_added_mass_ratio",)),
+        Candidate("out_of_plane", "the dumbbell free in 3-D, seen in the recorded plane: "
+                  "coning or a precessing swing plane from an out-of-plane start",
+                  per_record=("out_of_plane_state",), model="spatial",
+                  # One start (the family's grid pick): a cone's phase over a whole
+                  # record from a rough start slips; grow the horizon on both sides.
+                  start_grid=({},)),
     )
 }  # fmt: skip
 
@@ -76,3 +88,31 @@ EXTRA_PARAMETERS = {
     # The kinetic energy of the entrained air is positive: an added mass is >= 0.
     "normal_added_mass_ratio": (0.0, 0.0, 3.0, A.Q_MU, 1.0),
 }
+
+
+#: The out-of-plane start of each record (``<name>@<i>``): name -> (lower, upper). The 3-D
+#: model's phi, its rate and the CM's air-relative velocity along n2 at the first sample
+#: (docs/spatial.md); the record's planar initial state is the baseline's. Sign-free: the
+#: model and the projection are symmetric under the reflection n2 -> -n2, which turns a
+#: start (phi, phi_dot, v) into its negative, and which side of the recorded plane a swing
+#: leaves to is not fixed by any law. 0.8 rad exceeds the cone angles (0.11-0.36 rad) and
+#: the planar cycle amplitudes (0.15-0.45 rad) of the presets, below the model's 1.2-rad
+#: domain limit; 0.5 rad/s is 2.5 times the swing's peak rate (0.2 rad/s) and the
+#: coning's phi rate (0.17 rad/s); 30 ft/s is 7 times the coning CM's speed on its circle
+#: (4.1 ft/s) and twice the in-plane air-velocity spread of a start (docs/effects.md).
+OUT_OF_PLANE_STATE = {
+    "phi0_rad": (-0.8, 0.8),
+    "phi_dot0_rad_s": (-0.5, 0.5),
+    "v_air0_fps": (-30.0, 30.0),
+}
+
+#: The (phi0, phi_dot0) start grid of the out-of-plane candidate: the projection is even
+#: in the out-of-plane start, so a fit started in the plane cannot leave it (its
+#: sensitivity vanishes there); each record starts at the grid point that simulates it
+#: best, the plane (0, 0) included. phi0 >= 0 by the reflection symmetry.
+OUT_OF_PLANE_GRID = tuple(
+    (phi, rate)
+    for phi in (0.0, 0.03, 0.1, 0.2, 0.3)
+    for rate in (-0.15, -0.05, 0.0, 0.05, 0.15)
+    if phi > 0.0 or rate >= 0.0
+)

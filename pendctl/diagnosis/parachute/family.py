@@ -20,7 +20,14 @@ effect                    candidate form                                        
 ``initial_conditions``    drag area S (1 - r exp(-t / tau)) at the record start   shared
 ``aero_lag``              first-order lag of a fraction of the static C_N        shared
 ``apparent_mass``         normal added mass of the canopy (fraction of m_C)      shared
+``out_of_plane``          the dumbbell free in 3-D, projected onto the record    per record
 ========================  =====================================================  ===========
+
+Every candidate but ``out_of_plane`` is simulated by the one augmented planar model of
+:mod:`pendctl.model.augmented`; ``out_of_plane`` (``Candidate.model == "spatial"``) by
+the 3-D model of :mod:`pendctl.model.spatial` through the same integrator, its
+prediction the projection of the 3-D motion onto the recorded plane
+(:func:`pendctl.model.outputs.projected_outputs`, docs/spatial.md).
 
 An unmeasured vertical wind drives the dynamics but not the record: V_n3,air in a flight
 file is the CM velocity less the *best-estimated* wind (none in the Down direction, the
@@ -48,12 +55,20 @@ from ...model.formulas import (
     axial_coefficient_at_zero,
     steady_descent_pressure,
 )
-from ...model.outputs import measured_outputs
+from ...model.integrator import integrate_batch
+from ...model.outputs import measured_outputs, projected_outputs
+from ...model.spatial import run_spatial, spatial_aux, spatial_deriv
 from ...models import pack_params
 from ...params import AERO_NAMES, Parameters, parameter_set_argument
 from ..family import FitProblem, ModelFamily
 from ..sparse import suggest_terms
-from .candidates import EXTRA_PARAMETERS, KNOT_SPACING_S, PARACHUTE_CANDIDATES
+from .candidates import (
+    EXTRA_PARAMETERS,
+    KNOT_SPACING_S,
+    OUT_OF_PLANE_GRID,
+    OUT_OF_PLANE_STATE,
+    PARACHUTE_CANDIDATES,
+)
 
 __all__ = ["ParachuteFamily"]
 
@@ -190,7 +205,8 @@ class ParachuteFamily(ModelFamily):
         for su in setups:
             slices.append(slice(row, row + su.z.shape[0]))
             row += su.z.shape[0]
-        model = _BatchModel(setups, layout, slices, z.shape[0], base, shared_extra, shared_values)
+        batch = _SpatialBatchModel if cand is not None and cand.model == "spatial" else _BatchModel
+        model = batch(setups, layout, slices, z.shape[0], base, shared_extra, shared_values)
 
         def decode(p):
             return {k: float(v) for k, v in shared_values(np.asarray(p)).items()}
@@ -210,8 +226,11 @@ class ParachuteFamily(ModelFamily):
 
     # ------------------------------------------------------------------ residual
     def candidate_start(self, effect, records, problem, result):
-        """Start the bounce frequency at the V_n3,air residual's spectral peak and the
-        vertical-wind knots at the smoothed V_n3,air residual (its signature)."""
+        """Start the bounce frequency at the V_n3,air residual's spectral peak, the
+        vertical-wind knots at the smoothed V_n3,air residual (its signature) and each
+        record's out-of-plane start at the best point of a grid."""
+        if effect == "out_of_plane":
+            return self._out_of_plane_start(records, problem, result)
         start = {}
         for i, sl in enumerate(problem.slices):
             v = result.residuals[sl, 1]
@@ -232,6 +251,37 @@ class ParachuteFamily(ModelFamily):
                 knots = np.interp(su.knot_t, su.time_s, smooth)
                 for j, value in enumerate(knots):
                     start[f"wz_{j}_fps@{i}"] = float(value)
+        return start
+
+    def _out_of_plane_start(self, records, problem, result):
+        """Per record the (phi0, phi_dot0) of :data:`OUT_OF_PLANE_GRID` whose 3-D flight,
+        from the baseline's planar start and parameters, has the least normalised squared
+        output error over the first four swing periods (the plane itself is a grid point:
+        a planar record stays planar, as the plane's transverse instability turns any
+        other start into a cone within that time)."""
+        warm = dict(zip(problem.names, result.parameters, strict=True))
+        shorts = []
+        for f in records:
+            period = oscillation_periods(f.time_s, f.theta_rad).period_s
+            span = 4.0 * period if np.isfinite(period) else f.duration_s
+            shorts.append(f.window(f.time_s[0], f.time_s[0] + min(span, f.duration_s),
+                                   min_periods=1.0) if span < f.duration_s else f)  # fmt: skip
+        cand = self.problem(shorts, "out_of_plane", fixed=problem.decode(result.parameters))
+        P = np.tile([warm.get(n, p) for n, p in zip(cand.names, cand.p0, strict=True)],
+                    (len(OUT_OF_PLANE_GRID), 1))  # fmt: skip
+        index = {n: k for k, n in enumerate(cand.names)}
+        for i in range(len(records)):
+            P[:, index[f"phi0_rad@{i}"]] = [g[0] for g in OUT_OF_PLANE_GRID]
+            P[:, index[f"phi_dot0_rad_s@{i}"]] = [g[1] for g in OUT_OF_PLANE_GRID]
+        Y = cand.model_batch(P)
+        start = {}
+        for i, sl in enumerate(cand.slices):
+            z = cand.z[sl]
+            cost = np.nansum(((Y[:, sl] - z) / z.std(axis=0)) ** 2, axis=(1, 2))
+            cost[~np.all(np.isfinite(Y[:, sl]), axis=(1, 2))] = np.inf
+            phi, rate = OUT_OF_PLANE_GRID[int(np.argmin(cost))]
+            start[f"phi0_rad@{i}"] = phi
+            start[f"phi_dot0_rad_s@{i}"] = rate
         return start
 
     def extra_bands(self, record):
@@ -297,6 +347,12 @@ def _parameter_layout(setups, base, shared_extra, per_extra, fixed):
                 p0.append(0.0)
                 lo.append(-0.2)
                 hi.append(0.2)
+            elif n == "out_of_plane_state":
+                for key, (a_lo, a_hi) in OUT_OF_PLANE_STATE.items():
+                    names.append(f"{key}@{i}")
+                    p0.append(0.0)
+                    lo.append(a_lo)
+                    hi.append(a_hi)
             extras[n] = slice(a, len(names))
         layout.append((ic, extras))
         per_names.extend(names[start:])
@@ -390,6 +446,51 @@ class _BatchModel:
         if "theta_bias_rad" in extras:
             theta = theta + P[ok][:, extras["theta_bias_rad"]]
         return np.stack(measured_outputs(states[:, :, 2], states[:, :, 3], theta, wx_t, wz_t), -1)
+
+
+class _SpatialBatchModel(_BatchModel):
+    """``P (B, n_p) -> Y (B, N_total, 3)`` of the out-of-plane candidate: every record
+    flown by the 3-D model (:mod:`pendctl.model.spatial`) on the record's grid and winds
+    (its in-plane wind along n1, no wind across the plane: the record does not hold it;
+    in a uniform cross wind the air-relative motion is the same) from the planar initial
+    state and the record's out-of-plane start, and projected onto the recorded plane."""
+
+    def __call__(self, P):
+        P = np.atleast_2d(P)
+        B = P.shape[0]
+        Y = np.full((B, self.n_rows, 3), np.nan)
+        rows = [self.shared_values(P[b]) for b in range(B)]
+        for i, su in enumerate(self.setups):
+            ic_sl, extras = self.layout[i]
+            Q, ok = self._kernel_parameters(su, rows, B)
+            if not np.any(ok):
+                continue
+            ic, oop = P[ok][:, ic_sl], P[ok][:, extras["out_of_plane_state"]]
+            n = ic.shape[0]
+            S0 = np.zeros((n, 10))
+            S0[:, 3] = su.wx[0] + ic[:, 2]
+            S0[:, 4] = oop[:, 2]
+            S0[:, 5] = su.wz[0] + ic[:, 3]
+            S0[:, 6], S0[:, 8] = ic[:, 0], ic[:, 1]
+            S0[:, 7], S0[:, 9] = oop[:, 0], oop[:, 1]
+            U = np.zeros((n, 3, su.wx.size))
+            U[:, 0], U[:, 2] = su.wx, su.wz
+            sim = su.sim
+            # The planar aux (wind grid, density and aerodynamic tables), no wind profile.
+            aux = (*sim.aux, *spatial_aux()[len(sim.aux) :])
+            states = integrate_batch(
+                spatial_deriv, S0, Q[ok][:, : K.N_P], U, aux, sim.h, sim.nsteps, sim.every,
+                runner=run_spatial,
+            )  # fmt: skip
+            wx_t, wz_t = sim.wind.at(sim.time_s)
+            Y[ok, self.slices[i]] = np.stack(
+                projected_outputs(
+                    states[..., 3], states[..., 4], states[..., 5], states[..., 6],
+                    states[..., 7], wx_t, 0.0, wz_t,
+                ),
+                -1,
+            )  # fmt: skip
+        return Y
 
 
 def _base_vector(params: Parameters, altitude0_ft: float) -> np.ndarray:
