@@ -71,6 +71,11 @@ def test_magnitude_zero_is_no_effect_and_the_scale_is_continuous(gusty, name):
             for k, scale in (("theta_rad", 0.01), ("v_down_air_fps", 1.0), ("v_lat_air_fps", 1.0))
         )
 
+    if name == "out_of_plane":
+        # The pendulum plane of the 3-D model is transversely unstable (6.9-fold per period):
+        # any out-of-plane start grows into the cone; the magnitude sets how soon.
+        assert change(0.5) > 0.0
+        return
     small, mid = change(0.01), change(0.5)
     assert mid > 0.0
     # Linear scales give 0.02; the riser (1.5 Hz at m -> 0) and the delay (0.05-s filter)
@@ -395,9 +400,46 @@ def test_transverse_swing_mode_and_yawing_plane():
     )
 
 
+@pytest.mark.slow
+def test_out_of_plane_swing_in_a_turned_plane_projects_onto_the_record():
+    """Started in a plane turned by chi from the recorded one, without tilt, ellipse or
+    cross wind, the 3-D flight stays in its plane: it is the planar truth flight (DOP853,
+    an independent model) turned by chi, and the record holds atan(tan(a) cos(chi)) and
+    the in-plane air speed."""
+    start = _still(15.0)
+    planar = simulate_truth(P, None, None, start, 60.0)
+    settings = {"start_tilt_deg": 0.0, "ellipse_ratio": 0.0, "azimuth_max_deg": 40.0,
+                "cross_wind_share": 0.0}  # fmt: skip
+    run = simulate_truth(P, {"out_of_plane": settings}, None, start, 60.0, seed=4)
+    chi = run.realisation["out_of_plane"]["azimuth_rad"]
+    assert 0.5 < abs(chi) < math.radians(40.0)
+    a = planar.states[:, 4]
+    assert np.max(np.abs(run.theta_rad - np.arctan(np.tan(a) * math.cos(chi)))) < 1e-6
+    assert np.max(np.abs(run.truth["swing_azimuth_rad"][np.abs(a) > 0.05]
+                         - np.where(a[np.abs(a) > 0.05] > 0, chi, chi - math.copysign(math.pi, chi)))) < 1e-6  # fmt: skip
+    np.testing.assert_allclose(run.v_lat_air_fps, planar.v_lat_air_fps, atol=1e-6)
+    np.testing.assert_allclose(run.v_down_air_fps, planar.v_down_air_fps, atol=1e-6)
+
+
+def test_out_of_plane_ellipse_opens_into_the_steady_cone():
+    """A thin elliptic swing (axis ratio 0.05) in still air opens into the steady cone: by
+    150-200 s the tilt is constant at the coning solution's cone angle (0.33457 rad,
+    docs/spatial.md, solved as a relative equilibrium by pendctl.analysis.spatial) and
+    V_lat,air, which a planar swing takes through zero twice a period, stays at the CM's
+    speed on its circle (4.086 ft/s)."""
+    settings = {"start_tilt_deg": 0.0, "ellipse_ratio": 0.05, "azimuth_max_deg": 0.0,
+                "cross_wind_share": 0.0}  # fmt: skip
+    run = simulate_truth(P, {"out_of_plane": settings}, None, _still(15.0), 200.0)
+    late = run.time_s > 150.0
+    assert run.truth["phi_rad"][0] == 0.0
+    assert np.mean(run.truth["tilt_rad"][late]) == pytest.approx(0.33457, abs=2e-3)
+    assert np.ptp(run.truth["tilt_rad"][late]) < 0.005
+    assert run.v_lat_air_fps[late].min() == pytest.approx(4.086, abs=0.05)
+
+
 # ------------------------------------------------------------------------ the table
 def test_effect_table_is_complete_and_documented():
-    assert set(EFFECTS) == set(ALL_EFFECTS) and len(ALL_EFFECTS) == 13
+    assert set(EFFECTS) == set(ALL_EFFECTS) and len(ALL_EFFECTS) == 14
     for name, spec in EFFECTS.items():
         assert spec.in_library == (name not in OUT_OF_LIBRARY_EFFECTS)
         assert spec.quantity in spec.setting_names and spec.mapping and spec.candidate

@@ -18,6 +18,10 @@ __all__ = [
 # the swing-synchronous V_n3,air structure is at twice the swing frequency, finer still).
 KNOT_SPACING_S = 7.5
 
+#: The in-plane start of the out-of-plane candidate, for up to 64 records (names of
+#: records a problem does not have are ignored).
+_IN_PLANE = {f"{name}@{i}": 0.0 for i in range(64) for name in ("phi0_rad", "phi_dot0_rad_s")}
+
 PARACHUTE_CANDIDATES = {
     c.name: c
     for c in (
@@ -48,9 +52,11 @@ PARACHUTE_CANDIDATES = {
         Candidate("out_of_plane", "the dumbbell free in 3-D, seen in the recorded plane: "
                   "coning or a precessing swing plane from an out-of-plane start",
                   per_record=("out_of_plane_state",), model="spatial",
-                  # One start (the family's grid pick): a cone's phase over a whole
-                  # record from a rough start slips; grow the horizon on both sides.
-                  start_grid=({},)),
+                  # The family's start leaves the plane (the best of a grid); the
+                  # alternative is the plane itself, for every record, where the fit
+                  # stays (docs/effects.md). Each grows its horizon: a cone's phase over
+                  # a whole record from a rough start slips.
+                  start_grid=(_IN_PLANE,)),
     )
 }  # fmt: skip
 
@@ -109,10 +115,11 @@ OUT_OF_PLANE_STATE = {
 #: The (phi0, phi_dot0) start grid of the out-of-plane candidate: the projection is even
 #: in the out-of-plane start, so a fit started in the plane cannot leave it (its
 #: sensitivity vanishes there); each record starts at the grid point that simulates it
-#: best, the plane (0, 0) included. phi0 >= 0 by the reflection symmetry.
+#: best, and the plane is the candidate's alternative start. phi0 >= 0 by the
+#: reflection symmetry.
 OUT_OF_PLANE_GRID = tuple(
     (phi, rate)
     for phi in (0.0, 0.03, 0.1, 0.2, 0.3)
     for rate in (-0.15, -0.05, 0.0, 0.05, 0.15)
-    if phi > 0.0 or rate >= 0.0
+    if phi > 0.0 or rate > 0.0
 )

@@ -256,9 +256,9 @@ class ParachuteFamily(ModelFamily):
     def _out_of_plane_start(self, records, problem, result):
         """Per record the (phi0, phi_dot0) of :data:`OUT_OF_PLANE_GRID` whose 3-D flight,
         from the baseline's planar start and parameters, has the least normalised squared
-        output error over the first four swing periods (the plane itself is a grid point:
-        a planar record stays planar, as the plane's transverse instability turns any
-        other start into a cone within that time)."""
+        output error over the first four swing periods. The plane itself is the
+        candidate's other start (``start_grid``): the engine grows both and keeps the
+        better, so a planar record stays planar."""
         warm = dict(zip(problem.names, result.parameters, strict=True))
         shorts = []
         for f in records:
