@@ -33,9 +33,13 @@ def _record(duration_s, theta0, phi0, phi_dot0, v0, wind_fps=5.0, noise=0.0, see
     b1 = np.stack([np.sin(th), -np.cos(th) * np.sin(ph), np.cos(th) * np.cos(ph)])
     rng = np.random.default_rng(seed)
     z = [np.arctan(b1[0] / b1[2]), Y[:, 5], np.hypot(Y[:, 3] - wind_fps, Y[:, 4])]
-    z = [c + noise * s * rng.standard_normal(n) for c, s in zip(z, (0.004, 0.25, 0.25))]
-    return FlightData(time_s=np.arange(n) * DT, theta_rad=z[0], v_down_air_fps=z[1],
-                      v_lat_air_fps=z[2], wind_plane_fps=np.full(n, wind_fps), name="oop")  # fmt: skip
+    z = [
+        c + noise * s * rng.standard_normal(n) for c, s in zip(z, (0.004, 0.25, 0.25), strict=True)
+    ]
+    return FlightData(
+        time_s=np.arange(n) * DT, theta_rad=z[0], v_down_air_fps=z[1], v_lat_air_fps=z[2],
+        wind_plane_fps=np.full(n, wind_fps), name="oop",
+    )  # fmt: skip
 
 
 def test_projection_of_a_planar_flight_is_the_planar_model():
@@ -44,9 +48,11 @@ def test_projection_of_a_planar_flight_is_the_planar_model():
     n = 601
     t = np.arange(n) * DT
     gusts = 6.0 + 3.0 * np.sin(2 * np.pi * np.arange(61) / 17.0)
-    flight = FlightData(time_s=t, theta_rad=0.3 * np.sin(0.45 * t), v_down_air_fps=25 + np.cos(0.9 * t),
-                        v_lat_air_fps=np.abs(np.cos(0.45 * t)), wind_plane_fps=np.interp(
-                            t, np.arange(61.0), gusts), name="planar")  # fmt: skip
+    flight = FlightData(
+        time_s=t, theta_rad=0.3 * np.sin(0.45 * t), v_down_air_fps=25 + np.cos(0.9 * t),
+        v_lat_air_fps=np.abs(np.cos(0.45 * t)),
+        wind_plane_fps=np.interp(t, np.arange(61.0), gusts), name="planar",
+    )  # fmt: skip
     fam = ParachuteFamily(P)
     prob = fam.problem([flight], "out_of_plane")
     start = dict(theta0_rad=0.25, theta_dot0_rad_s=-0.05, u_air0_fps=2.0, w_air0_fps=P.V_ss_fps)

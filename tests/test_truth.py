@@ -415,8 +415,10 @@ def test_out_of_plane_swing_in_a_turned_plane_projects_onto_the_record():
     assert 0.5 < abs(chi) < math.radians(40.0)
     a = planar.states[:, 4]
     assert np.max(np.abs(run.theta_rad - np.arctan(np.tan(a) * math.cos(chi)))) < 1e-6
-    assert np.max(np.abs(run.truth["swing_azimuth_rad"][np.abs(a) > 0.05]
-                         - np.where(a[np.abs(a) > 0.05] > 0, chi, chi - math.copysign(math.pi, chi)))) < 1e-6  # fmt: skip
+    swinging = np.abs(a) > 0.05
+    opposite = chi - math.copysign(math.pi, chi)
+    azimuth = np.where(a[swinging] > 0, chi, opposite)
+    assert np.max(np.abs(run.truth["swing_azimuth_rad"][swinging] - azimuth)) < 1e-6
     np.testing.assert_allclose(run.v_lat_air_fps, planar.v_lat_air_fps, atol=1e-6)
     np.testing.assert_allclose(run.v_down_air_fps, planar.v_down_air_fps, atol=1e-6)
 
