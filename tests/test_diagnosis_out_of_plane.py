@@ -112,3 +112,23 @@ def test_a_planar_flight_does_not_prefer_out_of_plane():
     assert cand.delta_bic > 0.0 and cand.delta_bic_holdout > 0.0
     assert abs(cand.shrink_train_pct) < 0.1
     assert res.verdict["effect"] == "none"
+
+
+def test_out_of_plane_bounds_are_documented_and_sign_free():
+    """Each out-of-plane start's bounds are the row of docs/effects.md, symmetric (the
+    reflection n2 -> -n2 maps a start onto its negative), and the grid lies inside them."""
+    import re
+    from pathlib import Path
+
+    from pendctl.diagnosis.parachute.candidates import OUT_OF_PLANE_GRID, OUT_OF_PLANE_STATE
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "effects.md").read_text()
+    rows = dict(
+        (name, (float(lo), float(hi)))
+        for name, lo, hi in re.findall(r"^\| `([^`]+)@<i>` \| ([^|]+) \| ([^|]+) \|", text, re.M)
+    )
+    for name, (lo, hi) in OUT_OF_PLANE_STATE.items():
+        assert rows[name] == (lo, hi) and lo == -hi
+    phi_hi, rate_hi = OUT_OF_PLANE_STATE["phi0_rad"][1], OUT_OF_PLANE_STATE["phi_dot0_rad_s"][1]
+    assert all(0.0 <= p < phi_hi and abs(r) < rate_hi for p, r in OUT_OF_PLANE_GRID)
+    assert (0.0, 0.0) not in OUT_OF_PLANE_GRID  # the plane is the alternative start
