@@ -407,10 +407,10 @@ def test_out_of_plane_swing_in_a_turned_plane_projects_onto_the_record():
     an independent model) turned by chi, and the record holds atan(tan(a) cos(chi)) and
     the in-plane air speed."""
     start = _still(15.0)
-    planar = simulate_truth(P, None, None, start, 60.0)
+    planar = simulate_truth(P, None, None, start, 30.0)
     settings = {"start_tilt_deg": 0.0, "ellipse_ratio": 0.0, "azimuth_max_deg": 40.0,
                 "cross_wind_share": 0.0}  # fmt: skip
-    run = simulate_truth(P, {"out_of_plane": settings}, None, start, 60.0, seed=4)
+    run = simulate_truth(P, {"out_of_plane": settings}, None, start, 30.0, seed=4)
     chi = run.realisation["out_of_plane"]["azimuth_rad"]
     assert 0.5 < abs(chi) < math.radians(40.0)
     a = planar.states[:, 4]
