@@ -103,8 +103,8 @@ def test_grid_start_and_fit_recover_the_out_of_plane_start():
 def test_a_planar_flight_does_not_prefer_out_of_plane():
     """On planar records (the 3-D model started in the plane, with noise) the candidate
     starts in the plane, gains nothing and pays for its extras: Delta BIC > 0."""
-    train = _record(90.0, 0.3, 0.0, 0.0, 0.0, noise=1.0, seed=1)
-    holdout = _record(90.0, -0.25, 0.0, 0.0, 0.0, noise=1.0, seed=2)
+    train = _record(60.0, 0.3, 0.0, 0.0, 0.0, noise=1.0, seed=1)
+    holdout = _record(60.0, -0.25, 0.0, 0.0, 0.0, noise=1.0, seed=2)
     res = GapDiagnosis(ParachuteFamily(P), effects=["out_of_plane"]).fit([train], [holdout])
     cand = res.ranking[0]
     assert cand.effect == "out_of_plane" and not cand.supported
