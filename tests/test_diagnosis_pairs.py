@@ -128,7 +128,11 @@ def test_pair_names_are_checked_with_the_valid_choices():
     assert GapDiagnosis(fam, ["riser_elasticity+capsule_drag"]).effects == [
         "riser_elasticity+capsule_drag"
     ]
-    for bad in ("riser_elasticity+wobble", "capsule_drag+capsule_drag", "a+b+c"):
+    # out_of_plane runs on the 3-D model, which carries none of the planar terms.
+    assert not fam.combinable("out_of_plane", "capsule_drag")
+    assert fam.combinable("sensor_bias", "capsule_drag")
+    for bad in ("riser_elasticity+wobble", "capsule_drag+capsule_drag", "a+b+c",
+                "out_of_plane+capsule_drag"):  # fmt: skip
         with pytest.raises(ValueError, match=r"^effects: .*choose from vertical_wind, ") as e:
             GapDiagnosis(fam, [bad])
         assert "\n" not in str(e.value) and "a pair a+b" in str(e.value)

@@ -482,6 +482,7 @@ class GapDiagnosis:
             pairs = [
                 (a, b) for a, b in itertools.combinations(singles, 2)
                 if {a, b} & backed and frozenset((a, b)) not in tried
+                and self.family.combinable(a, b)
             ]  # fmt: skip
             pairs.sort(key=lambda ab: dbic[ab[0]] + dbic[ab[1]])
             return [f"{a}+{b}" for a, b in pairs[: self.max_pairs]]
@@ -495,6 +496,7 @@ class GapDiagnosis:
             for e, c in singles.items()
             if e != lead.effect and c.train_residuals is not None
             and frozenset((lead.effect, e)) not in tried
+            and self.family.combinable(lead.effect, e)
         }  # fmt: skip
         partners = sorted(score, key=score.get, reverse=True)[: self.max_partners]
         if not any(score[e] > self.bic_threshold for e in partners):
@@ -946,7 +948,9 @@ def _check_effect_name(effect, family) -> None:
     does not know (a single candidate, or a pair ``a+b`` when the family fits pairs)."""
     members = effect.split("+") if isinstance(effect, str) else [effect]
     bad = next((m for m in members if m not in family.candidates), None)
-    pair_ok = family.combinations or len(members) == 1
+    pair_ok = len(members) == 1 or (
+        bad is None and len(members) == 2 and family.combinable(*members)
+    )
     if bad is None and pair_ok and len(set(members)) == len(members) <= 2:
         return
     choices = ", ".join(family.candidates)

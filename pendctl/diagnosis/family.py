@@ -132,6 +132,12 @@ class ModelFamily(abc.ABC):
     #: Whether :meth:`problem` accepts a pair ``"a+b"`` of candidates (engine notes).
     combinations: bool = False
 
+    def combinable(self, a: str, b: str) -> bool:
+        """Whether the candidates ``a`` and ``b`` can be fitted as the pair ``"a+b"``
+        (default: whenever the family fits pairs; a family whose candidates run on
+        different models says which do not combine)."""
+        return self.combinations
+
     def prepare_records(self, train: Sequence, holdout: Sequence):
         """The part of each record the family's model describes, with notes on any cut.
 

@@ -13,7 +13,12 @@ import numpy as np
 
 from .formulas import point_air_velocity
 
-__all__ = ["measured_outputs", "projected_outputs", "spatial_measured_outputs", "canopy_angle_of_attack"]
+__all__ = [
+    "measured_outputs",
+    "projected_outputs",
+    "spatial_measured_outputs",
+    "canopy_angle_of_attack",
+]
 
 
 def measured_outputs(u_fps, w_fps, theta_rad, wind_x_fps=0.0, wind_z_fps=0.0):

@@ -183,6 +183,11 @@ class ParachuteFamily(ModelFamily):
         smooth = np.convolve(np.pad(theta, k, mode="edge"), kernel, mode="valid")
         return t, theta, np.gradient(smooth, t)
 
+    def combinable(self, a, b) -> bool:
+        """Pairs of candidates of the augmented planar model only: the 3-D model of
+        ``out_of_plane`` carries none of the planar candidates' terms."""
+        return all(self.candidates[m].model == "" for m in (a, b))
+
     # ------------------------------------------------------------------ problems
     def problem(self, records, effect=None, fixed=None, *, context=None) -> FitProblem:
         """See :meth:`ModelFamily.problem`; every record is set up on its own, so
@@ -209,7 +214,8 @@ class ParachuteFamily(ModelFamily):
         for su in setups:
             slices.append(slice(row, row + su.z.shape[0]))
             row += su.z.shape[0]
-        batch = _SpatialBatchModel if cand is not None and cand.model == "spatial" else _BatchModel
+        spatial = any(c.model == "spatial" for c in members)
+        batch = _SpatialBatchModel if spatial else _BatchModel
         model = batch(setups, layout, slices, z.shape[0], base, shared_extra, shared_values)
 
         def decode(p):
