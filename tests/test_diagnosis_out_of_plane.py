@@ -28,7 +28,7 @@ def _record(duration_s, theta0, phi0, phi_dot0, v0, wind_fps=5.0, noise=0.0, see
     n = int(round(duration_s / DT)) + 1
     s0 = np.array([0.0, 0.0, 0.0, wind_fps + 1.0, v0, P.V_ss_fps, theta0, phi0, 0.02, phi_dot0])
     Y = run_spatial(s0[None], pack_params(P)[None], np.zeros((1, 3, 2)) + [[[wind_fps], [0], [0]]],
-                    spatial_aux(0.0, 1000.0), DT / 2, 2 * (n - 1), 2, True)[0]  # fmt: skip
+                    spatial_aux(0.0, 1000.0), DT / 2, 2 * (n - 1), 2)[0]  # fmt: skip
     th, ph = Y[:, 6], Y[:, 7]
     b1 = np.stack([np.sin(th), -np.cos(th) * np.sin(ph), np.cos(th) * np.cos(ph)])
     rng = np.random.default_rng(seed)

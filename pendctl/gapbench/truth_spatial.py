@@ -23,7 +23,7 @@ import numpy as np
 from ..model.integrator import integrate_batch
 from ..model.spatial import run_spatial, spatial_aux, spatial_deriv
 from ..models import pack_params
-from ..params import G_FTPS2, Parameters
+from ..params import G_FTPS2, Parameters, parameter_set_argument
 
 __all__ = ["realise_out_of_plane", "spatial_truth"]
 
@@ -70,6 +70,7 @@ def _start(params: Parameters, settings, realisation, planar_start, wind0):
     ])  # fmt: skip
 
 
+@parameter_set_argument()
 def spatial_truth(params, settings, realisation, wind, wind_perp, planar_start, time_s):
     """The clean record and the true motion of one ``out_of_plane`` flight.
 

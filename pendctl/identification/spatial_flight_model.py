@@ -104,8 +104,9 @@ class SpatialFlightModel(FlightModel):
     def _channels(self, F, signed_lateral: bool) -> dict:
         states = self.sim.run_spatial(self.sim.pack(F[:, :5]), self.states0(F), self._wind_y)
         ys = self.sim.spatial_outputs(states, self._wind_y)
-        if signed_lateral:
-            ys["v_lat_air_fps"] = states[..., 3] - self._wind_x_fps
+        # ``signed_lateral`` changes nothing here: out of the plane V_lat,air =
+        # |(u - W_x, v - W_y)| has no kink where u - W_x changes sign (only where both
+        # parts vanish), so its own central differences are its sensitivities.
         return ys
 
 
