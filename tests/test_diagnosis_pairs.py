@@ -12,6 +12,7 @@ from pendctl.cli import main
 from pendctl.diagnosis import diagnose
 from pendctl.diagnosis.engine import GapDiagnosis
 from pendctl.diagnosis.evidence import compare_candidates, partner_score
+from pendctl.diagnosis.pairs import indistinguishable
 from pendctl.diagnosis.parachute import ParachuteFamily
 from pendctl.diagnosis.results import CandidateResult, DiagnosisResult
 from pendctl.flightdata import write_flight
@@ -71,7 +72,7 @@ def test_an_indistinguishable_pair_of_candidates_reaches_the_verdict_and_json():
     b = _candidate("capsule_drag", noise + 1e-3 * shape, noise + 1e-3 * shape, -89.0, -29.5)
     d = compare_candidates(a, b, base, base, CHANNELS)
     verdict = {"effect": "riser_elasticity", "confidence": "high"}
-    notes = GapDiagnosis._indistinguishable(verdict, [d])
+    notes = indistinguishable(verdict, [d])
     assert verdict["indistinguishable"] == ["riser_elasticity", "capsule_drag"]
     assert verdict["confidence"] == "low" and "collinear" in verdict["indistinguishable_reason"]
     assert len(notes) == 1 and "cannot separate" in notes[0]
