@@ -133,7 +133,7 @@ def run_batch(rhs, S0, P, U, aux, h, nsteps, every):
 
     One loop, the ``prange``: numba outlines its body into a function of its own, which
     LLVM optimises better than the same loop run inline (a 900-s full-model flight takes
-    about 40 % longer in a plain ``range`` loop), and a plain loop beside it would
+    40-60 % longer in a plain ``range`` loop), and a plain loop beside it would
     compile the stepper twice (40 % more compile time). ``numba.set_num_threads(1)``
     keeps a call on one thread.
     """
