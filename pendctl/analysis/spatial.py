@@ -86,6 +86,12 @@ def _check_params(params):
         raise ValueError(f"params: expected a Parameters object, got {type(params).__name__}")
 
 
+def _vehicle_terms(p: Parameters):
+    """(mass, n rho S / 2, R_C, m_C g - W_C, m_C L): the constants of the 3-D equations."""
+    half_nrs = 0.5 * p.n_chutes * p.rho_slug_ft3 * p.S_ref_ft2
+    return p.mass_slug, half_nrs, p.R_C_ft, p.m_C_slug * G_FTPS2 - p.W_C_lbf, p.m_C_slug * p.L_ft
+
+
 @parameter_set_argument()
 def spatial_vector_field(params: Parameters, eq11_sign: bool = False):
     """The reduced 3-D field in still air at constant density, vectorised and complex-safe.
@@ -107,11 +113,7 @@ def spatial_vector_field(params: Parameters, eq11_sign: bool = False):
     _check_params(params)
     p = params
     sign = unsteady_sign(eq11_sign)
-    mass = p.mass_slug
-    half_nrs = 0.5 * p.n_chutes * p.rho_slug_ft3 * p.S_ref_ft2
-    rc = p.R_C_ft
-    gravity_moment = p.m_C_slug * G_FTPS2 - p.W_C_lbf
-    inertia = p.m_C_slug * p.L_ft
+    mass, half_nrs, rc, gravity_moment, inertia = _vehicle_terms(p)
 
     def f(x):
         u, v, w, th, ph, thd, phd = x

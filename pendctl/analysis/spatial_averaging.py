@@ -85,6 +85,7 @@ from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .describing import analytic_limit_cycle
 from .limit_cycle import complex_step_jacobian
 from .linearization import glide_velocity
+from .spatial import _vehicle_terms
 from .spatial_trigger import steady_descent_eigenvalues
 
 __all__ = [
@@ -175,11 +176,7 @@ def tilt_vector_field(params: Parameters, eq11_sign: bool = False):
         raise ValueError(f"params: expected a Parameters object, got {type(params).__name__}")
     p = params
     sign = unsteady_sign(eq11_sign)
-    mass = p.mass_slug
-    half_nrs = 0.5 * p.n_chutes * p.rho_slug_ft3 * p.S_ref_ft2
-    rc = p.R_C_ft
-    gravity_moment = p.m_C_slug * G_FTPS2 - p.W_C_lbf
-    inertia = p.m_C_slug * p.L_ft
+    mass, half_nrs, rc, gravity_moment, inertia = _vehicle_terms(p)
 
     def f(x):
         u, v, w, q1, q2, q1d, q2d = x

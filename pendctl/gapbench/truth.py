@@ -326,6 +326,13 @@ def simulate_truth(
         "riser_tension_lbf": column("tension_lbf"),
         "phi_rad": Y_out[:, model.i_oop + 1] if model.oop else np.zeros(n_out),
     }
+    return _truth_run(time_s, measured, wx_known, altitude0_ft, states, clean, truth, params,
+                      settings, realisation, seed)  # fmt: skip
+
+
+def _truth_run(time_s, measured, wx_known, altitude0_ft, states, clean, truth, params,
+               settings, realisation, seed) -> TruthRun:  # fmt: skip
+    """The :class:`TruthRun` of a flight: its measured channels, states and truth."""
     return TruthRun(
         time_s=time_s,
         theta_rad=measured["theta_rad"],
@@ -356,21 +363,8 @@ def _spatial_run(params, settings, realisation, wind, perp, initial_state, time_
     dt_s = float(time_s[1] - time_s[0])
     measured = _with_noise(clean, noise, noise_stream, time_s.size, dt_s)
     wx_known, _ = wind.at(time_s)
-    return TruthRun(
-        time_s=time_s,
-        theta_rad=measured["theta_rad"],
-        v_down_air_fps=measured["v_down_air_fps"],
-        v_lat_air_fps=measured["v_lat_air_fps"],
-        wind_plane_fps=np.asarray(wx_known, dtype=float),
-        altitude_ft=float(altitude0_ft) - states[:, 1],
-        states=states,
-        clean=clean,
-        truth=truth,
-        params=params,
-        settings=settings,
-        realisation=realisation,
-        seed=int(seed),
-    )
+    return _truth_run(time_s, measured, wx_known, altitude0_ft, states, clean, truth, params,
+                      settings, realisation, seed)  # fmt: skip
 
 
 def _checked_inputs(params, wind, duration_s, dt_s, seed, altitude0_ft, wind_perp_fps, rtol):
