@@ -92,6 +92,18 @@ def _vehicle_terms(p: Parameters):
     return p.mass_slug, half_nrs, p.R_C_ft, p.m_C_slug * G_FTPS2 - p.W_C_lbf, p.m_C_slug * p.L_ft
 
 
+def _still_air_canopy_force(p: Parameters, sign, half_nrs, rc, velocity, b1, b1_dot):
+    """The canopy force of the reduced 3-D fields: the cubic C_A, C_N at the canopy's
+    total angle of attack in still air (the canopy R_C above the CM along -b1)."""
+    u, v, w = velocity
+    va = (u - rc * b1_dot[0], v - rc * b1_dot[1], w - rc * b1_dot[2])
+    alpha_t, v_perp, v_perp_norm, airspeed = total_angle_of_attack(va, b1)
+    nqs = half_nrs * airspeed * airspeed
+    ca = axial_coefficient_cubic(alpha_t, p.CA0, p.CA_alpha, p.alpha_o)
+    cn = normal_coefficient_cubic(alpha_t, p.CN_alpha, p.alpha_o)
+    return canopy_force(nqs, ca, cn, p.CN_alphadot, sign, b1, v_perp, v_perp_norm, b1_dot)
+
+
 @parameter_set_argument()
 def spatial_vector_field(params: Parameters, eq11_sign: bool = False):
     """The reduced 3-D field in still air at constant density, vectorised and complex-safe.
@@ -120,12 +132,7 @@ def spatial_vector_field(params: Parameters, eq11_sign: bool = False):
         cth, sth, cph, sph = np.cos(th), np.sin(th), np.cos(ph), np.sin(ph)
         b1, e_th, e_ph = link_direction(cth, sth, cph, sph)
         b1_dot = link_rate(e_th, e_ph, cth, thd, phd)
-        va = (u - rc * b1_dot[0], v - rc * b1_dot[1], w - rc * b1_dot[2])
-        alpha_t, v_perp, v_perp_norm, airspeed = total_angle_of_attack(va, b1)
-        nqs = half_nrs * airspeed * airspeed
-        ca = axial_coefficient_cubic(alpha_t, p.CA0, p.CA_alpha, p.alpha_o)
-        cn = normal_coefficient_cubic(alpha_t, p.CN_alpha, p.alpha_o)
-        F = canopy_force(nqs, ca, cn, p.CN_alphadot, sign, b1, v_perp, v_perp_norm, b1_dot)
+        F = _still_air_canopy_force(p, sign, half_nrs, rc, (u, v, w), b1, b1_dot)
         thdd, phdd = link_accelerations(
             F, e_th, e_ph, gravity_moment, inertia, (cth, sth, sph), (thd, phd)
         )

@@ -79,13 +79,11 @@ from scipy.optimize import least_squares
 
 from ..aero import unsteady_sign
 from ..core.validation import require_finite, require_positive
-from ..model.formulas import axial_coefficient_cubic, normal_coefficient_cubic
-from ..model.spatial import canopy_force, total_angle_of_attack
 from ..params import G_FTPS2, Parameters, parameter_set_argument
 from .describing import analytic_limit_cycle
 from .limit_cycle import complex_step_jacobian
 from .linearization import glide_velocity
-from .spatial import _vehicle_terms
+from .spatial import _still_air_canopy_force, _vehicle_terms
 from .spatial_trigger import steady_descent_eigenvalues
 
 __all__ = [
@@ -181,12 +179,7 @@ def tilt_vector_field(params: Parameters, eq11_sign: bool = False):
     def f(x):
         u, v, w, q1, q2, q1d, q2d = x
         b1, b1_dot, (j1, j2), H = _tilt_kinematics(q1, q2, q1d, q2d)
-        va = (u - rc * b1_dot[0], v - rc * b1_dot[1], w - rc * b1_dot[2])
-        alpha_t, v_perp, v_perp_norm, airspeed = total_angle_of_attack(va, b1)
-        nqs = half_nrs * airspeed * airspeed
-        ca = axial_coefficient_cubic(alpha_t, p.CA0, p.CA_alpha, p.alpha_o)
-        cn = normal_coefficient_cubic(alpha_t, p.CN_alpha, p.alpha_o)
-        F = canopy_force(nqs, ca, cn, p.CN_alphadot, sign, b1, v_perp, v_perp_norm, b1_dot)
+        F = _still_air_canopy_force(p, sign, half_nrs, rc, (u, v, w), b1, b1_dot)
         # G - H with G = ((m_C g - W_C) n3 - F) / (m_C L), then J^T (G - H) and the
         # metric J^T J of the sphere in these coordinates.
         r = (

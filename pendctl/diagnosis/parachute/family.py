@@ -397,10 +397,14 @@ class _BatchModel:
         for i, su in enumerate(self.setups):
             ic_sl, extras = self.layout[i]
             Q, ok = self._kernel_parameters(su, rows, B)
-            S0, Wx, Wz = self._initial_states_and_winds(su, P, ic_sl, extras, B)
             if np.any(ok):
-                Y[ok, self.slices[i]] = self._outputs(su, P, rows, extras, Q, ok, S0, Wx, Wz)
+                Y[ok, self.slices[i]] = self._record_outputs(su, P, rows, ic_sl, extras, Q, ok)
         return Y
+
+    def _record_outputs(self, su, P, rows, ic_sl, extras, Q, ok):
+        """One record's channels for the admissible rows ``ok`` of the batch."""
+        S0, Wx, Wz = self._initial_states_and_winds(su, P, ic_sl, extras, P.shape[0])
+        return self._outputs(su, P, rows, extras, Q, ok, S0, Wx, Wz)
 
     def _kernel_parameters(self, su, rows, B):
         """Kernel parameter rows of the batch and which rows are admissible."""
@@ -465,42 +469,32 @@ class _SpatialBatchModel(_BatchModel):
     in a uniform cross wind the air-relative motion is the same) from the planar initial
     state and the record's out-of-plane start, and projected onto the recorded plane."""
 
-    def __call__(self, P):
-        P = np.atleast_2d(P)
-        B = P.shape[0]
-        Y = np.full((B, self.n_rows, 3), np.nan)
-        rows = [self.shared_values(P[b]) for b in range(B)]
-        for i, su in enumerate(self.setups):
-            ic_sl, extras = self.layout[i]
-            Q, ok = self._kernel_parameters(su, rows, B)
-            if not np.any(ok):
-                continue
-            ic, oop = P[ok][:, ic_sl], P[ok][:, extras["out_of_plane_state"]]
-            n = ic.shape[0]
-            S0 = np.zeros((n, 10))
-            S0[:, 3] = su.wx[0] + ic[:, 2]
-            S0[:, 4] = oop[:, 2]
-            S0[:, 5] = su.wz[0] + ic[:, 3]
-            S0[:, 6], S0[:, 8] = ic[:, 0], ic[:, 1]
-            S0[:, 7], S0[:, 9] = oop[:, 0], oop[:, 1]
-            U = np.zeros((n, 3, su.wx.size))
-            U[:, 0], U[:, 2] = su.wx, su.wz
-            sim = su.sim
-            # The planar aux (wind grid, density and aerodynamic tables), no wind profile.
-            aux = (*sim.aux, *spatial_aux()[len(sim.aux) :])
-            states = integrate_batch(
-                spatial_deriv, S0, Q[ok][:, : K.N_P], U, aux, sim.h, sim.nsteps, sim.every,
-                runner=run_spatial,
-            )  # fmt: skip
-            wx_t, wz_t = sim.wind.at(sim.time_s)
-            Y[ok, self.slices[i]] = np.stack(
-                projected_outputs(
-                    states[..., 3], states[..., 4], states[..., 5], states[..., 6],
-                    states[..., 7], wx_t, 0.0, wz_t,
-                ),
-                -1,
-            )  # fmt: skip
-        return Y
+    def _record_outputs(self, su, P, rows, ic_sl, extras, Q, ok):
+        ic, oop = P[ok][:, ic_sl], P[ok][:, extras["out_of_plane_state"]]
+        n = ic.shape[0]
+        S0 = np.zeros((n, 10))
+        S0[:, 3] = su.wx[0] + ic[:, 2]
+        S0[:, 4] = oop[:, 2]
+        S0[:, 5] = su.wz[0] + ic[:, 3]
+        S0[:, 6], S0[:, 8] = ic[:, 0], ic[:, 1]
+        S0[:, 7], S0[:, 9] = oop[:, 0], oop[:, 1]
+        U = np.zeros((n, 3, su.wx.size))
+        U[:, 0], U[:, 2] = su.wx, su.wz
+        sim = su.sim
+        # The planar aux (wind grid, density and aerodynamic tables), no wind profile.
+        aux = (*sim.aux, *spatial_aux()[len(sim.aux) :])
+        states = integrate_batch(
+            spatial_deriv, S0, Q[ok][:, : K.N_P], U, aux, sim.h, sim.nsteps, sim.every,
+            runner=run_spatial,
+        )  # fmt: skip
+        wx_t, wz_t = sim.wind.at(sim.time_s)
+        return np.stack(
+            projected_outputs(
+                states[..., 3], states[..., 4], states[..., 5], states[..., 6],
+                states[..., 7], wx_t, 0.0, wz_t,
+            ),
+            -1,
+        )  # fmt: skip
 
 
 def _base_vector(params: Parameters, altitude0_ft: float) -> np.ndarray:
