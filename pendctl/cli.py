@@ -443,6 +443,7 @@ def _cmd_gapbench(args) -> int:
         duration_s=args.duration,
         progress=_progress(args),
         prior=None if args.no_prior else "population",
+        randomised=args.randomised,
     )
     text = result.markdown()
     print(text)
@@ -643,6 +644,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cases", type=_count, default=60, help="number of sealed cases (default 60)")
     p.add_argument("--seed", type=int, default=2026, help="seed of the case list")
     p.add_argument("--duration", type=_positive_float, default=300.0, help="flight length, s")
+    p.add_argument(
+        "--randomised",
+        action="store_true",
+        help="randomise every free choice of each case: vehicle, sampling, record lengths "
+        "(then --duration is not used), noise and gust spectra; adds two-effect cases",
+    )
     p.add_argument(
         "--no-prior",
         action="store_true",

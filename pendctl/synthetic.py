@@ -13,7 +13,8 @@ recipe; :func:`synthetic_flight` follows it line by line):
    ``mean_speed_fps[1]`` and its direction turns by ``turn_deg`` (shear). Gusts are two
    independent first-order Gauss-Markov processes (one per axis; standard deviation
    ``gust_std_fps``, correlation time ``gust_time_s``), a one-pole stand-in for a Dryden
-   spectrum, sampled at 1 Hz. The oscillation plane has azimuth ``plane_azimuth_deg``
+   spectrum, or with ``gust_spectrum="dryden"`` the two-pole Dryden form itself, sampled
+   at 1 Hz. The oscillation plane has azimuth ``plane_azimuth_deg``
    (direction of n1, clockwise from north); the in-plane component drives the model and
    is written as ``wind_plane_fps``, the N/E components beside it. No vertical wind is
    applied and none is written: the flights have no best-estimated vertical wind.
@@ -24,7 +25,8 @@ recipe; :func:`synthetic_flight` follows it line by line):
 4. Altitude: ``altitude0_ft`` minus the CM's descent (``altitude_ft`` column); it is
    written for effects that need it and not used by the baseline (constant density).
 5. Measurement noise on theta, V_n3,air and V_lat,air: white Gaussian noise plus a
-   low-pass (AR(1), correlation time ``noise_time_s``) component, so the residuals are
+   low-pass component (``noise_spectrum``, default first-order Gauss-Markov, correlation
+   time ``noise_time_s``; :func:`colored_noise`), so the residuals are
    colored the way smoothed flight reconstructions are. Standard deviations in
    ``noise_std`` (white) and ``colored_std`` (colored).
 6. Sampling 10 Hz, duration ``duration_s``.
@@ -57,10 +59,20 @@ from .flightdata import FlightData, plane_wind_to_north_east, resolve_wind_to_pl
 from .params import Parameters, parameter_set_argument, preset
 from .simulation import Simulator, Wind, simulate
 
-__all__ = ["FlightRecipe", "RECIPES", "MODELS", "synthetic_flight", "wind_north_east"]
+__all__ = [
+    "FlightRecipe",
+    "RECIPES",
+    "MODELS",
+    "SPECTRA",
+    "synthetic_flight",
+    "wind_north_east",
+    "colored_noise",
+]
 
 #: The models a synthetic flight can be flown with.
 MODELS = ("full", "spatial")
+#: Spectra of the coloured noise and of the gusts (:func:`colored_noise`).
+SPECTRA = ("gauss_markov", "second_order", "dryden", "white")
 #: Which planar channel's noise model each out-of-plane channel takes.
 _NOISE_LIKE = {"phi_rad": "theta_rad", "v_out_air_fps": "v_lat_air_fps"}
 
@@ -88,6 +100,10 @@ class FlightRecipe:
         default_factory=lambda: {"theta_rad": 0.003, "v_down_air_fps": 0.2, "v_lat_air_fps": 0.2}
     )
     noise_time_s: float = 2.0
+    #: Spectrum of the coloured noise (:data:`SPECTRA`), correlation time noise_time_s.
+    noise_spectrum: str = "gauss_markov"
+    #: Spectrum of the gusts (:data:`SPECTRA`), correlation time gust_time_s.
+    gust_spectrum: str = "gauss_markov"
     preset: str = "cdt311"
     model: str = "full"
     phi0_deg: float = 0.0
@@ -122,14 +138,90 @@ def _gauss_markov(rng, n, dt, std, tau):
     return x
 
 
+def _shaping_filter(spectrum: str, tau: float):
+    """(A, B, C) of the continuous shaping filter of a two-pole spectrum, time scale tau:
+    ``second_order`` 1/(1 + tau s)^2, ``dryden`` (1 + sqrt(3) tau s)/(1 + tau s)^2 (the
+    Dryden lateral gust form with tau = L/V)."""
+    A = np.array([[0.0, 1.0], [-1.0 / tau**2, -2.0 / tau]])
+    B = np.array([[0.0], [1.0]])
+    if spectrum == "second_order":
+        C = np.array([[1.0 / tau**2, 0.0]])
+    else:
+        C = np.array([[1.0 / tau**2, np.sqrt(3.0) / tau]])
+    return A, B, C
+
+
+def colored_noise(rng, n: int, dt_s: float, std: float, time_s: float, spectrum: str):
+    """Stationary coloured Gaussian samples of standard deviation ``std``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    n : int
+        Number of samples, ``dt_s`` apart.
+    std : float
+        Stationary standard deviation (0 gives zeros).
+    time_s : float
+        Correlation time (``gauss_markov``) or time scale tau of the two-pole spectra.
+    spectrum : {"gauss_markov", "second_order", "dryden", "white"}
+        First-order Gauss-Markov; critically damped second order 1/(1 + tau s)^2;
+        the Dryden lateral form (1 + sqrt(3) tau s)/(1 + tau s)^2; or white.
+
+    Notes
+    -----
+    The two-pole processes are discretised exactly (Van Loan's matrix exponential for
+    the sampled noise covariance) and started from their stationary distribution, so
+    their spectrum does not depend on the sample interval.
+
+    Examples
+    --------
+    >>> x = colored_noise(np.random.default_rng(0), 200000, 0.1, 2.0, 1.5, "dryden")
+    >>> round(float(np.std(x)), 1)
+    2.0
+    """
+    if spectrum not in SPECTRA:
+        raise ValueError(f"spectrum: expected one of {', '.join(SPECTRA)}, got {spectrum!r}")
+    if spectrum == "white":
+        return std * rng.standard_normal(n)
+    if spectrum == "gauss_markov":
+        return _gauss_markov(rng, n, dt_s, std, time_s)
+    from scipy.linalg import expm, solve_discrete_lyapunov
+
+    A, B, C = _shaping_filter(spectrum, float(time_s))
+    k = A.shape[0]
+    # Van Loan: the discrete transition and the covariance of the noise it accumulates.
+    M = np.zeros((2 * k, 2 * k))
+    M[:k, :k], M[:k, k:], M[k:, k:] = -A, B @ B.T, A.T
+    F = expm(M * dt_s)
+    Ad = F[k:, k:].T
+    Qd = Ad @ F[:k, k:]
+    P = solve_discrete_lyapunov(Ad, Qd)
+    scale = std / np.sqrt((C @ P @ C.T)[0, 0])
+    root_q, root_p = _psd_root(Qd), _psd_root(P)
+    w = rng.standard_normal((n, k)) @ root_q.T
+    x = root_p @ rng.standard_normal(k)
+    y = np.empty(n)
+    for i in range(n):
+        y[i] = C[0] @ x
+        x = Ad @ x + w[i]
+    return scale * y
+
+
+def _psd_root(S):
+    """A matrix R with R R^T = S for a symmetric positive semi-definite S."""
+    lam, U = np.linalg.eigh(0.5 * (S + S.T))
+    return U * np.sqrt(np.clip(lam, 0.0, None))
+
+
 def wind_north_east(recipe: FlightRecipe, rng, time_s):
     """North and east wind (ft/s) of the recipe on ``time_s``: mean profile plus gusts."""
     frac = time_s / time_s[-1]
     speed = recipe.mean_speed_fps[0] + (recipe.mean_speed_fps[1] - recipe.mean_speed_fps[0]) * frac
     heading = np.radians(recipe.wind_toward_deg + recipe.turn_deg * frac)
     dt = time_s[1] - time_s[0]
-    gn = _gauss_markov(rng, time_s.size, dt, recipe.gust_std_fps, recipe.gust_time_s)
-    ge = _gauss_markov(rng, time_s.size, dt, recipe.gust_std_fps, recipe.gust_time_s)
+    std, tau, spectrum = recipe.gust_std_fps, recipe.gust_time_s, recipe.gust_spectrum
+    gn = colored_noise(rng, time_s.size, dt, std, tau, spectrum)
+    ge = colored_noise(rng, time_s.size, dt, std, tau, spectrum)
     return speed * np.cos(heading) + gn, speed * np.sin(heading) + ge
 
 
@@ -200,7 +292,9 @@ def synthetic_flight(
         like = _NOISE_LIKE.get(key, key)
         white = recipe.noise_std.get(key, recipe.noise_std[like]) * rng.standard_normal(n)
         std = recipe.colored_std.get(key, recipe.colored_std[like])
-        colored = _gauss_markov(rng, n, recipe.dt_s, std, recipe.noise_time_s)
+        colored = colored_noise(
+            rng, n, recipe.dt_s, std, recipe.noise_time_s, recipe.noise_spectrum
+        )
         measured[key] = truth[key] + white + colored
     extras = {
         "wind_north_fps": np.interp(t, wind_t, north),

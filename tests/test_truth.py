@@ -287,6 +287,25 @@ def test_sensor_delay_shifts_the_theta_vlat_cross_correlation():
     assert np.max(np.abs(run.theta_rad - earlier)[late]) < 1e-4
 
 
+@pytest.mark.slow
+def test_a_negative_sensor_delay_makes_the_velocity_channels_lag():
+    # delay_s < 0: the velocity chain is the slower one. The theta^2 - V_lat extreme moves
+    # the other way by |D| + 0.05 s; the angle is the true one, the velocities those of
+    # the truth |D| + 0.05 s earlier.
+    base = simulate_truth(P, None, None, _still(), 300.0)
+    tail = base.time_s > 100.0
+    lag0 = _anti_correlation_lag_s(base.v_lat_air_fps[tail], base.theta_rad[tail] ** 2, 0.1, 34)
+    run = simulate_truth(P, {"sensor_delay": {"delay_s": -0.6}}, None, _still(), 300.0)
+    lag = _anti_correlation_lag_s(run.v_lat_air_fps[tail], run.theta_rad[tail] ** 2, 0.1, 34)
+    # (0.02 s: V_lat = |u| has a cusp at u = 0; its harmonics are lagged by the filter
+    # unlike the smooth low-frequency part, which moves the extreme by a few ms more)
+    assert lag - lag0 == pytest.approx(-0.65, abs=0.02)
+    np.testing.assert_allclose(run.theta_rad, base.theta_rad, rtol=0, atol=1e-9)
+    late = run.time_s > 5.0
+    earlier = np.interp(run.time_s - 0.65, base.time_s, base.v_down_air_fps)
+    assert np.max(np.abs(run.v_down_air_fps - earlier)[late]) < 2e-3
+
+
 def test_aero_lag_has_the_wagner_like_phase():
     tau = 2.0
     run = simulate_truth(P, {"aero_lag": {"time_constant_s": tau}}, None, _still(), 300.0)

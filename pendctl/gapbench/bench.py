@@ -23,13 +23,22 @@ It says nothing about the effect, its magnitude or the particular vehicle.
 Magnitudes are drawn uniformly from ``magnitude_range`` (default 0.3-1.0 of each effect's
 documented range: below that most effects are within the noise, which the no-effect
 cases already test).
+
+Randomised cases (``sealed_cases(randomised=True)``, ``pendctl gapbench --randomised``)
+draw per case every free choice a real flight makes (:func:`~.design.random_design`):
+vehicle (``cdt311`` or ``three_chute``) with its parameters within +/- 20 %, sampling
+10-50 Hz, record lengths 120-900 s, noise spectrum and correlation time, gust spectrum;
+the list adds a group of pairs (two library effects at once). The diagnosis is then
+told what a user knows: the vehicle's masses and lengths (``params``), and with the
+database prior that vehicle's database at the design's spread. The scores are reported
+per group and, for the single in-library and no-effect cases, per design choice.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -38,33 +47,58 @@ from ..diagnosis.api import diagnose
 from ..diagnosis.parachute import aerodynamic_prior
 from ..params import preset
 from .cases import VEHICLE_SPREAD, make_case
+from .design import CaseDesign, random_design
 from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, OUT_OF_PLANE_EFFECTS
 
 __all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
 
 
-def population_prior() -> dict:
-    """The sealed vehicles' aerodynamic database: ``cdt311`` with the standard deviation
-    of the uniform +/- VEHICLE_SPREAD draw (spread / sqrt(3), 5.8 %) on each parameter."""
-    return aerodynamic_prior(preset("cdt311"), sd_pct=100.0 * VEHICLE_SPREAD / math.sqrt(3.0))
+def population_prior(vehicle: str = "cdt311", spread: float = VEHICLE_SPREAD) -> dict:
+    """The sealed vehicles' aerodynamic database: the preset ``vehicle`` with the standard
+    deviation of the uniform +/- ``spread`` draw (spread / sqrt(3), 5.8 % by default) on
+    each parameter."""
+    return aerodynamic_prior(preset(vehicle), sd_pct=100.0 * spread / math.sqrt(3.0))
 
 
 @dataclass(frozen=True)
 class BenchCase:
+    """One sealed case of the list: the answer (effect and magnitude, a pair of each for
+    two effects at once), the seed everything else follows from, and the design (None:
+    the default ``cdt311`` case at 10 Hz)."""
+
     effect: str | None
-    magnitude: float
+    magnitude: float | tuple
     seed: int
+    design: CaseDesign | None = None
+
+    @property
+    def group(self) -> str:
+        """``single``, ``pair``, ``none``, ``out_of_library`` or ``out_of_plane``."""
+        if self.effect is None or self.effect == "none":
+            return "none"
+        if "+" in self.effect:
+            return "pair"
+        if self.effect in OUT_OF_LIBRARY_EFFECTS:
+            return "out_of_library"
+        if self.effect in OUT_OF_PLANE_EFFECTS:
+            return "out_of_plane"
+        return "single"
 
 
 def sealed_cases(n_cases: int = 60, seed: int = 2026, magnitude_range=(0.3, 1.0), n_none=None,
-                 n_out=None, n_out_of_plane=None) -> list:  # fmt: skip
+                 n_out=None, n_out_of_plane=None, n_pairs=None,
+                 randomised: bool = False) -> list:  # fmt: skip
     """The case list: in-library effects in turn, no-effect and out-of-library cases mixed in,
-    then the ``out_of_plane`` group.
+    then the ``out_of_plane`` group, then (randomised lists) the pairs.
 
     With the defaults, 60 cases = 4 per library effect (44), 10 no-effect, 6 out-of-library,
     followed by 6 ``out_of_plane`` cases (``n_out_of_plane``, default a tenth of
     ``n_cases``), drawn from a stream of their own so that the first ``n_cases`` are the
     same with or without them.
+
+    With ``randomised``, every case carries a :func:`~.design.random_design` (a stream of
+    its own), and ``n_pairs`` (default a sixth of ``n_cases``; 0 otherwise) cases of two
+    distinct library effects at once follow, from another stream.
     """
     rng = np.random.default_rng(seed)
     n_none = max(1, round(n_cases / 6)) if n_none is None else n_none
@@ -88,7 +122,24 @@ def sealed_cases(n_cases: int = 60, seed: int = 2026, magnitude_range=(0.3, 1.0)
         BenchCase(OUT_OF_PLANE_EFFECTS[i % len(OUT_OF_PLANE_EFFECTS)], float(m), int(s))
         for i, (m, s) in enumerate(zip(oop_mags, oop_seeds, strict=True))
     ]
+    n_pairs = (round(n_cases / 6) if randomised else 0) if n_pairs is None else n_pairs
+    rng_pairs = np.random.default_rng([seed, 3])
+    for _ in range(n_pairs):
+        a, b = rng_pairs.choice(len(LIBRARY_EFFECTS), 2, replace=False)
+        mags = tuple(float(m) for m in rng_pairs.uniform(*magnitude_range, 2))
+        pair = f"{LIBRARY_EFFECTS[a]}+{LIBRARY_EFFECTS[b]}"
+        cases.append(BenchCase(pair, mags, int(rng_pairs.integers(1, 2**31 - 1))))
+    if randomised:
+        rng_design = np.random.default_rng([seed, 2])
+        cases = [replace(c, design=random_design(rng_design)) for c in cases]
     return cases
+
+
+#: Scoring groups of the cases (:attr:`BenchCase.group`).
+GROUPS = ("single", "pair", "none", "out_of_library", "out_of_plane")
+#: Design choices the scores are broken down by (:meth:`~.design.CaseDesign.summary`).
+_DESIGN_AXES = ("vehicle", "sample_rate_hz", "noise_spectrum", "gust_spectrum")
+_NO_PRIOR = "none (the flights alone)"
 
 
 @dataclass
@@ -97,7 +148,7 @@ class GapBenchResult:
     verdicts: list
     rows: list = field(default_factory=list)
     #: What the diagnosis was told beyond the flights.
-    prior_label: str = "none (the flights alone)"
+    prior_label: str = _NO_PRIOR
 
     def to_pandas(self):
         """One row per case: truth, magnitude, verdict, shrinkages, time."""
@@ -106,11 +157,10 @@ class GapBenchResult:
         return pd.DataFrame(self.rows)
 
     def scores(self) -> dict:
-        in_lib = [r for r in self.rows if r["truth"] in LIBRARY_EFFECTS]
-        none = [r for r in self.rows if r["truth"] == "none"]
-        out = [r for r in self.rows if r["truth"] in OUT_OF_LIBRARY_EFFECTS]
-        pairs = [r for r in self.rows if "+" in r["truth"]]
-        oop = [r for r in self.rows if r["truth"] in OUT_OF_PLANE_EFFECTS]
+        """The scores per group (module notes); a group without cases scores None."""
+        group = {g: [r for r in self.rows if case_group(r["truth"]) == g] for g in GROUPS}
+        in_lib, none, out = group["single"], group["none"], group["out_of_library"]
+        pairs, oop = group["pair"], group["out_of_plane"]
         # A class with no cases has no rate: None (null in the JSON), not NaN.
         return {
             "n_cases": len(self.rows),
@@ -122,6 +172,8 @@ class GapBenchResult:
             "pairs_both_named": _rate([_both_named(r) for r in pairs]),
             "out_of_plane_top1": _rate([r["verdict"] == r["truth"] for r in oop]),
             "n_out_of_plane": len(oop),
+            "n_per_group": {g: len(rows) for g, rows in group.items()},
+            "by_design": _by_design(in_lib, none),
         }
 
     def confusion(self):
@@ -134,19 +186,27 @@ class GapBenchResult:
 
     def markdown(self) -> str:
         s = self.scores()
+        n = s["n_per_group"]
+        top1_target = ">= 95 % with the database" if self.prior_label != _NO_PRIOR else ">= 90 %"
         lines = [
             f"cases: {s['n_cases']}",
             f"prior: {self.prior_label}",
-            f"top-1 accuracy (in library): {_pct(s['top1_in_library'])} (target >= 90 %)",
-            f"top-2 accuracy (in library): {_pct(s['top2_in_library'])}",
-            f"false alarms (no-effect cases): {_pct(s['false_alarm_rate'])} (target <= 10 %)",
-            "out-of-library called unexplained: "
-            f"{_pct(s['out_of_library_unexplained'])} (target >= 80 %)",
+            f"top-1 accuracy (single in-library effect, {n['single']} cases): "
+            f"{_pct(s['top1_in_library'])} (target {top1_target})",
+            f"top-2 accuracy (single in-library effect): {_pct(s['top2_in_library'])}",
+            f"false alarms (no-effect cases, {n['none']}): {_pct(s['false_alarm_rate'])} "
+            "(target <= 5 %)",
+            f"out-of-library called unexplained ({n['out_of_library']} cases): "
+            f"{_pct(s['out_of_library_unexplained'])} (target >= 90 %)",
             f"out_of_plane group ({s['n_out_of_plane']} cases), top-1: "
             f"{_pct(s['out_of_plane_top1'])} (target >= 80 %)",
         ]
         if s["pairs_both_named"] is not None:
-            lines.append(f"pairs, both members named: {_pct(s['pairs_both_named'])}")
+            lines.append(
+                f"pairs, both members named ({n['pair']} cases): {_pct(s['pairs_both_named'])} "
+                "(target >= 70 %)"
+            )
+        lines += _design_lines(s["by_design"])
         lines.append("")
         truths, verdicts, table = self.confusion()
         short = [v[:10] for v in verdicts]
@@ -160,8 +220,9 @@ class GapBenchResult:
         )
         lines.append("|---|---|---|---|---|---|---|")
         for i, r in enumerate(self.rows):
+            mag = "+".join(f"{m:.2f}" for m in np.atleast_1d(r["magnitude"]))
             lines.append(
-                f"| {i} | {r['truth']} | {r['magnitude']:.2f} | {r['verdict']} | "
+                f"| {i} | {r['truth']} | {mag} | {r['verdict']} | "
                 f"{r['shrink_train_pct']:.1f} | {r['shrink_holdout_pct']:.1f} | "
                 f"{r['seconds']:.0f} |"
             )
@@ -170,7 +231,7 @@ class GapBenchResult:
 
 def run_gapbench(
     n_cases=60, seed=2026, duration_s=300.0, progress="auto", cases=None, prior="population",
-    **options,
+    randomised=False, **options,
 ):  # fmt: skip
     """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes).
 
@@ -178,19 +239,23 @@ def run_gapbench(
     prior mapping for :func:`~pendctl.diagnosis.diagnose`. ``progress``: a tqdm bar over
     the cases on stderr (``"auto"``, the default: when stderr is a terminal; True always;
     False or None never), or a callable called with one line per case
-    (:mod:`pendctl.core.progress`).
+    (:mod:`pendctl.core.progress`). ``randomised``: the case list of
+    ``sealed_cases(randomised=True)`` (ignored with ``cases``).
     """
     check_progress(progress)
-    if isinstance(prior, str):
-        if prior != "population":
-            raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
-        prior = population_prior()
+    if isinstance(prior, str) and prior != "population":
+        raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
     options["prior"] = prior
-    cases = sealed_cases(n_cases, seed) if cases is None else cases
+    cases = sealed_cases(n_cases, seed, randomised=randomised) if cases is None else cases
     result = GapBenchResult(cases=cases, verdicts=[])
-    if prior:
+    if prior == "population" and any(c.design is not None for c in cases):
+        result.prior_label = (
+            "aerodynamic database of each case's vehicle, at its design's spread / sqrt(3)"
+        )
+    elif prior:
+        shown = population_prior() if prior == "population" else prior
         result.prior_label = "aerodynamic database " + ", ".join(
-            f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in prior.items()
+            f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in shown.items()
         )
     with Progress(len(cases), desc="gapbench", unit="case", progress=progress) as bar:
         for i, case in enumerate(cases):
@@ -209,7 +274,19 @@ def run_gapbench(
 def _run_case(case, duration_s, options):
     """One sealed case diagnosed blind: its row of the table and the verdict."""
     t0 = time.perf_counter()
-    sealed = make_case(case.effect, case.magnitude, case.seed, duration_s, duration_s)
+    sealed = make_case(
+        case.effect, case.magnitude, case.seed, duration_s, duration_s, design=case.design
+    )
+    options = dict(options)
+    design = case.design
+    if options.get("prior") == "population":
+        options["prior"] = (
+            population_prior()
+            if design is None
+            else population_prior(design.vehicle, design.aero_spread)
+        )
+    if design is not None:  # what a user knows: the vehicle's masses and lengths
+        options.setdefault("params", sealed.known_params)
     # Only the flights go in; the answer stays in `case`. One bar: the cases'.
     d = diagnose(sealed.train, sealed.holdout, **{"progress": False, **options})
     v = d.verdict
@@ -227,8 +304,50 @@ def _run_case(case, duration_s, options):
         "shrink_train_pct": best.shrink_train_pct if best else 0.0,
         "shrink_holdout_pct": v["shrink_holdout_pct"],
         "seconds": time.perf_counter() - t0,
+        "group": case.group,
+        "design": None if design is None else sealed.design.summary(),
     }
     return row, v
+
+
+def case_group(truth: str) -> str:
+    """The scoring group of a case's true effect (:attr:`BenchCase.group`)."""
+    return BenchCase(truth, 0.0, 0).group
+
+
+def _by_design(in_lib: list, none: list) -> dict:
+    """Top-1 of the single in-library cases and the false-alarm rate of the no-effect
+    cases, per value of each design choice (randomised cases only)."""
+    out = {}
+    for axis in _DESIGN_AXES:
+        values = sorted({str(r["design"][axis]) for r in in_lib + none if r.get("design")})
+        out[axis] = {
+            v: {
+                "n_single": len(hits := [r for r in in_lib if _axis(r, axis) == v]),
+                "top1": _rate([r["verdict"] == r["truth"] for r in hits]),
+                "n_none": len(quiet := [r for r in none if _axis(r, axis) == v]),
+                "false_alarm_rate": _rate([r["verdict"] != "none" for r in quiet]),
+            }
+            for v in values
+        }
+    return out
+
+
+def _axis(row, axis):
+    return str(row["design"][axis]) if row.get("design") else None
+
+
+def _design_lines(by_design: dict) -> list:
+    lines = []
+    for axis, values in by_design.items():
+        if values:
+            parts = [
+                f"{v}: top-1 {_pct(b['top1'])} of {b['n_single']}, "
+                f"false alarms {_pct(b['false_alarm_rate'])} of {b['n_none']}"
+                for v, b in values.items()
+            ]
+            lines.append(f"by {axis}: " + "; ".join(parts))
+    return lines
 
 
 def _rate(hits: list) -> float | None:

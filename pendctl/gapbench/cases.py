@@ -2,8 +2,11 @@
 hidden effect, or two at once (:func:`make_case`), the answer kept apart in a
 :class:`TruthCase`.
 
-The vehicle is ``cdt311`` with its five aerodynamic parameters varied by up to
-:data:`VEHICLE_SPREAD`; the two flights differ in winds, initial state, altitude and noise.
+By default the vehicle is ``cdt311`` with its five aerodynamic parameters varied by up to
+:data:`VEHICLE_SPREAD`, recorded at 10 Hz; the two flights differ in winds, initial state,
+altitude and noise. A :class:`~.design.CaseDesign` (drawn by
+:func:`~.design.random_design`) changes every other free choice: vehicle, masses and
+lengths, sampling, record lengths, noise and gust spectra.
 """
 
 from __future__ import annotations
@@ -14,9 +17,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..flightdata import FlightData, resolve_wind_to_plane
-from ..params import Parameters, preset
+from ..params import AERO_NAMES, Parameters, preset
 from ..simulation import Wind
 from ..synthetic import FlightRecipe, wind_north_east
+from .design import CaseDesign
 from .effects import EFFECTS, _check_magnitude
 from .truth import TruthRun, simulate_truth
 
@@ -41,7 +45,12 @@ class TruthCase:
     train, holdout : FlightData
         The records handed to the diagnosis (no trace of the answer).
     params : Parameters
-        Truth baseline parameters (``cdt311`` with the aerodynamic parameters varied).
+        Truth baseline parameters (the vehicle with its parameters varied).
+    known_params : Parameters
+        What a user knows of the vehicle: the truth's masses and lengths, the preset's
+        nominal aerodynamic parameters (the start values of a diagnosis).
+    design : CaseDesign
+        The free choices behind the case (vehicle, sampling, lengths, noise, gusts).
     settings : dict
         Physical settings of the effect, shared by both flights (empty for ``"none"``).
     train_run, holdout_run : TruthRun
@@ -57,6 +66,8 @@ class TruthCase:
     settings: dict
     train_run: TruthRun = field(repr=False)
     holdout_run: TruthRun = field(repr=False)
+    known_params: Parameters | None = field(default=None, repr=False)
+    design: CaseDesign = field(default_factory=CaseDesign, repr=False)
 
     @property
     def answer(self) -> tuple:
@@ -70,13 +81,16 @@ class TruthCase:
         )
 
 
-def _flight_recipe(rng, name, seed, duration_s, dt_s) -> FlightRecipe:
-    """A seed-derived variation of the synthetic-flight wind recipe."""
+def _flight_recipe(rng, name, seed, duration_s, design: CaseDesign) -> FlightRecipe:
+    """A seed-derived variation of the synthetic-flight wind recipe, with the design's
+    sampling, noise and gust spectra."""
+    levels = FlightRecipe(name=name, seed=seed)
+    keys = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
     return FlightRecipe(
         name=name,
         seed=seed,
         duration_s=float(duration_s),
-        dt_s=float(dt_s),
+        dt_s=float(design.dt_s),
         theta0_deg=float(rng.uniform(5.0, 18.0)),
         altitude0_ft=float(rng.uniform(12000.0, 25000.0)),
         plane_azimuth_deg=float(rng.uniform(0.0, 360.0)),
@@ -85,14 +99,23 @@ def _flight_recipe(rng, name, seed, duration_s, dt_s) -> FlightRecipe:
         turn_deg=float(rng.uniform(-30.0, 30.0)),
         gust_std_fps=float(rng.uniform(1.5, 4.0)),
         gust_time_s=float(rng.uniform(8.0, 25.0)),
+        noise_std={
+            k: levels.noise_std[k] * f for k, f in zip(keys, design.white_scale, strict=True)
+        },
+        colored_std={
+            k: levels.colored_std[k] * f for k, f in zip(keys, design.colored_scale, strict=True)
+        },
+        noise_time_s=float(design.noise_time_s),
+        noise_spectrum=design.noise_spectrum,
+        gust_spectrum=design.gust_spectrum,
     )
 
 
-def _case_flight(params, effects, flight_seq, name, duration_s, dt_s):
+def _case_flight(params, effects, flight_seq, name, duration_s, design):
     wind_seq, state_seq, sim_seq = flight_seq.spawn(3)
     sim_seed = int(sim_seq.generate_state(1)[0])
     rng = np.random.default_rng(state_seq)
-    recipe = _flight_recipe(rng, name, sim_seed, duration_s, dt_s)
+    recipe = _flight_recipe(rng, name, sim_seed, duration_s, design)
     wind_t = np.arange(0.0, math.ceil(duration_s) + 1.0, 1.0)
     north, east = wind_north_east(recipe, np.random.default_rng(wind_seq), wind_t)
     plane, perp = resolve_wind_to_plane(north, east, recipe.plane_azimuth_deg)
@@ -107,7 +130,7 @@ def _case_flight(params, effects, flight_seq, name, duration_s, dt_s):
         rng.uniform(-0.04, 0.04),
     ]
     run = simulate_truth(
-        params, effects, wind, initial, duration_s, dt_s, sim_seed,
+        params, effects, wind, initial, duration_s, design.dt_s, sim_seed,
         altitude0_ft=recipe.altitude0_ft, wind_perp_fps=perp, noise=recipe,
     )  # fmt: skip
     return run, run.to_flight(name)
@@ -122,6 +145,7 @@ def make_case(
     *,
     dt_s: float = 0.1,
     name: str = "case",
+    design: CaseDesign | None = None,
 ) -> TruthCase:
     """Make a sealed diagnosis case: a training and a holdout flight with one effect.
 
@@ -144,6 +168,11 @@ def make_case(
         Sample interval (10 Hz).
     name : str
         The flights are named ``{name}_train`` and ``{name}_holdout``.
+    design : CaseDesign, optional
+        The other free choices (:mod:`.design`): vehicle and the spreads of its
+        parameters, sampling (it replaces ``dt_s``), record lengths (when set, they
+        replace ``duration_s`` and ``holdout_duration_s``), noise and gust spectra.
+        Default: ``cdt311``, aerodynamic spread :data:`VEHICLE_SPREAD`, the recipe's noise.
 
     Returns
     -------
@@ -173,11 +202,14 @@ def make_case(
         magnitude = _check_magnitude(magnitude, effect)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+    if design is None:
+        design = CaseDesign(aero_spread=VEHICLE_SPREAD, dt_s=float(dt_s))
+    if design.train_duration_s is not None:
+        duration_s = design.train_duration_s
+    if design.holdout_duration_s is not None:
+        holdout_duration_s = design.holdout_duration_s
     params_seq, settings_seq, train_seq, holdout_seq = np.random.SeedSequence(int(seed)).spawn(4)
-
-    base = preset("cdt311")
-    factors = 1.0 + np.random.default_rng(params_seq).uniform(-VEHICLE_SPREAD, VEHICLE_SPREAD, 5)
-    params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
+    params, known = _vehicle(design, np.random.default_rng(params_seq))
 
     settings = {}
     if len(members) == 1 and magnitude > 0.0:
@@ -189,9 +221,11 @@ def make_case(
         for m, mag, seq in zip(members, magnitude, settings_seq.spawn(2), strict=True):
             if mag > 0.0:
                 settings[m] = EFFECTS[m].settings(mag, np.random.default_rng(seq))
-    train_run, train = _case_flight(params, settings, train_seq, f"{name}_train", duration_s, dt_s)
+    train_run, train = _case_flight(
+        params, settings, train_seq, f"{name}_train", duration_s, design
+    )
     holdout_run, holdout = _case_flight(
-        params, settings, holdout_seq, f"{name}_holdout", holdout_duration_s, dt_s
+        params, settings, holdout_seq, f"{name}_holdout", holdout_duration_s, design
     )
     return TruthCase(
         effect=effect,
@@ -203,4 +237,29 @@ def make_case(
         settings=settings,
         train_run=train_run,
         holdout_run=holdout_run,
+        known_params=known,
+        design=design,
     )
+
+
+def _vehicle(design: CaseDesign, rng) -> tuple:
+    """The truth vehicle (aerodynamics, then masses and lengths, drawn uniformly within the
+    design's spreads) and what a user knows of it (its masses and lengths, the preset's
+    aerodynamics)."""
+    base = preset(design.vehicle)
+    spread = design.aero_spread
+    factors = 1.0 + rng.uniform(-spread, spread, 5)
+    params = base.with_aero_vector(base.aero_vector() * factors).replace(name="truth")
+    if design.table1_spread > 0.0:
+        f = 1.0 + rng.uniform(-design.table1_spread, design.table1_spread, 5)
+        params = params.replace(
+            S_ref_ft2=base.S_ref_ft2 * f[0],
+            L_ft=base.L_ft * f[1],
+            R_L_ft=base.R_L_ft * f[2],
+            W_L_lbf=base.W_L_lbf * f[3],
+            W_C_lbf=base.W_C_lbf * f[4],
+            m_C_slug=base.m_C_slug * f[4],
+        )
+    aero = dict(zip(AERO_NAMES, base.aero_vector(), strict=True))
+    known = params.replace(name=design.vehicle, **aero)
+    return params, known

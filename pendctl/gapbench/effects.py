@@ -196,13 +196,15 @@ EFFECTS: dict[str, EffectSpec] = {
         ),
         _spec(
             "sensor_delay",
-            "theta channel = first-order filter (0.05 s) of theta(t - D) computed on a 200 Hz "
-            "grid: the angle lags the velocity channels by D + 0.05 s",
+            "the slower sensor chain = first-order filter (0.05 s) of its signal at t - |D| "
+            "computed on a 200 Hz grid: D > 0 the angle lags the velocity channels by "
+            "D + 0.05 s, D < 0 the velocity channels lag the angle by |D| + 0.05 s",
             "delay_s",
             "s",
-            "D = 1.0 m s (typical 0.2-1.0 s), filter time constant 0.05 s",
+            "|D| = 1.0 m s (typical 0.2-1.0 s; random sign in make_case), filter time "
+            "constant 0.05 s",
             "a pure delay by interpolation",
-            lambda m, rng: {"delay_s": 1.0 * m, "filter_time_s": 0.05},
+            lambda m, rng: {"delay_s": 1.0 * m * _sign(rng), "filter_time_s": 0.05},
         ),
         _spec(
             "cn_shape",
@@ -324,7 +326,7 @@ def resolve_effects(effects, rng=None) -> dict:
         Effect name to a magnitude in [0, 1], or to a dict of settings overriding those
         of ``dict["magnitude"]`` (default 1). Magnitude 0 switches an effect off.
     rng : numpy.random.Generator, optional
-        Draws the random signs (bias, drift, yaw); without it they are +1.
+        Draws the random signs (bias, drift, yaw, delay); without it they are +1.
 
     Returns
     -------
@@ -396,8 +398,9 @@ def _check_settings(name: str, s: dict) -> None:
         if not s[key] > 0.0:
             raise ValueError(f"effects[{name!r}][{key!r}]: must be > 0, got {s[key]!r}")
     for key, value in s.items():
-        # Sign-free: a bias, a drift, a yaw, and the depth of a C_Nadot dip (d < 0: a bump).
-        signed = ("bias_deg", "drift_fraction", "yaw_deg", "dip_depth")
+        # Sign-free: a bias, a drift, a yaw, the depth of a C_Nadot dip (d < 0: a bump),
+        # and which sensor chain is the slower one.
+        signed = ("bias_deg", "drift_fraction", "yaw_deg", "dip_depth", "delay_s")
         if key not in positive and key not in signed:
             if value < 0.0:
                 raise ValueError(f"effects[{name!r}][{key!r}]: must be >= 0, got {value!r}")

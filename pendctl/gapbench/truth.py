@@ -53,7 +53,7 @@ from ..core.plotting import control_plot, panel_axes
 from ..flightdata import FlightData
 from ..params import Parameters, parameter_set_argument
 from ..simulation import Wind
-from ..synthetic import FlightRecipe, _gauss_markov
+from ..synthetic import FlightRecipe, colored_noise
 from .effects import ALL_EFFECTS, resolve_effects
 from .truth_model import _integrate, _realise, _TruthModel, icao_density_ratio
 from .truth_spatial import spatial_truth
@@ -239,7 +239,8 @@ def simulate_truth(
         Horizontal wind across the recorded plane on ``wind.time_s``; only
         ``transverse_swing`` and ``out_of_plane`` use it. Default zero.
     noise : bool or pendctl.synthetic.FlightRecipe, optional
-        Measurement noise by the synthetic-flight recipe (white + AR(1)); True takes the
+        Measurement noise by the synthetic-flight recipe (white + coloured of the
+        recipe's ``noise_spectrum``); True takes the
         default :class:`~pendctl.synthetic.FlightRecipe` levels. Default none.
     rtol : float
         Relative tolerance of DOP853 (absolute tolerance ``rtol``, too).
@@ -295,7 +296,8 @@ def simulate_truth(
         breaks.append(settings["initial_conditions"]["fill_time_s"])
     y0 = model.initial_vector(S0, 0.0, realisation)
     Y = _integrate(model, y0, grid["t"], breaks, rtol)
-    theta_seen, theta_meas = _sensor_theta(model, settings, grid, y0, Y, breaks, rtol, time_s)
+    pre = _pre_roll(model, grid, y0, Y, breaks, rtol)
+    theta_seen, theta_meas = _sensor_theta(model, settings, grid, pre, Y, time_s)
 
     # Velocity channels and truth diagnostics on the record's samples.
     Y_out = Y[grid["out_index"]]
@@ -313,6 +315,13 @@ def simulate_truth(
         "v_down_air_fps": states[:, 3] - wz_known,
         "v_lat_air_fps": v_lat,
     }
+    if grid["delay"] and grid["delay"]["delay_s"] < 0.0:
+        if model.oop:
+            raise ValueError(
+                "effects: sensor_delay with lagging velocity channels (delay_s < 0) cannot be "
+                "combined with transverse_swing"
+            )
+        clean.update(_lagging_velocities(model, wind, grid, pre, Y))
     measured = _with_noise(clean, noise, noise_stream, n_out, dt_s)
     truth = {
         "theta_true_rad": theta_seen[grid["out_index"]],
@@ -402,11 +411,12 @@ def _sensor_grid(delay, time_s, dt_s) -> dict:
     n_out = time_s.size
     if not delay:
         return {"t": time_s, "out_index": np.arange(n_out), "delay": None}
-    # The delayed angle needs the motion before the record: integrate back from t = 0
-    # over a pre-roll (delay + 8 filter time constants) on a grid of 200 Hz or finer.
+    # The delayed chain needs the motion before the record: integrate back from t = 0
+    # over a pre-roll (|delay| + 8 filter time constants) on a grid of 200 Hz or finer.
     per_sample = max(1, math.ceil(dt_s / 0.005 - 1e-9))
     h_fine = dt_s / per_sample
-    steps_pre = math.ceil((delay["delay_s"] + 8.0 * delay["filter_time_s"]) / h_fine - 1e-9)
+    lag = abs(delay["delay_s"])
+    steps_pre = math.ceil((lag + 8.0 * delay["filter_time_s"]) / h_fine - 1e-9)
     return {
         "t": np.arange((n_out - 1) * per_sample + 1) * h_fine,
         "out_index": np.arange(n_out) * per_sample,
@@ -437,34 +447,64 @@ def _start_state(initial_state, wind, params, settings, realisation) -> np.ndarr
     return S0
 
 
-def _sensor_theta(model, settings, grid, y0, Y, breaks, rtol, time_s):
+def _pre_roll(model, grid, y0, Y, breaks, rtol):
+    """With a sensor delay, the times and states of the pre-roll and the record's grid
+    joined in time order (``t_all``, ``Y_all``); None without a delay."""
+    if not grid["delay"]:
+        return None
+    t_pre_grid = grid["t_pre"]
+    model.frozen_lag = True  # a lag integrated backwards would blow up; hold it
+    Y_pre = _integrate(model, y0, t_pre_grid, breaks, rtol)
+    model.frozen_lag = False
+    return {
+        "t_all": np.concatenate([t_pre_grid[:0:-1], grid["t"]]),
+        "t_pre": t_pre_grid,
+        "Y_pre": Y_pre,
+        "Y_all": np.concatenate([Y_pre[:0:-1], Y]),
+    }
+
+
+def _slower_chain(values_all, t_all, grid) -> np.ndarray:
+    """A signal through the slower sensor chain, on the record's samples: delayed by
+    |delay_s| and filtered by the first-order low-pass of ``filter_time_s``."""
+    delay, h_fine = grid["delay"], grid["h_fine"]
+    shifted = np.interp(t_all - abs(delay["delay_s"]), t_all, values_all)
+    tau = delay["filter_time_s"]
+    a = math.exp(-h_fine / tau)
+    b0 = 1.0 - tau * (1.0 - a) / h_fine  # exact for an input linear between grid points
+    b1 = tau * (1.0 - a) / h_fine - a
+    zi = lfilter_zi([b0, b1], [1.0, -a]) * shifted[0]  # at rest before the pre-roll
+    filtered = lfilter([b0, b1], [1.0, -a], shifted, zi=zi)[0]
+    return filtered[grid["steps_pre"] :][grid["out_index"]]
+
+
+def _sensor_theta(model, settings, grid, pre, Y, time_s):
     """The angle in the recorded plane on the grid, and as measured on the record's
-    samples: delayed and filtered, biased."""
+    samples: delayed and filtered when the angle's chain is the slower one, biased."""
     theta_seen = model.theta_seen(grid["t"], Y)
-    out_index = grid["out_index"]
-    theta_meas = theta_seen[out_index]
-    delay = grid["delay"]
-    if delay:
-        t_pre_grid, h_fine = grid["t_pre"], grid["h_fine"]
-        model.frozen_lag = True  # a lag integrated backwards would blow up; hold it
-        Y_pre = _integrate(model, y0, t_pre_grid, breaks, rtol)
-        model.frozen_lag = False
-        t_all = np.concatenate([t_pre_grid[:0:-1], grid["t"]])
-        seen_all = np.concatenate([model.theta_seen(t_pre_grid, Y_pre)[:0:-1], theta_seen])
-        shifted = np.interp(t_all - delay["delay_s"], t_all, seen_all)
-        tau = delay["filter_time_s"]
-        a = math.exp(-h_fine / tau)
-        b0 = 1.0 - tau * (1.0 - a) / h_fine  # exact for an input linear between grid points
-        b1 = tau * (1.0 - a) / h_fine - a
-        zi = lfilter_zi([b0, b1], [1.0, -a]) * shifted[0]  # at rest before the pre-roll
-        filtered = lfilter([b0, b1], [1.0, -a], shifted, zi=zi)[0]
-        theta_meas = filtered[grid["steps_pre"] :][out_index]
+    theta_meas = theta_seen[grid["out_index"]]
+    if grid["delay"] and grid["delay"]["delay_s"] > 0.0:
+        seen_pre = model.theta_seen(pre["t_pre"], pre["Y_pre"])
+        seen_all = np.concatenate([seen_pre[:0:-1], theta_seen])
+        theta_meas = _slower_chain(seen_all, pre["t_all"], grid)
     if "sensor_bias" in settings:
         s = settings["sensor_bias"]
         duration = float(time_s[-1])
         drift = 1.0 + s["drift_fraction"] * (time_s / duration - 0.5)
         theta_meas = theta_meas + math.radians(s["bias_deg"]) * drift
     return theta_seen, theta_meas
+
+
+def _lagging_velocities(model, wind, grid, pre, Y) -> dict:
+    """The air-relative velocity channels through the slower sensor chain (delay_s < 0):
+    the sensed airspeed components, then the chain's delay and filter."""
+    t_all = pre["t_all"]
+    states = model.rigid_states(pre["Y_all"])
+    wx, wz = wind.at(t_all)
+    return {
+        "v_down_air_fps": _slower_chain(states[:, 3] - wz, t_all, grid),
+        "v_lat_air_fps": _slower_chain(np.abs(states[:, 2] - wx), t_all, grid),
+    }
 
 
 def _probe_columns(model, time_s, Y_out, breaks):
@@ -488,7 +528,7 @@ def _probe_columns(model, time_s, Y_out, breaks):
 
 
 def _with_noise(clean, noise, noise_stream, n_out, dt_s) -> dict:
-    """The measured channels: ``clean`` plus the recipe's white and AR(1) noise."""
+    """The measured channels: ``clean`` plus the recipe's white and coloured noise."""
     measured = dict(clean)
     if noise is not None and noise is not False:
         recipe = FlightRecipe(name="noise", seed=0) if noise is True else noise
@@ -497,6 +537,9 @@ def _with_noise(clean, noise, noise_stream, n_out, dt_s) -> dict:
         rng = np.random.default_rng(noise_stream)
         for key in ("theta_rad", "v_down_air_fps", "v_lat_air_fps"):
             white = recipe.noise_std[key] * rng.standard_normal(n_out)
-            colored = _gauss_markov(rng, n_out, dt_s, recipe.colored_std[key], recipe.noise_time_s)
+            colored = colored_noise(
+                rng, n_out, dt_s, recipe.colored_std[key], recipe.noise_time_s,
+                recipe.noise_spectrum,
+            )  # fmt: skip
             measured[key] = clean[key] + white + colored
     return measured
