@@ -42,6 +42,7 @@ from scipy.interpolate import CubicSpline
 
 from ...core.oscillation import oscillation_periods
 from ...flightdata import FlightData
+from ...flightdata.decimation import decimation_factor
 from ...identification.parachute import (
     DEFAULT_BOUNDS,
     INITIAL_STATE_NAMES,
@@ -126,6 +127,26 @@ class ParachuteFamily(ModelFamily):
         self._setups = {}
 
     # ------------------------------------------------------------------ records
+    def prepare_records(self, train, holdout):
+        """High-rate records at the rate the model needs, as ``identify`` fits them
+        (docs/flight-data.md, "High-rate records"): every record decimated by one common
+        factor, so that the records keep one sampling interval."""
+        train, holdout = list(train), list(holdout)
+        records = train + holdout
+        if not all(isinstance(f, FlightData) for f in records):
+            return train, holdout, []  # check_records names what is wrong
+        if len({round(f.dt_s, 9) for f in records}) > 1:
+            return train, holdout, []
+        factor = min(decimation_factor(f) for f in records)
+        if factor == 1:
+            return train, holdout, []
+        note = (
+            f"records sampled every {records[0].dt_s:g} s decimated by {factor} onto "
+            f"{records[0].dt_s * factor:g} s, the rate the model needs (anti-aliasing "
+            "low-pass first)"
+        )
+        return [f.decimate(factor) for f in train], [f.decimate(factor) for f in holdout], [note]
+
     def check_records(self, train, holdout):
         flights = list(train) + list(holdout)
         for f in flights:
