@@ -39,8 +39,17 @@ from ..diagnosis.parachute import aerodynamic_prior
 from ..params import preset
 from .cases import VEHICLE_SPREAD, make_case
 from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, OUT_OF_PLANE_EFFECTS
+from .store import CaseStore
 
-__all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
+__all__ = [
+    "BenchCase",
+    "ENGINES",
+    "GapBenchInterrupted",
+    "GapBenchResult",
+    "sealed_cases",
+    "population_prior",
+    "run_gapbench",
+]
 
 
 def population_prior() -> dict:
@@ -98,6 +107,11 @@ class GapBenchResult:
     rows: list = field(default_factory=list)
     #: What the diagnosis was told beyond the flights.
     prior_label: str = "none (the flights alone)"
+    #: Where the cases ran: ``{"kind": engine, "workers": n}``.
+    engine: dict = field(default_factory=lambda: {"kind": "sequential", "workers": 1})
+    #: Cases loaded from a results folder, and cases diagnosed by this call.
+    resumed_cases: int = 0
+    computed_cases: int = 0
 
     def to_pandas(self):
         """One row per case: truth, magnitude, verdict, shrinkages, time."""
@@ -168,9 +182,19 @@ class GapBenchResult:
         return "\n".join(lines)
 
 
+#: Engines of :func:`run_gapbench` (docs/diagnosis.md, "Blind benchmark on a cluster").
+ENGINES = ("sequential", "dask-local", "dask-distributed")
+
+
+class GapBenchInterrupted(RuntimeError):
+    """The Dask scheduler or its workers were lost before every case was diagnosed; with
+    a ``results_dir`` the finished cases are kept there and the same call resumes."""
+
+
 def run_gapbench(
     n_cases=60, seed=2026, duration_s=300.0, progress="auto", cases=None, prior="population",
-    **options,
+    *, engine=None, scheduler=None, scheduler_file=None, client=None, workers=None,
+    results_dir=None, **options,
 ):  # fmt: skip
     """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes).
 
@@ -178,9 +202,23 @@ def run_gapbench(
     prior mapping for :func:`~pendctl.diagnosis.diagnose`. ``progress``: a tqdm bar over
     the cases on stderr (``"auto"``, the default: when stderr is a terminal; True always;
     False or None never), or a callable called with one line per case
-    (:mod:`pendctl.core.progress`).
+    (:mod:`pendctl.core.progress`). Other keywords go to the diagnosis.
+
+    Scale-out (docs/diagnosis.md, "Blind benchmark on a cluster"): ``engine`` is
+    ``"sequential"`` (the default on one machine: this process, one case after another),
+    ``"dask-local"`` (a LocalCluster of ``workers`` single-threaded processes, default one
+    per core) or ``"dask-distributed"`` (the default when a ``scheduler`` address, a
+    ``scheduler_file`` or a ``client`` is given). Each case is one task, made and
+    diagnosed on a worker from its definition; cases depend only on their seeds, so every
+    engine gives the same rows (all but the wall-clock ``seconds``). With
+    ``results_dir``, each finished case is written there atomically and a later call on
+    the same folder computes only the missing cases (:mod:`pendctl.gapbench.store`).
     """
+    from ..core.distributed import resolve_engine
+
     check_progress(progress)
+    engine = resolve_engine(engine, scheduler, scheduler_file, client, workers,
+                            engines=ENGINES, default="sequential")  # fmt: skip
     if isinstance(prior, str):
         if prior != "population":
             raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
@@ -192,18 +230,72 @@ def run_gapbench(
         result.prior_label = "aerodynamic database " + ", ".join(
             f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in prior.items()
         )
+    store = None if results_dir is None else CaseStore(results_dir, cases, duration_s, options)
+    done = {} if store is None else store.open()
+    todo = [i for i in range(len(cases)) if i not in done]
     with Progress(len(cases), desc="gapbench", unit="case", progress=progress) as bar:
-        for i, case in enumerate(cases):
-            bar.status(f"truth {case.effect or 'none'} ({case.magnitude:.2f})")
-            row, verdict = _run_case(case, duration_s, options)
-            result.verdicts.append(verdict)
-            result.rows.append(row)
+        for i in sorted(done):  # resumed cases count as done
+            row = done[i][0]
+            bar.advance(f"[{i + 1}/{len(cases)}] truth {row['truth']} -> {row['verdict']} "
+                        f"(resumed from {store.directory})", short="resumed")  # fmt: skip
+
+        def sink(i, answer):
+            row, verdict = answer if store is None else store.write(i, *answer)
+            done[i] = (row, verdict)
             bar.advance(
-                f"[{i + 1}/{len(cases)}] truth {row['truth']} ({case.magnitude:.2f}) -> "
+                f"[{i + 1}/{len(cases)}] truth {row['truth']} ({cases[i].magnitude:.2f}) -> "
                 f"{row['verdict']} in {row['seconds']:.0f} s",
                 short=f"{row['truth']} -> {row['verdict']}",
             )
+
+        kind = dict(engine=engine, scheduler=scheduler, scheduler_file=scheduler_file,
+                    client=client, workers=workers)  # fmt: skip
+        n_workers = _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir)
+    result.rows = [done[i][0] for i in range(len(cases))]
+    result.verdicts = [done[i][1] for i in range(len(cases))]
+    result.engine = {"kind": engine, "workers": int(n_workers)}
+    result.resumed_cases, result.computed_cases = len(cases) - len(todo), len(todo)
     return result
+
+
+def _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir) -> int:
+    """Diagnose the cases ``todo`` on the engine of ``kind``; returns its worker count."""
+    from ..core.distributed import dask_client, lost_errors, run_tasks
+
+    engine = kind["engine"]
+    if engine == "sequential":
+        for i in todo:
+            bar.status(f"truth {cases[i].effect or 'none'} ({cases[i].magnitude:.2f})")
+            sink(i, _run_case(cases[i], duration_s, options))
+        return 1
+    lost = lost_errors()
+    computed = [0]
+
+    def counted(i, answer):
+        sink(i, answer)
+        computed[0] += 1
+
+    try:
+        with dask_client(engine, kind["scheduler"], kind["workers"], kind["client"],
+                         kind["scheduler_file"]) as (client, n_workers):  # fmt: skip
+            if todo:
+                tasks = [(i, (cases[i], duration_s, options)) for i in todo]
+                run_tasks(client, _case_task, tasks, counted, prefix="pendctl-gapbench")
+    except lost as exc:
+        kept = f"; the finished cases are kept in {results_dir}" if results_dir else ""
+        raise GapBenchInterrupted(
+            f"the Dask cluster was lost after {computed[0]} of {len(todo)} cases "
+            f"({type(exc).__name__}: {exc}){kept}"
+        ) from exc
+    return n_workers
+
+
+def _case_task(case, duration_s, options):
+    """One case as a Dask task: the compiled kernels on one thread, as in every task."""
+    from ..core.distributed import numba_threads
+
+    with numba_threads(1):
+        return _run_case(case, duration_s, options)
 
 
 def _run_case(case, duration_s, options):

@@ -26,15 +26,16 @@ the host CPU, so a cluster of different CPUs may differ in the last bits).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import time
-import uuid
 from pathlib import Path
 
 import numpy as np
 
+from ..core.distributed import dask_client as _dask_client
+from ..core.distributed import lost_errors as _lost_errors
+from ..core.distributed import resolve_engine, run_tasks
 from ..core.progress import progress_enabled, tqdm_bar
 from ..model.domain import ALPHA_LIMIT_RAD, VALIDITY_LIMITS, first_exit
 from ..params import Parameters, parameter_set_argument, preset
@@ -120,87 +121,8 @@ def _run_threads(study, todo, runs, sink, threads):
 
 
 def _run_dask(client, study, todo, runs, sink):
-    from distributed import as_completed
-
-    # Keys unique to this call: a shared scheduler may run several studies at once.
-    token = uuid.uuid4().hex[:12]
-    futures = [
-        client.submit(simulate_chunk, study, k, runs, 1, pure=False, key=f"pendctl-mc-{token}-{k}")
-        for k in todo
-    ]
-    index = {f.key: k for f, k in zip(futures, todo, strict=True)}
-    try:
-        for future in as_completed(futures):
-            if future.status == "error":  # a bug in a task: its own exception
-                future.result()
-            if future.status != "finished":  # cancelled: the scheduler or workers lost
-                raise _Lost(f"chunk {index[future.key]} {future.status}")
-            sink(index[future.key], future.result())
-            future.release()
-    finally:
-        with contextlib.suppress(Exception):
-            client.cancel([f for f in futures if not f.done()])
-
-
-class _Lost(Exception):
-    """The Dask side stopped delivering results."""
-
-
-def _lost_errors():
-    """Exceptions that mean the scheduler, the connection or the workers went away."""
-    from distributed.client import FutureCancelledError
-
-    errors = [_Lost, FutureCancelledError, OSError, TimeoutError]
-    with contextlib.suppress(ImportError):
-        from distributed.comm.core import CommClosedError
-
-        errors.append(CommClosedError)
-    with contextlib.suppress(ImportError):
-        from distributed.scheduler import KilledWorker
-
-        errors.append(KilledWorker)
-    import asyncio
-    import concurrent.futures
-
-    errors += [asyncio.CancelledError, concurrent.futures.CancelledError]
-    return tuple(errors)
-
-
-@contextlib.contextmanager
-def _dask_client(engine, scheduler, workers, client=None, scheduler_file=None, security=None):
-    import logging
-
-    from distributed import Client, LocalCluster
-
-    if client is not None:  # the caller's: neither started nor closed here
-        yield client, max(1, len(client.nthreads()))
-        return
-    if engine == "dask-distributed":
-        kwargs = {"timeout": "30s"}
-        if security is not None:
-            kwargs["security"] = security
-        if scheduler_file is not None:
-            client = Client(scheduler_file=str(scheduler_file), **kwargs)
-        else:
-            client = Client(scheduler, **kwargs)
-        try:
-            yield client, max(1, len(client.nthreads()))
-        finally:
-            client.close()
-        return
-    n = workers or os.cpu_count() or 1
-    # The scheduler serves HTTP (health, metrics) even without a dashboard: a free
-    # loopback port rather than 8787 on every interface.
-    cluster = LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-    )  # fmt: skip
-    client = Client(cluster)
-    try:
-        yield client, n
-    finally:
-        client.close()
-        cluster.close()
+    run_tasks(client, simulate_chunk, [(k, (study, k, runs, 1)) for k in todo], sink,
+              prefix="pendctl-mc")  # fmt: skip
 
 
 @parameter_set_argument(optional=True)
@@ -372,23 +294,6 @@ def run_montecarlo(
 
 
 def _resolve_engine(engine, scheduler, scheduler_file, client, workers) -> str:
-    remote = [k for k, v in (("scheduler", scheduler), ("scheduler_file", scheduler_file),
-                             ("client", client)) if v is not None]  # fmt: skip
-    if len(remote) > 1:
-        raise ValueError(f"{remote[1]}: give one of scheduler, scheduler_file and client")
-    if engine is None:
-        engine = "dask-distributed" if remote else "threads"
-    if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
-    if engine == "dask-distributed" and not remote:
-        raise ValueError(
-            "scheduler: engine 'dask-distributed' needs a scheduler address, a scheduler "
-            "file or a client"
-        )
-    if remote and engine != "dask-distributed":
-        raise ValueError(f"{remote[0]}: only used by engine 'dask-distributed', not {engine!r}")
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
-    ):
-        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
-    return engine
+    return resolve_engine(
+        engine, scheduler, scheduler_file, client, workers, engines=ENGINES, default="threads"
+    )

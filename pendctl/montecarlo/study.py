@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.distributed import numba_threads as _kernel_threads
 from ..params import Parameters
 from .dispersions import Dispersions, _check_seed, draw_runs
 from .flights import simulate_runs
@@ -110,13 +111,9 @@ def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = 
         touchdown columns of :func:`simulate_runs`, plus ``attempts`` and the
         ``max_step_s`` of the attempt that is kept.
     """
-    import numba
     import pandas as pd
 
-    previous = numba.get_num_threads()
-    if numba_threads is not None:
-        numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
-    try:
+    with _kernel_threads(numba_threads):
         idx = study.chunk_runs(k, runs)
         runs_in = draw_runs(study.dispersions, study.params, study.seed, idx)
         inputs = runs_in.inputs.copy()
@@ -161,8 +158,6 @@ def simulate_chunk(study: Study, k: int, runs: int, numba_threads: int | None = 
         result.loc[out & ~same_time, "status"] = "integration_failure"
         result["reached_ground"] = result["reached_ground"].astype(bool)
         return pd.concat([inputs.reset_index(drop=True), result], axis=1)
-    finally:
-        numba.set_num_threads(previous)
 
 
 def _same_exit(result, exit_before, limit_before, dt_before):

@@ -1,0 +1,203 @@
+"""Independent tasks on ``dask.distributed`` or in this process: engines, clients, results.
+
+The long studies (the touchdown Monte Carlo, the blind benchmark of the diagnosis) cut
+their work into tasks whose results depend only on their inputs, and run them on one of
+a few engines: in this process, on a :class:`distributed.LocalCluster` of one
+single-threaded worker process per core (``"dask-local"``), or on any cluster
+(``"dask-distributed"``: a scheduler address, a scheduler file or the caller's
+:class:`distributed.Client`). This module holds what every such study shares:
+
+- :func:`resolve_engine` checks the engine options with one-line messages;
+- :func:`dask_client` opens (and closes) the client of an engine;
+- :func:`run_tasks` submits the tasks and hands each result to a sink in this process,
+  as it arrives, so that results are written by the caller (no shared file system);
+- :func:`lost_errors` are the exceptions that mean the cluster went away;
+- :func:`numba_threads` runs a task's compiled kernels on a given number of threads (one
+  inside a worker process, so workers do not oversubscribe the cores).
+
+``distributed`` is imported only when a Dask engine is used.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import uuid
+
+import numpy as np
+
+__all__ = [
+    "LostTasks",
+    "dask_client",
+    "lost_errors",
+    "numba_threads",
+    "resolve_engine",
+    "run_tasks",
+]
+
+
+class LostTasks(Exception):
+    """The Dask side stopped delivering results (a task was cancelled)."""
+
+
+def resolve_engine(engine, scheduler, scheduler_file, client, workers, *, engines, default):
+    """The engine to use, after checking the options that go with it.
+
+    Parameters
+    ----------
+    engine : str or None
+        One of ``engines``; None: ``"dask-distributed"`` when a ``scheduler``,
+        ``scheduler_file`` or ``client`` is given, else ``default``.
+    scheduler, scheduler_file, client : optional
+        At most one of them; each only with ``"dask-distributed"``.
+    workers : int, optional
+        A positive integer if given.
+    engines : sequence of str
+        The engines of the calling study.
+    default : str
+        Its engine on one machine.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> resolve_engine(None, "tcp://10.0.0.5:8786", None, None, None,
+    ...                engines=("sequential", "dask-distributed"), default="sequential")
+    'dask-distributed'
+    >>> resolve_engine("sequential", "tcp://10.0.0.5:8786", None, None, None,
+    ...                engines=("sequential", "dask-distributed"), default="sequential")
+    Traceback (most recent call last):
+    ...
+    ValueError: scheduler: only used by engine 'dask-distributed', not 'sequential'
+    """
+    remote = [k for k, v in (("scheduler", scheduler), ("scheduler_file", scheduler_file),
+                             ("client", client)) if v is not None]  # fmt: skip
+    if len(remote) > 1:
+        raise ValueError(f"{remote[1]}: give one of scheduler, scheduler_file and client")
+    if engine is None:
+        engine = "dask-distributed" if remote else default
+    if engine not in engines:
+        raise ValueError(f"engine: expected one of {', '.join(engines)}, got {engine!r}")
+    if engine == "dask-distributed" and not remote:
+        raise ValueError(
+            "scheduler: engine 'dask-distributed' needs a scheduler address, a scheduler "
+            "file or a client"
+        )
+    if remote and engine != "dask-distributed":
+        raise ValueError(f"{remote[0]}: only used by engine 'dask-distributed', not {engine!r}")
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
+    ):
+        raise ValueError(f"workers: expected a positive integer, got {workers!r}")
+    return engine
+
+
+def lost_errors():
+    """Exceptions that mean the scheduler, the connection or the workers went away."""
+    from distributed.client import FutureCancelledError
+
+    errors = [LostTasks, FutureCancelledError, OSError, TimeoutError]
+    with contextlib.suppress(ImportError):
+        from distributed.comm.core import CommClosedError
+
+        errors.append(CommClosedError)
+    with contextlib.suppress(ImportError):
+        from distributed.scheduler import KilledWorker
+
+        errors.append(KilledWorker)
+    import asyncio
+    import concurrent.futures
+
+    errors += [asyncio.CancelledError, concurrent.futures.CancelledError]
+    return tuple(errors)
+
+
+@contextlib.contextmanager
+def dask_client(engine, scheduler, workers, client=None, scheduler_file=None, security=None):
+    """The client of a Dask engine and its number of workers, as a context manager.
+
+    A caller's ``client`` is used as is and not closed; ``"dask-distributed"`` connects
+    to ``scheduler`` or ``scheduler_file`` (with ``security``, TLS settings, if given);
+    ``"dask-local"`` starts a LocalCluster of ``workers`` single-threaded processes
+    (default one per core) on the loopback interface and closes it afterwards.
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if client is not None:  # the caller's: neither started nor closed here
+        yield client, max(1, len(client.nthreads()))
+        return
+    if engine == "dask-distributed":
+        kwargs = {"timeout": "30s"}
+        if security is not None:
+            kwargs["security"] = security
+        if scheduler_file is not None:
+            client = Client(scheduler_file=str(scheduler_file), **kwargs)
+        else:
+            client = Client(scheduler, **kwargs)
+        try:
+            yield client, max(1, len(client.nthreads()))
+        finally:
+            client.close()
+        return
+    n = workers or os.cpu_count() or 1
+    # The scheduler serves HTTP (health, metrics) even without a dashboard: a free
+    # loopback port rather than 8787 on every interface.
+    cluster = LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+    )  # fmt: skip
+    client = Client(cluster)
+    try:
+        yield client, n
+    finally:
+        client.close()
+        cluster.close()
+
+
+def run_tasks(client, func, tasks, sink, *, prefix):
+    """Run ``func(*args)`` for each ``(index, args)`` of ``tasks`` on ``client``.
+
+    Each result goes to ``sink(index, result)`` in this process as soon as it arrives
+    (in completion order). An error inside a task is raised as the task's own exception;
+    a cancelled task (the scheduler or the workers lost) raises :class:`LostTasks`. The
+    tasks not yet finished are cancelled on any exit. Keys are ``{prefix}-{token}-{index}``
+    with a token unique to this call: a shared scheduler may run several studies at once.
+    """
+    from distributed import as_completed
+
+    token = uuid.uuid4().hex[:12]
+    futures, index = [], {}
+    for k, args in tasks:
+        future = client.submit(func, *args, pure=False, key=f"{prefix}-{token}-{k}")
+        futures.append(future)
+        index[future.key] = k
+    try:
+        for future in as_completed(futures):
+            if future.status == "error":  # a bug in a task: its own exception
+                future.result()
+            if future.status != "finished":  # cancelled: the scheduler or workers lost
+                raise LostTasks(f"task {index[future.key]} {future.status}")
+            sink(index[future.key], future.result())
+            future.release()
+    finally:
+        with contextlib.suppress(Exception):
+            client.cancel([f for f in futures if not f.done()])
+
+
+@contextlib.contextmanager
+def numba_threads(n):
+    """Run the compiled kernels called inside the block on ``n`` threads (None: as they
+    are), capped at numba's thread pool, and restore the previous count afterwards."""
+    import numba
+
+    previous = numba.get_num_threads()
+    if n is not None:
+        numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
