@@ -434,22 +434,50 @@ def _report_montecarlo(result) -> None:
 
 # --------------------------------------------------------------------------- gapbench
 def _cmd_gapbench(args) -> int:
-    from .gapbench.bench import run_gapbench
+    from .gapbench.bench import GapBenchInterrupted, run_gapbench
 
-    _info(f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights")
-    result = run_gapbench(
-        n_cases=args.cases,
-        seed=args.seed,
-        duration_s=args.duration,
-        progress=_progress(args),
-        prior=None if args.no_prior else "population",
+    remote = args.scheduler or args.scheduler_file
+    engine = args.engine or ("dask-distributed" if remote else "sequential")
+    _info(
+        f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights, "
+        f"engine {engine}"
     )
+    try:
+        result = run_gapbench(
+            n_cases=args.cases, seed=args.seed, duration_s=args.duration,
+            progress=_progress(args), prior=None if args.no_prior else "population",
+            engine=engine, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
+            workers=args.workers, results_dir=args.results_dir,
+        )  # fmt: skip
+    except GapBenchInterrupted as exc:
+        again = "; the same command resumes" if args.results_dir else ""
+        _info(f"pendctl: error: gapbench incomplete: {exc}{again}")
+        return 1
+    if result.resumed_cases:
+        _info(f"gapbench: {result.resumed_cases} cases resumed from {args.results_dir}")
     text = result.markdown()
     print(text)
     if args.out is not None:
         atomic_write_text(args.out, text + "\n")
-    _write_json(args.json, {"scores": result.scores(), "cases": result.rows})
+    payload = {"scores": result.scores(), "cases": result.rows, "engine": result.engine}
+    payload.update(resumed_cases=result.resumed_cases, computed_cases=result.computed_cases)
+    _write_json(args.json, payload)
     return 0
+
+
+def _add_engine_options(p, engines, default: str) -> None:
+    """The executor options of the commands that run many independent tasks."""
+    p.add_argument("--scheduler", help="dask.distributed scheduler address (default: local)")
+    p.add_argument(
+        "--scheduler-file", type=Path, help="dask.distributed scheduler file (instead of ADDRESS)"
+    )
+    workers = "threads or local worker processes" if "threads" in engines else "local workers"
+    p.add_argument("--workers", type=_count, help=f"{workers} (default: cores)")
+    p.add_argument(
+        "--engine",
+        choices=engines,
+        help=f"executor (default {default}, or dask-distributed with a scheduler)",
+    )
 
 
 # --------------------------------------------------------------------------- identify
@@ -648,6 +676,12 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="diagnose from the flights alone (default: with the vehicles' aerodynamic database)",
     )
+    _add_engine_options(p, ("sequential", "dask-local", "dask-distributed"), "sequential")
+    p.add_argument(
+        "--results-dir",
+        type=Path,
+        help="folder of one file per finished case; the same command on it resumes",
+    )
     p.add_argument("--out", type=Path, help="write the Markdown table here")
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     _add_quiet_option(p)
@@ -668,18 +702,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=_count, required=True, help="number of runs")
     p.add_argument("--dispersions", type=Path, help="dispersion TOML (default: built-in)")
     p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
-    p.add_argument("--scheduler", help="dask.distributed scheduler address (default: local)")
-    p.add_argument(
-        "--scheduler-file", type=Path, help="dask.distributed scheduler file (instead of ADDRESS)"
-    )
-    p.add_argument(
-        "--workers", type=_count, help="threads or local worker processes (default: cores)"
-    )
-    p.add_argument(
-        "--engine",
-        choices=("threads", "sequential", "dask-local", "dask-distributed"),
-        help="executor (default threads, or dask-distributed with a scheduler)",
-    )
+    _add_engine_options(p, ("threads", "sequential", "dask-local", "dask-distributed"), "threads")
     p.add_argument("--chunk-size", type=_count, default=250, help="runs per task and file")
     p.add_argument(
         "--out-dir",

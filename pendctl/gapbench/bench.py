@@ -219,6 +219,8 @@ def run_gapbench(
     check_progress(progress)
     engine = resolve_engine(engine, scheduler, scheduler_file, client, workers,
                             engines=ENGINES, default="sequential")  # fmt: skip
+    if workers is not None and engine != "dask-local":
+        raise ValueError(f"workers: only used by engine 'dask-local', not {engine!r}")
     if isinstance(prior, str):
         if prior != "population":
             raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
