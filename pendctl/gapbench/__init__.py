@@ -3,10 +3,18 @@
 The truth simulator (:mod:`.truth`, effects in :mod:`.effects`) makes flights with hidden
 effects, :mod:`.cases` seals them into diagnosis cases with the answer kept apart, and
 :mod:`.bench` hands the flights to :func:`pendctl.diagnosis.diagnose` and scores its
-verdicts (``pendctl gapbench``).
+verdicts (``pendctl gapbench``), in this process or on Dask, resumable from the folder of
+case files of :mod:`.store`.
 """
 
-from .bench import BenchCase, GapBenchResult, population_prior, run_gapbench, sealed_cases
+from .bench import (
+    BenchCase,
+    GapBenchInterrupted,
+    GapBenchResult,
+    population_prior,
+    run_gapbench,
+    sealed_cases,
+)
 from .cases import VEHICLE_SPREAD, TruthCase, make_case
 from .effects import ALL_EFFECTS, EFFECTS, LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, EffectSpec
 from .truth import FLIGHT_COLUMNS, TruthRun, simulate_truth
@@ -17,6 +25,7 @@ __all__ = [
     "EFFECTS",
     "EffectSpec",
     "FLIGHT_COLUMNS",
+    "GapBenchInterrupted",
     "GapBenchResult",
     "LIBRARY_EFFECTS",
     "OUT_OF_LIBRARY_EFFECTS",
