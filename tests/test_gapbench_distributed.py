@@ -207,10 +207,11 @@ def test_cli_options_and_keys(stubbed, tmp_path, monkeypatch, capsys):
     for bad in (["--engine", "dask-local", "--scheduler", "tcp://127.0.0.1:1"],
                 ["--engine", "dask-distributed"], ["--workers", "2"],
                 ["--scheduler", "tcp://127.0.0.1:1", "--scheduler-file", "s.json"]):  # fmt: skip
-        assert cli_main([*argv[:-2], *bad, "--json", str(tmp_path / "x.json")]) == 2
+        never = ["--results-dir", str(tmp_path / "never"), "--json", str(tmp_path / "x.json")]
+        assert cli_main([*argv[:-2], *bad, *never]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert err[-1].startswith("pendctl: error: ") and "Traceback" not in "\n".join(err)
-    assert not (tmp_path / "x.json").exists()
+    assert not (tmp_path / "x.json").exists() and not (tmp_path / "never").exists()
     other = ["gapbench", "--cases", "4", "--no-prior", "--quiet", "--results-dir", str(out)]
     assert cli_main(other) == 2 and len(stubbed) == 3
     assert "another case list" in capsys.readouterr().err

@@ -98,7 +98,7 @@ class CaseStore:
         return self.directory / f"case-{i:04d}-{self.keys[i]}.json"
 
     def open(self) -> dict:
-        """Check (or write) the manifest and load the finished cases.
+        """Check the manifest (if the folder has one) and load the finished cases.
 
         Returns
         -------
@@ -114,19 +114,16 @@ class CaseStore:
         where = self.directory
         if where.exists() and not where.is_dir():
             raise ValueError(f"results_dir: {where} is not a folder")
-        where.mkdir(parents=True, exist_ok=True)
         manifest = where / MANIFEST
         if manifest.exists():
             self._check(manifest)
-        elif any(where.glob("case-*.json")):
+        elif where.exists() and any(where.glob("case-*.json")):
             raise ValueError(
                 f"results_dir: {where} holds case files but no {MANIFEST}; use another folder"
             )
         # Temporaries of a writer killed mid-write: never a visible case file, removed here.
         for target in [manifest] + [self.path(i) for i in range(len(self.keys))]:
             remove_stale_temps(target)
-        if not manifest.exists():
-            dump_json(self.manifest, manifest)
         return {i: self._load(i) for i in range(len(self.keys)) if self.path(i).exists()}
 
     def _check(self, manifest: Path) -> None:
@@ -155,7 +152,15 @@ class CaseStore:
             raise ValueError(f"{path}: not a case file of this benchmark; remove it") from None
 
     def write(self, i: int, row: dict, verdict: dict):
-        """Write case ``i`` atomically; returns its row and verdict as they read back."""
+        """Write case ``i`` atomically; returns its row and verdict as they read back.
+
+        The folder and its manifest are made before the first case file (so a run that
+        fails before any case is diagnosed leaves nothing behind).
+        """
+        manifest = self.directory / MANIFEST
+        if not manifest.exists():
+            self.directory.mkdir(parents=True, exist_ok=True)
+            dump_json(self.manifest, manifest)
         payload = {
             "index": i,
             "key": self.keys[i],
