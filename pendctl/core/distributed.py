@@ -13,7 +13,12 @@ single-threaded worker process per core (``"dask-local"``), or on any cluster
   as it arrives, so that results are written by the caller (no shared file system);
 - :func:`lost_errors` are the exceptions that mean the cluster went away;
 - :func:`numba_threads` runs a task's compiled kernels on a given number of threads (one
-  inside a worker process, so workers do not oversubscribe the cores).
+  inside a worker process, so workers do not oversubscribe the cores);
+- :func:`blas_threads` does the same for the OpenBLAS libraries that numpy and scipy
+  load. Unlike the kernels' (each trajectory integrated on its own), a BLAS product's
+  last bits depend on its thread count (a blocked sum split over threads); Dask starts
+  its worker processes with one BLAS thread, so a task that must give the numbers of an
+  in-process run pins both sides to one thread.
 
 ``distributed`` is imported only when a Dask engine is used.
 """
@@ -28,6 +33,7 @@ import numpy as np
 
 __all__ = [
     "LostTasks",
+    "blas_threads",
     "dask_client",
     "lost_errors",
     "numba_threads",
@@ -201,3 +207,53 @@ def numba_threads(n):
         yield
     finally:
         numba.set_num_threads(previous)
+
+
+def _openblas_controls():
+    """(get, set) thread-count functions of each OpenBLAS library loaded in this process.
+
+    Found by name in the process's memory map (Linux), as numpy and scipy wheels load
+    their own copies (``scipy_openblas64_`` and ``scipy_openblas``); elsewhere, or for
+    another BLAS, the list is empty.
+    """
+    import ctypes
+
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = {line.split()[-1] for line in maps if "openblas" in line.lower()}
+    except OSError:
+        return []
+    controls = []
+    for path in sorted(p for p in paths if ".so" in os.path.basename(p)):
+        try:
+            lib = ctypes.CDLL(path)  # already loaded: the same library, not a second copy
+        except OSError:
+            continue
+        for prefix, suffix in (("scipy_openblas", "64_"), ("scipy_openblas", ""),
+                               ("openblas", "64_"), ("openblas", "")):  # fmt: skip
+            get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+            put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+            if get is not None and put is not None:
+                get.restype, put.argtypes = ctypes.c_int, [ctypes.c_int]
+                controls.append((get, put))
+                break
+    return controls
+
+
+@contextlib.contextmanager
+def blas_threads(n):
+    """Run the OpenBLAS calls inside the block on ``n`` threads (None: as they are), and
+    restore the previous counts afterwards; a no-op where no OpenBLAS is found.
+
+    The count is the library's, shared by the threads of the process: a pool that runs
+    blocks of different ``n`` at once gets one of them.
+    """
+    controls = [] if n is None else _openblas_controls()
+    previous = [get() for get, _ in controls]
+    for _, put in controls:
+        put(max(1, int(n)))
+    try:
+        yield
+    finally:
+        for (_, put), count in zip(controls, previous, strict=True):
+            put(count)

@@ -262,13 +262,15 @@ def run_gapbench(
 
 def _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir) -> int:
     """Diagnose the cases ``todo`` on the engine of ``kind``; returns its worker count."""
-    from ..core.distributed import dask_client, lost_errors, run_tasks
+    from ..core.distributed import blas_threads, dask_client, lost_errors, run_tasks
 
     engine = kind["engine"]
     if engine == "sequential":
         for i in todo:
             bar.status(f"truth {cases[i].effect or 'none'} ({cases[i].magnitude:.2f})")
-            sink(i, _run_case(cases[i], duration_s, options))
+            with blas_threads(1):  # as in a task: BLAS's last bits depend on its threads
+                answer = _run_case(cases[i], duration_s, options)
+            sink(i, answer)
         return 1
     lost = lost_errors()
     computed = [0]
@@ -293,10 +295,11 @@ def _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir) -> 
 
 
 def _case_task(case, duration_s, options):
-    """One case as a Dask task: the compiled kernels on one thread, as in every task."""
-    from ..core.distributed import numba_threads
+    """One case as a Dask task: the compiled kernels and BLAS on one thread each (the
+    kernels' numbers do not depend on it, BLAS's do: the sequential engine pins it too)."""
+    from ..core.distributed import blas_threads, numba_threads
 
-    with numba_threads(1):
+    with numba_threads(1), blas_threads(1):
         return _run_case(case, duration_s, options)
 
 
