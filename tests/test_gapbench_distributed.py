@@ -249,3 +249,30 @@ def test_sigkill_leaves_only_complete_case_files(tmp_path):
     store = CaseStore(out, cases, 60.0, {})
     assert sorted(store.open()) == list(range(len(files)))  # and resumes: none is lost
     assert not list(out.glob(".*.tmp"))  # the killed writer's temporary file is removed
+
+
+# --------------------------------------------------------------------------- threads
+def test_blas_runs_on_one_thread_in_every_case_and_is_restored(monkeypatch):
+    # OpenBLAS's products change in the last bits with its thread count, and Dask starts
+    # its workers with one BLAS thread: the sequential engine must pin it to one as well.
+    from pendctl.core.distributed import _openblas_controls, blas_threads
+
+    controls = _openblas_controls()
+    if not controls:
+        pytest.skip("no OpenBLAS library found in this process")
+    before = [get() for get, _ in controls]
+    seen = []
+
+    def record(case, duration_s, options):
+        seen.append([get() for get, _ in controls])
+        return _stub_case(case, duration_s, options)
+
+    monkeypatch.setattr(bench, "_run_case", record)
+    run_gapbench(cases=STUB_CASES[:2], prior=None, progress=False)
+    assert seen == [[1] * len(controls)] * 2
+    assert [get() for get, _ in controls] == before
+    with blas_threads(1):
+        assert [get() for get, _ in controls] == [1] * len(controls)
+    assert [get() for get, _ in controls] == before
+    with blas_threads(None):  # None: as they are
+        assert [get() for get, _ in controls] == before
