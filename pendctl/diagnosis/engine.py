@@ -128,6 +128,7 @@ from .evidence import (
 )
 from .family import FitProblem, ModelFamily
 from .pairs import indistinguishable, mark_pair, pair_verdict, pairs_to_try
+from .prediction import predict_shrinkage
 from .results import CandidateResult, DiagnosisResult
 
 __all__ = ["GapDiagnosis"]
@@ -208,6 +209,10 @@ class GapDiagnosis:
     cross_validation : bool
         With three or more records, hold each out in turn and score the verdict's
         candidate on it (:mod:`~pendctl.diagnosis.crossval`).
+    predict : {"verdict", "supported", None}
+        Whose holdout shrinkage is predicted from the training records alone
+        (:mod:`~pendctl.diagnosis.prediction`): the verdict's candidate (default), every
+        supported candidate, or none.
     """
 
     def __init__(
@@ -229,6 +234,7 @@ class GapDiagnosis:
         progress=AUTO,
         estimator_settings=None,
         cross_validation=True,
+        predict="verdict",
     ):
         self.family = family
         self.effects = list(family.candidates) if effects is None else list(effects)
@@ -248,6 +254,9 @@ class GapDiagnosis:
         self.progress = check_progress(progress)
         self.estimator_settings = dict(estimator_settings or {})
         self.cross_validation = bool(cross_validation)
+        if predict not in ("verdict", "supported", None):
+            raise ValueError(f"predict: expected 'verdict', 'supported' or None, got {predict!r}")
+        self.predict = predict
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- run
@@ -290,6 +299,8 @@ class GapDiagnosis:
         verdict["outside_training_envelope"] = bool(axes)
         verdict["outside_training_envelope_axes"] = [k[1:] or "amplitude_rad" for k in axes]
         notes.extend(self._envelope_notes(env))
+        bar.status("prediction", "predicting the holdout shrinkage")
+        self._predict(ranking, verdict, train, base, context)
         if self.cross_validation:
             cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context, bar)
             if cv is not None:
@@ -565,6 +576,29 @@ class GapDiagnosis:
     def _prior_z(self, shared) -> dict:
         """Shared parameters against the prior, in prior standard deviations."""
         return {k: (shared[k] - m) / sd for k, (m, sd) in self.prior.items() if k in shared}
+
+    def _predict(self, ranking, verdict, train, base: _Baseline, context) -> None:
+        """The predicted holdout shrinkage (:mod:`~.prediction`) on the candidates asked
+        for (``predict``) and in the verdict; the other candidates say why they have none."""
+        best = _verdict_candidate(ranking, verdict)
+        want = [best] if best is not None and self.predict is not None else []
+        if self.predict == "supported":
+            want += [c for c in ranking if c.supported and c is not best]
+        why = {"verdict": "only the verdict's candidate is predicted",
+               "supported": "only supported candidates are predicted",
+               None: "no prediction asked for (predict=None)"}[self.predict]  # fmt: skip
+        for c in ranking:
+            if c in want and math.isfinite(c.gap_holdout):
+                found = predict_shrinkage(self, c.effect, train, base, context)
+            else:
+                found = CandidateResult.no_prediction(why)
+            c.set_prediction(found)
+        if best is not None:
+            verdict.update(best.prediction_dict())
+        else:
+            verdict.update(
+                CandidateResult.no_prediction(f"no candidate named (verdict {verdict['effect']})")
+            )
 
     # ---------------------------------------------------------------- where
     def _records(self, train, bprob):

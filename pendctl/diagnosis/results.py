@@ -47,6 +47,43 @@ class CandidateResult:
     #: A pair against each member supported alone: ``member -> {delta_bic,
     #: delta_bic_holdout, shrink_holdout_pct}`` of the pair relative to that member.
     pair_evidence: dict = field(default_factory=dict)
+    #: Holdout shrinkage predicted from the training records alone, % (None when not
+    #: predicted; :mod:`~pendctl.diagnosis.prediction`), its band [lo, hi] (%), the
+    #: method, why there is none ("" when predicted) and the folds behind it.
+    predicted_shrink_holdout_pct: float | None = None
+    predicted_shrink_holdout_band_pct: list | None = None
+    prediction_method: str = ""
+    prediction_reason: str = "not predicted"
+    prediction_folds: list = field(default_factory=list, repr=False)
+
+    def set_prediction(self, found: dict) -> None:
+        """Take the entries of :func:`~pendctl.diagnosis.prediction.predict_shrinkage`."""
+        for key, value in {**self.no_prediction(""), **found}.items():
+            setattr(self, key, value)
+
+    @staticmethod
+    def no_prediction(reason: str) -> dict:
+        """The prediction entries of the JSON when there is none, with its reason."""
+        return {
+            "predicted_shrink_holdout_pct": None,
+            "predicted_shrink_holdout_band_pct": None,
+            "prediction_method": "",
+            "prediction_reason": reason,
+            "prediction_folds": [],
+        }
+
+    def prediction_dict(self) -> dict:
+        """The prediction entries of the JSON (strict: no NaN)."""
+        band = self.predicted_shrink_holdout_band_pct
+        return {
+            "predicted_shrink_holdout_pct": _num(self.predicted_shrink_holdout_pct)
+            if self.predicted_shrink_holdout_pct is not None
+            else None,
+            "predicted_shrink_holdout_band_pct": None if band is None else [_num(x) for x in band],
+            "prediction_method": self.prediction_method,
+            "prediction_reason": self.prediction_reason,
+            "prediction_folds": to_json(self.prediction_folds, nonfinite="null"),
+        }
 
     def to_dict(self):
         return {
@@ -65,6 +102,7 @@ class CandidateResult:
             "pair_evidence": {
                 m: {k: _num(v) for k, v in ev.items()} for m, ev in self.pair_evidence.items()
             },
+            **self.prediction_dict(),
         }
 
 
@@ -100,7 +138,8 @@ class DiagnosisResult:
 
         rows = []
         for c in self.ranking:
-            row = {k: v for k, v in c.to_dict().items() if k not in ("parameters", "pair_evidence")}
+            skip = ("parameters", "pair_evidence", "prediction_folds")
+            row = {k: v for k, v in c.to_dict().items() if k not in skip}
             row["channel_gaps_holdout"] = list(c.channel_gaps_holdout)
             row["holdout_score"] = c.holdout_score
             rows.append(row)

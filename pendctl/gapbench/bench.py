@@ -12,7 +12,10 @@ keeps the answers to score it afterwards:
 - false-alarm rate: no-effect cases given any verdict other than ``none``;
 - the share of out-of-library cases called ``unexplained``;
 - top-1 on the ``out_of_plane`` group, reported apart from the planar in-library cases;
-- predicted (training) vs realised (holdout) shrinkage of the verdict's effect.
+- predicted vs realised (holdout) shrinkage of the verdict's effect: the training
+  shrinkage and the prediction from the training flight alone
+  (:mod:`pendctl.diagnosis.prediction`), with the calibration of the latter
+  (``shrinkage_calibration``: over the cases whose verdict is an in-library effect).
 
 Prior knowledge: by default the diagnosis is given the aerodynamic database the sealed
 vehicles come from (:func:`population_prior`: ``cdt311``, each parameter with the standard
@@ -40,7 +43,14 @@ from ..params import preset
 from .cases import VEHICLE_SPREAD, make_case
 from .effects import LIBRARY_EFFECTS, OUT_OF_LIBRARY_EFFECTS, OUT_OF_PLANE_EFFECTS
 
-__all__ = ["BenchCase", "GapBenchResult", "sealed_cases", "population_prior", "run_gapbench"]
+__all__ = [
+    "BenchCase",
+    "GapBenchResult",
+    "sealed_cases",
+    "population_prior",
+    "run_gapbench",
+    "shrinkage_calibration",
+]
 
 
 def population_prior() -> dict:
@@ -122,6 +132,7 @@ class GapBenchResult:
             "pairs_both_named": _rate([_both_named(r) for r in pairs]),
             "out_of_plane_top1": _rate([r["verdict"] == r["truth"] for r in oop]),
             "n_out_of_plane": len(oop),
+            "shrinkage_calibration": shrinkage_calibration(self.rows),
         }
 
     def confusion(self):
@@ -147,6 +158,7 @@ class GapBenchResult:
         ]
         if s["pairs_both_named"] is not None:
             lines.append(f"pairs, both members named: {_pct(s['pairs_both_named'])}")
+        lines.append(_calibration_line(s["shrinkage_calibration"]))
         lines.append("")
         truths, verdicts, table = self.confusion()
         short = [v[:10] for v in verdicts]
@@ -156,13 +168,15 @@ class GapBenchResult:
             lines.append(f"| {t} | " + " | ".join(str(table[t][v] or ".") for v in verdicts) + " |")
         lines.append("")
         lines.append(
-            "| case | truth | magnitude | verdict | predicted shrink % | realised shrink % | s |"
+            "| case | truth | magnitude | verdict | training shrink % | predicted shrink % "
+            "| realised shrink % | s |"
         )
-        lines.append("|---|---|---|---|---|---|---|")
+        lines.append("|---|---|---|---|---|---|---|---|")
         for i, r in enumerate(self.rows):
             lines.append(
                 f"| {i} | {r['truth']} | {r['magnitude']:.2f} | {r['verdict']} | "
-                f"{r['shrink_train_pct']:.1f} | {r['shrink_holdout_pct']:.1f} | "
+                f"{r['shrink_train_pct']:.1f} | {_shrink(r.get('shrink_predicted_pct'))} | "
+                f"{r['shrink_holdout_pct']:.1f} | "
                 f"{r['seconds']:.0f} |"
             )
         return "\n".join(lines)
@@ -226,9 +240,63 @@ def _run_case(case, duration_s, options):
         "top2": sorted(top2),
         "shrink_train_pct": best.shrink_train_pct if best else 0.0,
         "shrink_holdout_pct": v["shrink_holdout_pct"],
+        # From the training flight alone (pendctl.diagnosis.prediction); None without one.
+        "shrink_predicted_pct": v.get("predicted_shrink_holdout_pct"),
+        "shrink_predicted_band_pct": v.get("predicted_shrink_holdout_band_pct"),
         "seconds": time.perf_counter() - t0,
     }
     return row, v
+
+
+def shrinkage_calibration(rows) -> dict:
+    """Predicted against realised holdout shrinkage over the rows whose verdict is an
+    in-library effect and that carry a prediction (``shrink_predicted_pct``).
+
+    Returns ``n``, ``median_abs_error_pts`` (median |predicted - realised|, percentage
+    points), ``within_band_share`` (share of realised values inside the predicted band),
+    ``bias_pts`` (mean predicted - realised), ``cases`` (the row indices included) and
+    ``included`` (which rows count); the numbers are None with no such row.
+
+    >>> rows = [{"verdict": "capsule_drag", "shrink_predicted_pct": p,
+    ...          "shrink_predicted_band_pct": [p - 2, p + 2], "shrink_holdout_pct": r}
+    ...         for p, r in ((50.0, 53.0), (80.0, 79.0), (20.0, 30.0))]
+    >>> s = shrinkage_calibration(rows)
+    >>> s["n"], s["median_abs_error_pts"], s["bias_pts"], round(s["within_band_share"], 3)
+    (3, 3.0, -4.0, 0.333)
+    """
+    cases = [
+        i for i, r in enumerate(rows)
+        if r["verdict"] in LIBRARY_EFFECTS and r.get("shrink_predicted_pct") is not None
+    ]  # fmt: skip
+    err = np.array([rows[i]["shrink_predicted_pct"] - rows[i]["shrink_holdout_pct"] for i in cases])
+    inside = []
+    for i in cases:
+        band = rows[i].get("shrink_predicted_band_pct")
+        inside.append(band is not None and band[0] <= rows[i]["shrink_holdout_pct"] <= band[1])
+    return {
+        "n": len(cases),
+        "median_abs_error_pts": float(np.median(np.abs(err))) if cases else None,
+        "within_band_share": _rate(inside),
+        "bias_pts": float(np.mean(err)) if cases else None,
+        "cases": cases,
+        "included": "cases whose verdict is an in-library effect and that carry a prediction",
+    }
+
+
+def _calibration_line(cal) -> str:
+    """The markdown line of :func:`shrinkage_calibration`."""
+    if not cal["n"]:
+        return "shrinkage calibration: n/a (no in-library verdict with a prediction)"
+    return (
+        f"shrinkage calibration ({cal['n']} cases with an in-library verdict): median "
+        f"|predicted - realised| {cal['median_abs_error_pts']:.1f} points (target <= 5 points), "
+        f"bias {cal['bias_pts']:+.1f} points, realised within the band "
+        f"{_pct(cal['within_band_share'])}"
+    )
+
+
+def _shrink(x) -> str:
+    return "-" if x is None else f"{x:.1f}"
 
 
 def _rate(hits: list) -> float | None:
