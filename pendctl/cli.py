@@ -312,6 +312,7 @@ def _cmd_diagnose(args) -> int:
         f"verdict: {v['effect']} ({v['confidence']}); holdout gap {v['gap_before']:.4f} -> "
         f"{v['gap_after']:.4f} ({v['shrink_holdout_pct']:.1f} % shrink)"
     )
+    _info(result.prediction_summary())
     _write_json(args.json, result.to_dict())
     return 0
 

@@ -224,3 +224,38 @@ def test_a_prior_names_an_absorbed_added_mass():
     quiet = make_case("none", 0.0, seed=12, duration_s=120.0, holdout_duration_s=120.0)
     assert diagnose(quiet.train, quiet.holdout, effects=effects, prior=population_prior())\
         .verdict["effect"] == "none"  # fmt: skip
+
+
+@pytest.mark.slow
+def test_predicted_holdout_shrinkage_is_near_the_realised(capsule_result):
+    # Measured apart on this case: 61.4 % predicted from the training flight alone, 60.8 %
+    # realised on the holdout; the stated tolerance is the gapbench target, 5 points.
+    v = capsule_result.verdict
+    pred, (lo, hi) = v["predicted_shrink_holdout_pct"], v["predicted_shrink_holdout_band_pct"]
+    assert v["prediction_reason"] == ""
+    assert abs(pred - v["shrink_holdout_pct"]) < 5.0
+    assert lo <= pred <= hi
+    # Gap-pooled over the two folds (docs/diagnosis.md, "Predicted holdout shrinkage").
+    folds = v["prediction_folds"]
+    assert [f["fit_on"] for f in folds] == ["early", "late"]
+    pooled = 100 * (1 - sum(f["gap_after"] for f in folds) / sum(f["gap_before"] for f in folds))
+    assert pred == pytest.approx(pooled, rel=1e-12)
+    best = capsule_result.ranking[0]
+    assert best.predicted_shrink_holdout_pct == pred
+    assert all(c.predicted_shrink_holdout_pct is None and c.prediction_reason
+               for c in capsule_result.ranking[1:])  # fmt: skip
+    assert "realised" in capsule_result.prediction_summary()
+
+
+@pytest.mark.slow
+def test_predicted_shrinkage_does_not_use_the_holdout(capsule_case, capsule_result):
+    # The same training flight with another holdout: another realised shrinkage, the
+    # same prediction to the last bit.
+    other = diagnose(
+        capsule_case.train, capsule_case.holdout.window(0.0, 45.0), effects=["capsule_drag"]
+    )
+    a, b = capsule_result.verdict, other.verdict
+    assert b["effect"] == "capsule_drag"
+    assert abs(a["shrink_holdout_pct"] - b["shrink_holdout_pct"]) > 0.1
+    assert b["predicted_shrink_holdout_pct"] == a["predicted_shrink_holdout_pct"]
+    assert b["predicted_shrink_holdout_band_pct"] == a["predicted_shrink_holdout_band_pct"]

@@ -300,7 +300,7 @@ class GapDiagnosis:
         verdict["outside_training_envelope_axes"] = [k[1:] or "amplitude_rad" for k in axes]
         notes.extend(self._envelope_notes(env))
         bar.status("prediction", "predicting the holdout shrinkage")
-        self._predict(ranking, verdict, train, base, context)
+        self._predict(ranking, verdict, train, base)
         if self.cross_validation:
             cv = leave_one_record_out(self, train, holdout, base, verdict, ranking, context, bar)
             if cv is not None:
@@ -577,7 +577,7 @@ class GapDiagnosis:
         """Shared parameters against the prior, in prior standard deviations."""
         return {k: (shared[k] - m) / sd for k, (m, sd) in self.prior.items() if k in shared}
 
-    def _predict(self, ranking, verdict, train, base: _Baseline, context) -> None:
+    def _predict(self, ranking, verdict, train, base: _Baseline) -> None:
         """The predicted holdout shrinkage (:mod:`~.prediction`) on the candidates asked
         for (``predict``) and in the verdict; the other candidates say why they have none."""
         best = _verdict_candidate(ranking, verdict)
@@ -589,7 +589,8 @@ class GapDiagnosis:
                None: "no prediction asked for (predict=None)"}[self.predict]  # fmt: skip
         for c in ranking:
             if c in want and math.isfinite(c.gap_holdout):
-                found = predict_shrinkage(self, c.effect, train, base, context)
+                # The training records alone set the folds' numerics: no holdout enters.
+                found = predict_shrinkage(self, c.effect, train, base, train)
             else:
                 found = CandidateResult.no_prediction(why)
             c.set_prediction(found)

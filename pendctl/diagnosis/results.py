@@ -159,6 +159,20 @@ class DiagnosisResult:
             "notes": list(self.notes),
         }
 
+    def prediction_summary(self) -> str:
+        """One line: the verdict's predicted holdout shrinkage (training records alone)
+        against the realised one, or why there is no prediction."""
+        v = self.verdict
+        pred = v.get("predicted_shrink_holdout_pct")
+        if pred is None:
+            why = v.get("prediction_reason") or "not predicted"
+            return f"predicted holdout shrinkage: none ({why})"
+        lo, hi = v["predicted_shrink_holdout_band_pct"]
+        return (
+            f"predicted holdout shrinkage {pred:.1f} % (folds {lo:.1f} to {hi:.1f} %, from the "
+            f"training records alone), realised {v['shrink_holdout_pct']:.1f} %"
+        )
+
     def __repr__(self):
         v = self.verdict
         return (
