@@ -45,7 +45,9 @@ def run(out, specs, duration_s=300.0, magnitude=0.7):
         v = d.verdict
         best = next((c for c in d.ranking if c.effect == v["effect"]), None)
         row = {
-            "effect": effect, "seed": int(seed), "verdict": v["effect"],
+            "effect": effect,
+            "seed": int(seed),
+            "verdict": v["effect"],
             "train": best.shrink_train_pct if best else None,
             "predicted": v.get("predicted_shrink_holdout_pct"),
             "band": v.get("predicted_shrink_holdout_band_pct"),
@@ -70,14 +72,18 @@ def summary(out):
         band = "-" if r["band"] is None else f"{r['band'][0]:.1f} .. {r['band'][1]:.1f}"
         pred = "-" if r["predicted"] is None else f"{r['predicted']:.1f}"
         train = "-" if r["train"] is None else f"{r['train']:.1f}"
-        print(f"| {r['effect']} | {r['seed']} | {r['verdict']} | {train} | {pred} | {band} | "
-              f"{r['realised']:.1f} |")
+        print(
+            f"| {r['effect']} | {r['seed']} | {r['verdict']} | {train} | {pred} | {band} | "
+            f"{r['realised']:.1f} |"
+        )
         if r["verdict"] in LIBRARY_EFFECTS and r["predicted"] is not None:
             err_old.append(abs(r["train"] - r["realised"]))
             err_new.append(abs(r["predicted"] - r["realised"]))
-    print(f"\n{len(err_new)} cases with an in-library verdict: median |train - realised| "
-          f"{np.median(err_old):.1f} points, median |predicted - realised| "
-          f"{np.median(err_new):.1f} points")
+    print(
+        f"\n{len(err_new)} cases with an in-library verdict: median |train - realised| "
+        f"{np.median(err_old):.1f} points, median |predicted - realised| "
+        f"{np.median(err_new):.1f} points"
+    )
 
 
 if __name__ == "__main__":

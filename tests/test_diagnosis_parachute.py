@@ -252,7 +252,7 @@ def test_predicted_shrinkage_does_not_use_the_holdout(capsule_case, capsule_resu
     # The same training flight with another holdout: another realised shrinkage, the
     # same prediction to the last bit.
     other = diagnose(
-        capsule_case.train, capsule_case.holdout.window(0.0, 45.0), effects=["capsule_drag"]
+        capsule_case.train, capsule_case.holdout.window(0.0, 50.0), effects=["capsule_drag"]
     )
     a, b = capsule_result.verdict, other.verdict
     assert b["effect"] == "capsule_drag"

@@ -588,7 +588,7 @@ class GapDiagnosis:
                "supported": "only supported candidates are predicted",
                None: "no prediction asked for (predict=None)"}[self.predict]  # fmt: skip
         for c in ranking:
-            if c in want and math.isfinite(c.gap_holdout):
+            if any(c is w for w in want) and math.isfinite(c.gap_holdout):
                 # The training records alone set the folds' numerics: no holdout enters.
                 found = predict_shrinkage(self, c.effect, train, base, train)
             else:
