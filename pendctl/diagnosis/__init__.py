@@ -2,7 +2,8 @@
 causes it, and how far it shrinks once that effect is added.
 
 - :mod:`.engine`: the model-generic diagnosis (:class:`GapDiagnosis`), results in
-  :mod:`.results`, the entry point :func:`diagnose` in :mod:`.api`;
+  :mod:`.results`, the entry point :func:`diagnose` in :mod:`.api`; the holdout shrinkage
+  predicted from the training records alone in :mod:`.prediction`;
 - :mod:`.evidence`: gap measures, effective sizes, Delta BIC, localisation, spectral lines;
 - :mod:`.family`: the protocol every model family implements (:class:`ModelFamily`);
 - :mod:`.parachute` (the effects of ``docs/effects.md``) and :mod:`.pendulum`: the families

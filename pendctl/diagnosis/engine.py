@@ -23,6 +23,9 @@ family (the parachute of docs/effects.md, the laboratory pendulum, ...):
    parameters carried, initial states and per-record extras re-fitted) both the gap after
    the candidate is added and the same Delta BIC, which charges the re-fitted extras.
 4. **How far**: gap before and after on training and holdout, per channel and overall.
+5. **What to expect on new data**: the verdict's holdout shrinkage predicted from the
+   training records alone, by time-split folds scored as the holdout is
+   (:mod:`pendctl.diagnosis.prediction`), beside the realised one.
 
 The gap measure is defined once, in :mod:`pendctl.diagnosis.evidence.measures`; the
 family protocol in :mod:`pendctl.diagnosis.family`. With three or more records the
