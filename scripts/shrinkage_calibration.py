@@ -67,7 +67,7 @@ def summary(out):
     rows = [json.loads(line) for line in open(out)]
     print("| effect | seed | verdict | train % | predicted % | band % | realised % |")
     print("|---|---|---|---|---|---|---|")
-    err_old, err_new = [], []
+    err_old, err_new, err_mix, inside, share = [], [], [], [], []
     for r in rows:
         band = "-" if r["band"] is None else f"{r['band'][0]:.1f} .. {r['band'][1]:.1f}"
         pred = "-" if r["predicted"] is None else f"{r['predicted']:.1f}"
@@ -79,10 +79,17 @@ def summary(out):
         if r["verdict"] in LIBRARY_EFFECTS and r["predicted"] is not None:
             err_old.append(abs(r["train"] - r["realised"]))
             err_new.append(abs(r["predicted"] - r["realised"]))
+            # A combination: the mean of the two.
+            err_mix.append(abs(0.5 * (r["train"] + r["predicted"]) - r["realised"]))
+            inside.append(r["band"][0] <= r["realised"] <= r["band"][1])
+            share.append(r["prediction_seconds"] / r["seconds"])
     print(
         f"\n{len(err_new)} cases with an in-library verdict: median |train - realised| "
         f"{np.median(err_old):.1f} points, median |predicted - realised| "
-        f"{np.median(err_new):.1f} points"
+        f"{np.median(err_new):.1f} points, median |mean of both - realised| "
+        f"{np.median(err_mix):.1f} points; realised within the band {np.mean(inside):.0%}; "
+        f"prediction {100 * np.median(share):.0f} % of the wall time (median; "
+        f"{100 * min(share):.0f}-{100 * max(share):.0f} %)"
     )
 
 
