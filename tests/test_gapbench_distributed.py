@@ -194,7 +194,7 @@ def test_a_folder_of_another_benchmark_is_refused(stubbed, tmp_path, capsys):
 
 
 def test_cli_options_and_keys(stubbed, tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(bench, "sealed_cases", lambda n, seed: STUB_CASES[:n])
+    monkeypatch.setattr(bench, "sealed_cases", lambda n, seed, **_: STUB_CASES[:n])
     out, js = tmp_path / "cases", tmp_path / "b.json"
     argv = ["gapbench", "--cases", "3", "--no-prior", "--quiet", "--results-dir", str(out)]
     assert cli_main([*argv, "--json", str(js)]) == 0
