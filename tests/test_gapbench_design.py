@@ -163,3 +163,16 @@ def test_high_rate_records_are_diagnosed_at_the_rate_the_model_needs():
                                                            holdout_duration_s=40.0))  # fmt: skip
     same = ParachuteFamily().prepare_records([slow.train], [slow.holdout])
     assert same[0][0] is slow.train and same[2] == []
+
+
+def test_the_cases_run_with_the_groups_interleaved():
+    from pendctl.gapbench.bench import _spread_over_groups
+
+    cases = sealed_cases(30, seed=9, randomised=True)
+    order = _spread_over_groups(list(range(len(cases))), cases)
+    assert sorted(order) == list(range(len(cases)))
+    # the first quarter of the run (38 cases, the smallest group 3) holds every group
+    first = {cases[i].group for i in order[: len(cases) // 4]}
+    assert first == {"single", "pair", "none", "out_of_library", "out_of_plane"}
+    singles = [i for i in order if cases[i].group == "single"]
+    assert singles == sorted(singles)  # within a group, the list's order

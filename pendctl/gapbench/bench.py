@@ -307,7 +307,7 @@ def run_gapbench(
         )
     store = None if results_dir is None else CaseStore(results_dir, cases, duration_s, options)
     done = {} if store is None else store.open()
-    todo = [i for i in range(len(cases)) if i not in done]
+    todo = _spread_over_groups([i for i in range(len(cases)) if i not in done], cases)
     with Progress(len(cases), desc="gapbench", unit="case", progress=progress) as bar:
         for i in sorted(done):  # resumed cases count as done
             row = done[i][0]
@@ -332,6 +332,16 @@ def run_gapbench(
     result.engine = {"kind": engine, "workers": int(n_workers)}
     result.resumed_cases, result.computed_cases = len(cases) - len(todo), len(todo)
     return result
+
+
+def _spread_over_groups(todo: list, cases: list) -> list:
+    """The order the cases run in: the groups interleaved in proportion to their sizes,
+    so that a run stopped part way (its folder resumes it) holds a share of every group."""
+    members = {}
+    for i in todo:
+        members.setdefault(cases[i].group, []).append(i)
+    place = {i: (k + 0.5) / len(m) for m in members.values() for k, i in enumerate(m)}
+    return sorted(todo, key=lambda i: (place[i], i))
 
 
 def _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir) -> int:
