@@ -441,8 +441,9 @@ def _cmd_gapbench(args) -> int:
     remote = args.scheduler or args.scheduler_file
     engine = args.engine or ("dask-distributed" if remote else _local_gapbench_engine(args.cases))
     _info(
-        f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights, "
-        f"engine {engine}"
+        f"gapbench: {args.cases} sealed cases, seed {args.seed}, "
+        + ("randomised designs" if args.randomised else f"{args.duration:g}-s flights")
+        + f", engine {engine}"
     )
     try:
         result = run_gapbench(
