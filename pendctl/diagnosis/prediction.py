@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import math
 
+from .results import CandidateResult
+
 __all__ = ["METHOD", "predict_shrinkage", "split_in_time"]
 
 #: The ``prediction_method`` of the JSON.
@@ -54,13 +56,8 @@ def split_in_time(records) -> tuple[list, list]:
 
 
 def _no_prediction(reason: str) -> dict:
-    return {
-        "predicted_shrink_holdout_pct": None,
-        "predicted_shrink_holdout_band_pct": None,
-        "prediction_method": METHOD,
-        "prediction_reason": reason,
-        "prediction_folds": [],
-    }
+    """The entries of a prediction this method tried and could not make."""
+    return {**CandidateResult.no_prediction(reason), "prediction_method": METHOD}
 
 
 def _fold(engine, effect, fit_on, score_on, context, start) -> tuple[float, float]:
