@@ -75,3 +75,23 @@ def test_calibration_score_without_cases_is_null():
     s = shrinkage_calibration([_row("none", None, 0.0)])
     assert s["n"] == 0 and s["median_abs_error_pts"] is None and s["bias_pts"] is None
     assert "n/a" in GapBenchResult(cases=[], verdicts=[], rows=[_row("none", None, 0.0)]).markdown()
+
+
+def test_an_effect_at_the_record_start_is_predicted_by_its_training_shrinkage():
+    # A canopy still inflating lives in each record's first seconds: a time split cannot
+    # score it, every new record shows it. No fit runs: the prediction is the training value.
+    from pendctl.diagnosis.prediction import METHOD, METHOD_AT_START, from_training
+
+    engine = GapDiagnosis(ParachuteFamily(), ["initial_conditions", "capsule_drag"])
+    ranking = [
+        CandidateResult("initial_conditions", {}, -40.0, 1.0, 1.3, 41.4, 35.2, [], True),
+        CandidateResult("capsule_drag", {}, -5.0, 1.5, 1.9, 12.0, 10.0, [], False),
+    ]
+    verdict = {"effect": "initial_conditions", "shrink_holdout_pct": 35.2}
+    engine._predict(ranking, verdict, train=[], base=None)
+    assert verdict["predicted_shrink_holdout_pct"] == 41.4
+    assert verdict["predicted_shrink_holdout_band_pct"] == [41.4, 41.4]
+    assert verdict["prediction_method"] == METHOD_AT_START != METHOD
+    assert ranking[1].predicted_shrink_holdout_pct is None
+    assert "only the verdict" in ranking[1].prediction_reason
+    assert from_training(float("nan"))["predicted_shrink_holdout_pct"] is None

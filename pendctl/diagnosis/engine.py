@@ -131,7 +131,7 @@ from .evidence import (
 )
 from .family import FitProblem, ModelFamily
 from .pairs import indistinguishable, mark_pair, pair_verdict, pairs_to_try
-from .prediction import predict_shrinkage
+from .prediction import from_training, predict_shrinkage
 from .results import CandidateResult, DiagnosisResult
 
 __all__ = ["GapDiagnosis"]
@@ -591,11 +591,14 @@ class GapDiagnosis:
                "supported": "only supported candidates are predicted",
                None: "no prediction asked for (predict=None)"}[self.predict]  # fmt: skip
         for c in ranking:
-            if any(c is w for w in want) and math.isfinite(c.gap_holdout):
+            members = [self.family.candidates[m] for m in c.effect.split("+")]
+            if not (any(c is w for w in want) and math.isfinite(c.gap_holdout)):
+                found = CandidateResult.no_prediction(why)
+            elif any(m.at_record_start for m in members):
+                found = from_training(c.shrink_train_pct)
+            else:
                 # The training records alone set the folds' numerics: no holdout enters.
                 found = predict_shrinkage(self, c.effect, train, base, train)
-            else:
-                found = CandidateResult.no_prediction(why)
             c.set_prediction(found)
         if best is not None:
             verdict.update(best.prediction_dict())

@@ -104,6 +104,11 @@ class Candidate:
         The family's model that simulates the candidate (``""``: the family's augmented
         baseline model); a family with several models (the parachute's planar and 3-D
         dumbbells) dispatches on it.
+    at_record_start : bool
+        The effect acts only over the first part of each record (a canopy still
+        inflating when the record begins). The later half of a record does not carry it,
+        so a time split of the training records cannot score it
+        (:mod:`~pendctl.diagnosis.prediction`); every new record does, from its own start.
     """
 
     name: str
@@ -113,6 +118,7 @@ class Candidate:
     requires: tuple = ()
     start_grid: tuple = ()
     model: str = ""
+    at_record_start: bool = False
 
 
 class ModelFamily(abc.ABC):

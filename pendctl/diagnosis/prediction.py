@@ -25,6 +25,12 @@ the two folds' own shrinkages. Each fit sees half the data the holdout's fit saw
 the late part is extrapolated from the early one, as a holdout is: the folds are a
 sample of the same kind of transfer, not of the same record length.
 
+An effect that acts only at each record's start (a canopy still inflating,
+:attr:`~pendctl.diagnosis.family.Candidate.at_record_start`) is absent from a record's
+later half, so no time split can score it, while every new record carries it from its
+own start. Its prediction is the training shrinkage, with the method saying so
+(:func:`from_training`).
+
 When a part holds too few swing periods to be scored as a holdout (the family's own
 check of holdout records, :meth:`~pendctl.diagnosis.family.ModelFamily.check_records`)
 or a fold's fit fails, there is no prediction: None, with the reason (docs/diagnosis.md,
@@ -37,10 +43,15 @@ import math
 
 from .results import CandidateResult
 
-__all__ = ["METHOD", "predict_shrinkage", "split_in_time"]
+__all__ = ["METHOD", "METHOD_AT_START", "predict_shrinkage", "from_training", "split_in_time"]
 
 #: The ``prediction_method`` of the JSON.
 METHOD = "time-split folds of the training records (early <-> late), gap-pooled"
+#: The ``prediction_method`` of an effect confined to each record's start.
+METHOD_AT_START = (
+    "training shrinkage (the effect acts at each record's start, which a time split of "
+    "the training records does not repeat)"
+)
 
 
 def split_in_time(records) -> tuple[list, list]:
@@ -53,6 +64,20 @@ def split_in_time(records) -> tuple[list, list]:
         early.append(r.window(t0, mid, min_periods=0))
         late.append(r.window(mid, t1, min_periods=0))
     return early, late
+
+
+def from_training(shrink_train_pct: float) -> dict:
+    """The prediction of an effect confined to each record's start: its training
+    shrinkage (module notes), with no band of folds beyond that value."""
+    if not math.isfinite(shrink_train_pct):
+        return _no_prediction("the training shrinkage is not finite")
+    return {
+        "predicted_shrink_holdout_pct": float(shrink_train_pct),
+        "predicted_shrink_holdout_band_pct": [float(shrink_train_pct)] * 2,
+        "prediction_method": METHOD_AT_START,
+        "prediction_reason": "",
+        "prediction_folds": [],
+    }
 
 
 def _no_prediction(reason: str) -> dict:

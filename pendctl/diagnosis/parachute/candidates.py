@@ -41,7 +41,7 @@ PARACHUTE_CANDIDATES = {
         Candidate("damping_alpha", "C_Nadot(alpha) = C_Nadot (1 + c2 alpha^2)",
                   shared=("CNadot_alpha2_per_rad2",)),
         Candidate("initial_conditions", "drag area still growing at the record start",
-                  shared=("inflation_ratio", "inflation_tau_s")),
+                  shared=("inflation_ratio", "inflation_tau_s"), at_record_start=True),
         Candidate("aero_lag", "first-order lag of a fraction of the static normal force",
                   shared=("normal_force_lag_s", "normal_force_lag_fraction"),
                   # The lag's gradient vanishes at zero lag time: try lags of the order
