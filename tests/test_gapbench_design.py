@@ -148,19 +148,19 @@ def test_a_bench_case_names_its_group():
 def test_high_rate_records_are_diagnosed_at_the_rate_the_model_needs():
     from pendctl.diagnosis.parachute import ParachuteFamily
 
-    design = CaseDesign(dt_s=0.02, train_duration_s=60.0, holdout_duration_s=40.0)
+    design = CaseDesign(dt_s=0.02, train_duration_s=45.0, holdout_duration_s=30.0)
     case = make_case("capsule_drag", 0.5, seed=2, design=design)
     train, holdout, notes = ParachuteFamily().prepare_records([case.train], [case.holdout])
     assert train[0].dt_s == pytest.approx(0.1, rel=1e-9)
     assert holdout[0].dt_s == pytest.approx(0.1, rel=1e-9)
-    assert train[0].n_samples == 601 and "decimated by 5" in notes[0]
+    assert train[0].n_samples == 451 and "decimated by 5" in notes[0]
     # the swing survives the anti-aliasing filter: against the clean truth angle
     truth = np.interp(train[0].time_s, case.train.time_s, case.train_run.truth["theta_true_rad"])
     noise_only = np.std(train[0].theta_rad - truth)
     assert noise_only < np.std(case.train.theta_rad - case.train_run.truth["theta_true_rad"])
     # 20 Hz is within MIN_FACTOR of the need: used as it is
-    slow = make_case("none", 0.0, seed=2, design=CaseDesign(dt_s=0.05, train_duration_s=60.0,
-                                                           holdout_duration_s=40.0))  # fmt: skip
+    slow = make_case("none", 0.0, seed=2, design=CaseDesign(dt_s=0.05, train_duration_s=45.0,
+                                                           holdout_duration_s=30.0))  # fmt: skip
     same = ParachuteFamily().prepare_records([slow.train], [slow.holdout])
     assert same[0][0] is slow.train and same[2] == []
 
