@@ -39,6 +39,7 @@ _EXPORTS = {
     "transfer_function": ".analysis",
     "describing_function_loop": ".analysis",
     "diagnose": ".diagnosis.api",
+    "diagnose_many": ".diagnosis.batch",
 }
 __all__ = [*_EXPORTS, "__version__"]
 

@@ -250,10 +250,10 @@ def _prior_from_args(args):
     """The aerodynamic prior of ``--prior PRESET|FILE.toml`` and ``--prior-sd-pct``."""
     if args.prior is None:
         if args.prior_sd_pct is not None:
-            raise UsageError("pendctl diagnose: --prior-sd-pct needs --prior")
+            raise UsageError(f"pendctl {args.command}: --prior-sd-pct needs --prior")
         return None
     if args.model != "parachute":
-        raise UsageError("pendctl diagnose: --prior is for the parachute model only")
+        raise UsageError(f"pendctl {args.command}: --prior is for the parachute model only")
     from .diagnosis.parachute import aerodynamic_prior
 
     source = Path(args.prior)
@@ -274,7 +274,7 @@ def _effects_from_args(args):
     for name in (part.strip() for effect in effects for part in effect.split("+")):
         if name not in choices:
             raise UsageError(
-                f"pendctl diagnose: --effects: unknown effect {name!r} for --model "
+                f"pendctl {args.command}: --effects: unknown effect {name!r} for --model "
                 f"{args.model}; choose from {', '.join(choices)}"
             )
     return effects
@@ -316,6 +316,93 @@ def _cmd_diagnose(args) -> int:
     _info(result.prediction_summary())
     _write_json(args.json, result.to_dict())
     return 0
+
+
+# --------------------------------------------------------------------------- diagnose-many
+def _cmd_diagnose_many(args) -> int:
+    from .diagnosis.batch import DiagnosisBatchInterrupted, diagnose_many
+
+    jobs = _read_jobs_file(args.jobs)
+    effects = _effects_from_args(args)
+    prior = _prior_from_args(args)
+    engine = args.engine or ("dask-distributed" if args.scheduler or args.scheduler_file
+                             else "sequential")  # fmt: skip
+    _info(f"diagnose-many: {len(jobs)} jobs of {args.jobs} ({args.model} model), engine {engine}")
+    try:
+        batch = diagnose_many(
+            jobs, engine=engine, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
+            workers=args.workers, results_dir=args.results_dir, progress=_progress(args),
+            resample_dt_s=args.resample, model=args.model, effects=effects, prior=prior,
+        )  # fmt: skip
+    except DiagnosisBatchInterrupted as exc:
+        again = "; the same command resumes" if args.results_dir else ""
+        _info(f"pendctl: error: diagnose-many incomplete: {exc}{again}")
+        return 1
+    if batch.resumed_jobs:
+        _info(f"diagnose-many: {batch.resumed_jobs} jobs resumed from {args.results_dir}")
+    print(_jobs_table(batch.rows()))
+    _write_json(args.json, batch.to_dict())
+    return 0
+
+
+#: The columns of a jobs file (docs/cli.md, "diagnose-many").
+_JOB_COLUMNS = ("name", "train", "holdout")
+
+
+def _read_jobs_file(path: Path) -> list:
+    """The jobs of a jobs CSV (``name,train,holdout``; several records of a side joined
+    by ``;``; paths relative to the file's folder), each record checked to exist. Bad
+    input: one line naming the file and line."""
+    import csv
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UsageError(f"{path}: jobs file not found") from None
+    except UnicodeDecodeError:
+        raise UsageError(f"{path}: not a UTF-8 text file") from None
+    rows = [(n, r) for n, r in enumerate(csv.reader(text.splitlines()), start=1)
+            if r and not r[0].lstrip().startswith("#") and any(c.strip() for c in r)]  # fmt: skip
+    if not rows or tuple(c.strip() for c in rows[0][1]) != _JOB_COLUMNS:
+        line = rows[0][0] if rows else 1
+        raise UsageError(f"{path}: line {line}: expected the header {','.join(_JOB_COLUMNS)}")
+    jobs, names = [], {}
+    for line, row in rows[1:]:
+        where = f"{path}: line {line}"
+        if len(row) != len(_JOB_COLUMNS):
+            raise UsageError(f"{where}: expected {len(_JOB_COLUMNS)} fields, got {len(row)}")
+        job = dict(zip(_JOB_COLUMNS, (c.strip() for c in row), strict=True))
+        if not job["name"]:
+            raise UsageError(f"{where}: empty name")
+        if job["name"] in names:
+            raise UsageError(f"{where}: name {job['name']!r} already on line {names[job['name']]}")
+        names[job["name"]] = line
+        for side in ("train", "holdout"):
+            files = [f.strip() for f in job[side].split(";") if f.strip()]
+            if not files:
+                raise UsageError(f"{where}: no {side} file")
+            files = [path.parent / f for f in files]
+            for f in files:
+                if not f.is_file():
+                    raise UsageError(f"{where}: {side} file {f} not found")
+            job[side] = files
+        jobs.append(job)
+    if not jobs:
+        raise UsageError(f"{path}: no job (a line name,train,holdout after the header)")
+    return jobs
+
+
+def _jobs_table(rows: list) -> str:
+    """The short table of ``diagnose-many`` on stdout: one line per job."""
+    lines = ["| job | verdict | confidence | training shrink % | holdout shrink % "
+             "| predicted shrink % |", "|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        pred = r["predicted_shrink_holdout_pct"]
+        lines.append(
+            f"| {r['name']} | {r['verdict']} | {r['confidence']} | {r['shrink_train_pct']:.1f} "
+            f"| {r['shrink_holdout_pct']:.1f} | {'-' if pred is None else f'{pred:.1f}'} |"
+        )
+    return "\n".join(lines)
 
 
 # --------------------------------------------------------------------------- montecarlo
@@ -675,6 +762,39 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     _add_quiet_option(p)
     p.set_defaults(func=_cmd_diagnose)
+
+    p = command(
+        "diagnose-many",
+        help="diagnose many flights, in this process or on dask.distributed, resumable",
+    )
+    p.add_argument(
+        "jobs",
+        type=Path,
+        metavar="JOBS.csv",
+        help="jobs file: a header name,train,holdout and one job per line (several records "
+        "of a side joined by ';', paths relative to the jobs file)",
+    )
+    p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
+    _add_resample_option(p)
+    effects = p.add_argument(
+        "--effects", metavar="NAME[,NAME...]", help="comma-separated candidate effects"
+    )
+    effects.help_factory = _effects_help
+    p.add_argument(
+        "--prior", metavar="PRESET|FILE.toml", help="aerodynamic database as prior (as diagnose)"
+    )
+    p.add_argument(
+        "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
+    )
+    _add_engine_options(p, ("sequential", "dask-local", "dask-distributed"), "sequential")
+    p.add_argument(
+        "--results-dir",
+        type=Path,
+        help="folder of one file per finished job; the same command on it resumes",
+    )
+    p.add_argument("--json", type=Path, help="write one entry per job here")
+    _add_quiet_option(p)
+    p.set_defaults(func=_cmd_diagnose_many)
 
     p = command("gapbench", help="blind benchmark of diagnose on sealed truth cases")
     p.add_argument("--cases", type=_count, default=60, help="number of sealed cases (default 60)")

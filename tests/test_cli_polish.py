@@ -7,8 +7,8 @@ import pytest
 
 from pendctl.cli import main
 
-COMMANDS = ("simulate", "diagnose", "gapbench", "analyze", "montecarlo", "identify", "predict",
-            "report")  # fmt: skip
+COMMANDS = ("simulate", "diagnose", "diagnose-many", "gapbench", "analyze", "montecarlo",
+            "identify", "predict", "report")  # fmt: skip
 
 
 @pytest.mark.parametrize("command", COMMANDS)

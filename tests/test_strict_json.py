@@ -23,6 +23,7 @@ HERE = Path(__file__).resolve().parent
 ELSEWHERE = {
     "analyze": "test_cli_analyze.py",
     "diagnose": "test_cli_diagnose.py",
+    "diagnose-many": "test_diagnosis_many.py",
     "gapbench": "test_cli_diagnose.py",
 }
 

@@ -11,6 +11,9 @@ single-threaded worker process per core (``"dask-local"``), or on any cluster
 - :func:`dask_client` opens (and closes) the client of an engine;
 - :func:`run_tasks` submits the tasks and hands each result to a sink in this process,
   as it arrives, so that results are written by the caller (no shared file system);
+- :func:`execute_tasks` runs a study's tasks on its engine: in this process one after
+  another, or on the client of :func:`dask_client` through :func:`run_tasks`, with a
+  lost cluster reported as :class:`ClusterLost`;
 - :func:`lost_errors` are the exceptions that mean the cluster went away;
 - :func:`numba_threads` runs a task's compiled kernels on a given number of threads (one
   inside a worker process, so workers do not oversubscribe the cores);
@@ -32,9 +35,11 @@ import uuid
 import numpy as np
 
 __all__ = [
+    "ClusterLost",
     "LostTasks",
     "blas_threads",
     "dask_client",
+    "execute_tasks",
     "lost_errors",
     "numba_threads",
     "resolve_engine",
@@ -44,6 +49,15 @@ __all__ = [
 
 class LostTasks(Exception):
     """The Dask side stopped delivering results (a task was cancelled)."""
+
+
+class ClusterLost(RuntimeError):
+    """The scheduler or its workers went away after ``computed`` of ``total`` tasks had
+    handed their results to the sink; the cause is the exception's ``__cause__``."""
+
+    def __init__(self, computed: int, total: int, cause: BaseException):
+        self.computed, self.total = computed, total
+        super().__init__(f"{type(cause).__name__}: {cause}")
 
 
 def resolve_engine(engine, scheduler, scheduler_file, client, workers, *, engines, default):
@@ -192,6 +206,58 @@ def run_tasks(client, func, tasks, sink, *, prefix):
     finally:
         with contextlib.suppress(Exception):
             client.cancel([f for f in futures if not f.done()])
+
+
+def execute_tasks(kind, tasks, sink, *, local, remote, prefix, status=None) -> int:
+    """Run a study's tasks on its engine; returns the engine's number of workers.
+
+    Parameters
+    ----------
+    kind : dict
+        ``engine`` (of :func:`resolve_engine`), ``scheduler``, ``scheduler_file``,
+        ``client`` and ``workers``.
+    tasks : list of (index, args)
+        The tasks to run.
+    sink : callable
+        ``sink(index, result)``, called in this process as each result arrives.
+    local, remote : callable
+        What a task runs: ``local(*args)`` with the ``"sequential"`` engine (in this
+        process, in the order of ``tasks``, on one BLAS thread as a Dask worker has),
+        ``remote(*args)`` on a Dask worker (a module-level function, which pins its
+        kernels and BLAS with :func:`numba_threads` and :func:`blas_threads`).
+    prefix : str
+        The Dask keys' prefix (:func:`run_tasks`).
+    status : callable, optional
+        ``status(index)`` before each task of the sequential engine.
+
+    Raises
+    ------
+    ClusterLost
+        The scheduler, the connection or the workers were lost (:func:`lost_errors`).
+    """
+    if kind["engine"] == "sequential":
+        for i, args in tasks:
+            if status is not None:
+                status(i)
+            with blas_threads(1):  # as in a task: BLAS's last bits depend on its threads
+                result = local(*args)
+            sink(i, result)
+        return 1
+    lost = lost_errors()
+    computed = [0]
+
+    def counted(i, result):
+        sink(i, result)
+        computed[0] += 1
+
+    try:
+        with dask_client(kind["engine"], kind["scheduler"], kind["workers"], kind["client"],
+                         kind["scheduler_file"]) as (client, n_workers):  # fmt: skip
+            if tasks:
+                run_tasks(client, remote, tasks, counted, prefix=prefix)
+    except lost as exc:
+        raise ClusterLost(computed[0], len(tasks), exc) from exc
+    return n_workers
 
 
 @contextlib.contextmanager

@@ -3,7 +3,9 @@ causes it, and how far it shrinks once that effect is added.
 
 - :mod:`.engine`: the model-generic diagnosis (:class:`GapDiagnosis`), results in
   :mod:`.results`, the entry point :func:`diagnose` in :mod:`.api`; the holdout shrinkage
-  predicted from the training records alone in :mod:`.prediction`;
+  predicted from the training records alone in :mod:`.prediction`; many flights at once,
+  in this process or on dask.distributed and resumable, with :func:`diagnose_many`
+  (:mod:`.batch`);
 - :mod:`.evidence`: gap measures, effective sizes, Delta BIC, localisation, spectral lines;
 - :mod:`.family`: the protocol every model family implements (:class:`ModelFamily`);
 - :mod:`.parachute` (the effects of ``docs/effects.md``) and :mod:`.pendulum`: the families
@@ -13,6 +15,7 @@ The sealed test flights and the blind benchmark live in :mod:`pendctl.gapbench`.
 """
 
 from .api import diagnose
+from .batch import DiagnosisBatch, diagnose_many
 from .engine import GapDiagnosis
 from .evidence import gap, localise
 from .family import Candidate, FitProblem, ModelFamily
@@ -22,8 +25,10 @@ from .results import CandidateResult, DiagnosisResult
 
 __all__ = [
     "diagnose",
+    "diagnose_many",
     "Candidate",
     "CandidateResult",
+    "DiagnosisBatch",
     "DiagnosisResult",
     "FitProblem",
     "GapDiagnosis",

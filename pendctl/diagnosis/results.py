@@ -105,6 +105,43 @@ class CandidateResult:
             **self.prediction_dict(),
         }
 
+    @classmethod
+    def from_dict(cls, data: dict) -> CandidateResult:
+        """The candidate of its :meth:`to_dict` entry (numbers stored as null are NaN
+        again; the arrays and the ranking score, not in the JSON, are missing).
+
+        ``from_dict(d).to_dict() == d`` for every entry ``to_dict`` writes.
+        """
+        prediction = {k: data[k] for k in cls.no_prediction("")}
+        band = prediction["predicted_shrink_holdout_band_pct"]
+        return cls(
+            effect=data["effect"],
+            parameters={k: _float(v) for k, v in data["parameters"].items()},
+            delta_bic=_float(data["delta_bic"]),
+            gap_train=_float(data["gap_train"]),
+            gap_holdout=_float(data["gap_holdout"]),
+            shrink_train_pct=_float(data["shrink_train_pct"]),
+            shrink_holdout_pct=_float(data["shrink_holdout_pct"]),
+            channel_gaps_holdout=[_float(x) for x in data["channel_gaps_holdout"]],
+            converged=bool(data["converged"]),
+            supported=bool(data["supported"]),
+            delta_bic_holdout=_float(data["delta_bic_holdout"]),
+            delta_chi2_prior=_float(data["delta_chi2_prior"]),
+            pair_evidence={
+                m: {k: _float(v) for k, v in ev.items()} for m, ev in data["pair_evidence"].items()
+            },
+            predicted_shrink_holdout_pct=prediction["predicted_shrink_holdout_pct"],
+            predicted_shrink_holdout_band_pct=None if band is None else list(band),
+            prediction_method=prediction["prediction_method"],
+            prediction_reason=prediction["prediction_reason"],
+            prediction_folds=prediction["prediction_folds"],
+        )
+
+
+def _float(x) -> float:
+    """A number of the JSON: NaN for null (a number that was not finite)."""
+    return math.nan if x is None else float(x)
+
 
 def _num(x):
     """A number for the JSON: None when missing or not finite."""
@@ -158,6 +195,25 @@ class DiagnosisResult:
             "discrimination": to_json(self.discrimination, nonfinite="null"),
             "notes": list(self.notes),
         }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> DiagnosisResult:
+        """The result of its docs/cli.md ``diagnose`` JSON (:meth:`to_dict`), e.g. as a
+        diagnosis of many flights stores it; ``from_dict(d).to_dict() == d``.
+
+        The JSON does not hold the arrays (residuals, the holdout overlay of
+        :meth:`plot`'s last panel) nor each candidate's ranking score.
+        """
+        return cls(
+            family=data["family"],
+            baseline=data["baseline"],
+            localisation=data["localisation"],
+            ranking=[CandidateResult.from_dict(c) for c in data["ranking"]],
+            verdict=data["verdict"],
+            envelope=data["envelope"],
+            discrimination=data["discrimination"],
+            notes=list(data["notes"]),
+        )
 
     def prediction_summary(self) -> str:
         """One line: the verdict's predicted holdout shrinkage (training records alone)

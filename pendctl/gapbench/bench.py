@@ -346,36 +346,20 @@ def _spread_over_groups(todo: list, cases: list) -> list:
 
 def _execute(kind, cases, todo, duration_s, options, sink, bar, results_dir) -> int:
     """Diagnose the cases ``todo`` on the engine of ``kind``; returns its worker count."""
-    from ..core.distributed import blas_threads, dask_client, lost_errors, run_tasks
+    from ..core.distributed import ClusterLost, execute_tasks
 
-    engine = kind["engine"]
-    if engine == "sequential":
-        for i in todo:
-            bar.status(f"truth {cases[i].effect or 'none'} ({_magnitude_text(cases[i].magnitude)})")
-            with blas_threads(1):  # as in a task: BLAS's last bits depend on its threads
-                answer = _run_case(cases[i], duration_s, options)
-            sink(i, answer)
-        return 1
-    lost = lost_errors()
-    computed = [0]
+    def status(i):
+        bar.status(f"truth {cases[i].effect or 'none'} ({_magnitude_text(cases[i].magnitude)})")
 
-    def counted(i, answer):
-        sink(i, answer)
-        computed[0] += 1
-
+    tasks = [(i, (cases[i], duration_s, options)) for i in todo]
     try:
-        with dask_client(engine, kind["scheduler"], kind["workers"], kind["client"],
-                         kind["scheduler_file"]) as (client, n_workers):  # fmt: skip
-            if todo:
-                tasks = [(i, (cases[i], duration_s, options)) for i in todo]
-                run_tasks(client, _case_task, tasks, counted, prefix="pendctl-gapbench")
-    except lost as exc:
+        return execute_tasks(kind, tasks, sink, local=_run_case, remote=_case_task,
+                             prefix="pendctl-gapbench", status=status)  # fmt: skip
+    except ClusterLost as exc:
         kept = f"; the finished cases are kept in {results_dir}" if results_dir else ""
         raise GapBenchInterrupted(
-            f"the Dask cluster was lost after {computed[0]} of {len(todo)} cases "
-            f"({type(exc).__name__}: {exc}){kept}"
-        ) from exc
-    return n_workers
+            f"the Dask cluster was lost after {exc.computed} of {len(todo)} cases ({exc}){kept}"
+        ) from exc.__cause__
 
 
 def _case_task(case, duration_s, options):

@@ -11,60 +11,21 @@ the same benchmark loads the finished cases and computes only the others
 (docs/diagnosis.md, "Blind benchmark").
 
 Numbers go through JSON unchanged (a float's shortest repr reads back to the same
-bits); a non-finite number in a verdict is stored as ``null``.
+bits); a non-finite number in a verdict is stored as ``null``. The folder itself (files,
+manifest check, atomic writes) is :class:`pendctl.core.resultstore.ResultStore`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-from pathlib import Path
-
-import numpy as np
-
-from ..core.atomicio import atomic_write_text, remove_stale_temps
-from ..core.jsonsafe import dump_json, to_json
+from ..core.jsonsafe import to_json
+from ..core.resultstore import MANIFEST, ResultStore, canonical, short_hash
 
 __all__ = ["CaseStore", "MANIFEST", "canonical"]
 
-MANIFEST = "manifest.json"
 FORMAT = "pendctl-gapbench-cases/1"
 
 
-def _plain(obj):
-    """``obj`` as plain data with one spelling: dataclasses by field, mappings sorted."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {"__type__": type(obj).__name__, **_plain(dataclasses.asdict(obj))}
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if obj is None or isinstance(obj, (bool, int, float, str)):
-        return obj
-    return repr(obj)
-
-
-def canonical(obj) -> str:
-    """A deterministic text of a case or of options (the input of the keys).
-
-    Examples
-    --------
-    >>> canonical({"effects": ("capsule_drag",), "prior": None})
-    '{"effects":["capsule_drag"],"prior":null}'
-    """
-    return json.dumps(_plain(obj), sort_keys=True, separators=(",", ":"))
-
-
-def _key(text: str) -> str:
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
-
-
-class CaseStore:
+class CaseStore(ResultStore):
     """The case files and the manifest of one benchmark in ``directory``.
 
     Parameters
@@ -80,22 +41,21 @@ class CaseStore:
     """
 
     def __init__(self, directory, cases, duration_s, options):
-        self.directory = Path(directory)
         self.options = canonical(options)
         self.cases = [canonical(case) for case in cases]
         head = canonical({"duration_s": float(duration_s), "options": self.options})
-        self.keys = [_key(head + text) for text in self.cases]
-        self.manifest = {
+        keys = [short_hash(head + text) for text in self.cases]
+        manifest = {
             "format": FORMAT,
             "n_cases": len(self.cases),
             "duration_s": float(duration_s),
             "options": self.options,
-            "cases": [{"key": k, "case": c} for k, c in zip(self.keys, self.cases, strict=True)],
+            "cases": [{"key": k, "case": c} for k, c in zip(keys, self.cases, strict=True)],
         }
-
-    def path(self, i: int) -> Path:
-        """The file of case ``i``."""
-        return self.directory / f"case-{i:04d}-{self.keys[i]}.json"
+        compared = (("duration_s", "flight length"), ("options", "diagnosis options"),
+                    ("cases", "case list"))  # fmt: skip
+        super().__init__(directory, keys, manifest, compared=compared, noun="case",
+                         study="benchmark", contents="gapbench cases")  # fmt: skip
 
     def open(self) -> dict:
         """Check the manifest (if the folder has one) and load the finished cases.
@@ -111,45 +71,11 @@ class CaseStore:
             The folder is a file, or holds another benchmark (another case list, flight
             length or diagnosis options), or case files without a manifest.
         """
-        where = self.directory
-        if where.exists() and not where.is_dir():
-            raise ValueError(f"results_dir: {where} is not a folder")
-        manifest = where / MANIFEST
-        if manifest.exists():
-            self._check(manifest)
-        elif where.exists() and any(where.glob("case-*.json")):
-            raise ValueError(
-                f"results_dir: {where} holds case files but no {MANIFEST}; use another folder"
-            )
-        # Temporaries of a writer killed mid-write: never a visible case file, removed here.
-        for target in [manifest] + [self.path(i) for i in range(len(self.keys))]:
-            remove_stale_temps(target)
-        return {i: self._load(i) for i in range(len(self.keys)) if self.path(i).exists()}
-
-    def _check(self, manifest: Path) -> None:
-        try:
-            old = json.loads(manifest.read_text())
-        except ValueError:
-            raise ValueError(f"{manifest}: unreadable manifest; use another folder") from None
-        if old.get("format") != FORMAT:
-            raise ValueError(f"results_dir: {self.directory} holds no gapbench cases ({manifest})")
-        for key, what in (("duration_s", "flight length"), ("options", "diagnosis options"),
-                          ("cases", "case list")):  # fmt: skip
-            if old.get(key) != self.manifest[key]:
-                raise ValueError(
-                    f"results_dir: {self.directory} holds a benchmark with another {what}; "
-                    "use another folder or remove it"
-                )
-
-    def _load(self, i: int):
-        path = self.path(i)
-        try:
-            data = json.loads(path.read_text())
-            if data["index"] != i or data["key"] != self.keys[i]:
-                raise KeyError("index")
-            return data["row"], data["verdict"]
-        except (ValueError, KeyError, TypeError):
-            raise ValueError(f"{path}: not a case file of this benchmark; remove it") from None
+        found = super().open()
+        for i, fields in found.items():
+            if not {"row", "verdict"} <= set(fields):
+                raise ValueError(f"{self.path(i)}: not a case file of this benchmark; remove it")
+        return {i: (f["row"], f["verdict"]) for i, f in found.items()}
 
     def write(self, i: int, row: dict, verdict: dict):
         """Write case ``i`` atomically; returns its row and verdict as they read back.
@@ -157,15 +83,6 @@ class CaseStore:
         The folder and its manifest are made before the first case file (so a run that
         fails before any case is diagnosed leaves nothing behind).
         """
-        manifest = self.directory / MANIFEST
-        if not manifest.exists():
-            self.directory.mkdir(parents=True, exist_ok=True)
-            dump_json(self.manifest, manifest)
-        payload = {
-            "index": i,
-            "key": self.keys[i],
-            "row": to_json(row),
-            "verdict": to_json(verdict, nonfinite="null"),
-        }
-        atomic_write_text(self.path(i), json.dumps(payload, indent=1, allow_nan=False) + "\n")
-        return payload["row"], payload["verdict"]
+        fields = {"row": to_json(row), "verdict": to_json(verdict, nonfinite="null")}
+        back = super().write(i, fields)
+        return back["row"], back["verdict"]
