@@ -325,8 +325,8 @@ def _cmd_diagnose_many(args) -> int:
     jobs = _read_jobs_file(args.jobs)
     effects = _effects_from_args(args)
     prior = _prior_from_args(args)
-    engine = args.engine or ("dask-distributed" if args.scheduler or args.scheduler_file
-                             else "sequential")  # fmt: skip
+    remote = args.scheduler or args.scheduler_file
+    engine = args.engine or ("dask-distributed" if remote else _local_engine(len(jobs)))
     _info(f"diagnose-many: {len(jobs)} jobs of {args.jobs} ({args.model} model), engine {engine}")
     try:
         batch = diagnose_many(
@@ -526,7 +526,7 @@ def _cmd_gapbench(args) -> int:
     from .gapbench.bench import GapBenchInterrupted, run_gapbench
 
     remote = args.scheduler or args.scheduler_file
-    engine = args.engine or ("dask-distributed" if remote else _local_gapbench_engine(args.cases))
+    engine = args.engine or ("dask-distributed" if remote else _local_engine(args.cases))
     _info(
         f"gapbench: {args.cases} sealed cases, seed {args.seed}, {args.duration:g}-s flights, "
         f"engine {engine}"
@@ -555,10 +555,11 @@ def _cmd_gapbench(args) -> int:
     return 0
 
 
-def _local_gapbench_engine(n_cases: int) -> str:
-    """The fastest engine on this machine: the cases spread over one process per core
-    once there are a few of them (docs/diagnosis.md, "Blind benchmark on a cluster")."""
-    return "dask-local" if (os.cpu_count() or 1) > 1 and n_cases >= 4 else "sequential"
+def _local_engine(n_tasks: int) -> str:
+    """The fastest engine on this machine for ``n_tasks`` diagnoses (gapbench's cases,
+    diagnose-many's jobs): spread over one process per core once there are a few of them
+    (docs/diagnosis.md, "Blind benchmark on a cluster")."""
+    return "dask-local" if (os.cpu_count() or 1) > 1 and n_tasks >= 4 else "sequential"
 
 
 def _add_engine_options(p, engines, default: str) -> None:
@@ -786,7 +787,10 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
     )
-    _add_engine_options(p, ("sequential", "dask-local", "dask-distributed"), "sequential")
+    _add_engine_options(
+        p, ("sequential", "dask-local", "dask-distributed"),
+        "dask-local with 4 jobs or more on several cores, else sequential",
+    )  # fmt: skip
     p.add_argument(
         "--results-dir",
         type=Path,

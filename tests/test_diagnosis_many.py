@@ -272,3 +272,31 @@ def test_copying_a_folder_keeps_it_resumable(stubbed, tmp_path):
     shutil.copytree(out, copy)
     again = diagnose_many(JOBS[:2], results_dir=copy, progress=False)
     assert (again.resumed_jobs, len(stubbed)) == (2, 2)
+
+
+def test_cli_engine_default_and_options(tmp_path, monkeypatch, capsys):
+    # From four jobs on several cores the command spreads them over local processes
+    # (as gapbench does); the engine options are diagnose_many's, checked before any job.
+    lines = ["name,train,holdout", *(f"j{k},t1.csv,h1.csv" for k in range(4))]
+    jobs, out, js = _jobs_file(tmp_path, lines)
+    asked = []
+
+    def record(jobs, **kwargs):
+        asked.append((len(jobs), kwargs["engine"], kwargs["workers"]))
+        return batch.DiagnosisBatch(names=[], results=[])
+
+    monkeypatch.setattr(batch, "diagnose_many", record)
+    monkeypatch.setattr("os.cpu_count", lambda: 2)
+    assert cli_main(["diagnose-many", str(jobs), "--quiet"]) == 0
+    assert cli_main(["diagnose-many", str(jobs), "--engine", "sequential", "--quiet"]) == 0
+    monkeypatch.setattr("os.cpu_count", lambda: 1)
+    assert cli_main(["diagnose-many", str(jobs), "--workers", "3", "--quiet"]) == 0
+    assert asked == [(4, "dask-local", None), (4, "sequential", None), (4, "sequential", 3)]
+    monkeypatch.undo()
+    capsys.readouterr()
+    for bad in (["--engine", "dask-distributed"], ["--workers", "2", "--engine", "sequential"],
+                ["--scheduler", "tcp://127.0.0.1:1", "--scheduler-file", "s.json"]):  # fmt: skip
+        argv = ["diagnose-many", str(jobs), *bad, "--results-dir", str(out), "--json", str(js)]
+        assert cli_main(argv) == 2
+        assert capsys.readouterr().err.splitlines()[-1].startswith("pendctl: error: ")
+    assert not out.exists() and not js.exists()
