@@ -168,14 +168,14 @@ def test_a_folder_of_another_batch_is_refused_in_one_line(stubbed, tmp_path):
     diagnose_many(jobs, results_dir=out, progress=False, effects=["capsule_drag"])
     before = sorted(p.name for p in out.iterdir())
     others = [
-        (jobs, {"effects": ["sensor_bias"]}, "diagnosis options"),
-        (jobs, {"effects": ["capsule_drag"], "resample_dt_s": 0.2}, "diagnosis options"),
-        (jobs[:1], {"effects": ["capsule_drag"]}, "job list"),
-        ([jobs[0], JOBS[1]], {"effects": ["capsule_drag"]}, "job list"),  # other records
+        (jobs, {"effects": ["sensor_bias"]}, "other diagnosis options"),
+        (jobs, {"effects": ["capsule_drag"], "resample_dt_s": 0.2}, "other diagnosis options"),
+        (jobs[:1], {"effects": ["capsule_drag"]}, "another job list"),
+        ([jobs[0], JOBS[1]], {"effects": ["capsule_drag"]}, "another job list"),  # other records
     ]
     for these, options, what in others:
         with pytest.raises(ValueError, match=f"results_dir: {out} holds a diagnosis batch "
-                                             f"with another {what}") as err:  # fmt: skip
+                                             f"with {what}") as err:  # fmt: skip
             diagnose_many(these, results_dir=out, progress=False, **options)
         assert "\n" not in str(err.value)
     data.write_text("second\n")  # the same path, another content: another job

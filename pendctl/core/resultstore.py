@@ -81,8 +81,9 @@ class ResultStore:
         The study's definition; ``format`` names the kind of study, and each entry of
         ``compared`` must match the manifest of an existing folder.
     compared : sequence of (str, str)
-        ``(manifest key, what it is)`` pairs checked on an existing folder, in order;
-        the first mismatch is named in the error (``another <what>``).
+        ``(manifest key, what differs)`` pairs checked on an existing folder, in order;
+        the first mismatch is named in the error (``holds a <study> with <what>``, e.g.
+        ``another case list``).
     noun : str
         The file-name stem of a task (``case``, ``job``).
     study : str
@@ -143,8 +144,8 @@ class ResultStore:
         for key, what in self.compared:
             if old.get(key) != self.manifest[key]:
                 raise ValueError(
-                    f"results_dir: {self.directory} holds a {self.study} with another "
-                    f"{what}; use another folder or remove it"
+                    f"results_dir: {self.directory} holds a {self.study} with {what}; "
+                    "use another folder or remove it"
                 )
 
     def _load(self, i: int) -> dict:

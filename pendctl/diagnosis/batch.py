@@ -131,7 +131,8 @@ def diagnose_many(jobs, *, engine=None, scheduler=None, scheduler_file=None, cli
     ----------
     jobs : sequence
         Each job a ``(train, holdout)`` pair or a mapping ``{"name", "train",
-        "holdout"}`` (``name`` optional); each side a record or a list of them, a record
+        "holdout"}`` (``name`` optional, default ``job-<k>`` for the k-th job, from 0);
+        each side a record or a list of them, a record
         being a :class:`~pendctl.flightdata.FlightData` or the path of a flight CSV. A
         path is read on the worker that runs the job (:func:`~pendctl.flightdata.read_flight`,
         with its sidecar), so it must be visible to the workers under the same name
@@ -278,9 +279,9 @@ def _store(results_dir, specs, options) -> ResultStore:
         "options": opts,
         "jobs": [{"key": key, "job": job} for key, job in zip(keys, jobs, strict=True)],
     }
-    return ResultStore(results_dir, keys, manifest,
-                       compared=(("options", "diagnosis options"), ("jobs", "job list")),
-                       noun="job", study="diagnosis batch", contents="diagnosis jobs")  # fmt: skip
+    compared = (("options", "other diagnosis options"), ("jobs", "another job list"))
+    return ResultStore(results_dir, keys, manifest, compared=compared, noun="job",
+                       study="diagnosis batch", contents="diagnosis jobs")  # fmt: skip
 
 
 def _describe(record) -> dict:

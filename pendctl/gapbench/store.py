@@ -52,8 +52,8 @@ class CaseStore(ResultStore):
             "options": self.options,
             "cases": [{"key": k, "case": c} for k, c in zip(keys, self.cases, strict=True)],
         }
-        compared = (("duration_s", "flight length"), ("options", "diagnosis options"),
-                    ("cases", "case list"))  # fmt: skip
+        compared = (("duration_s", "another flight length"), ("options", "other diagnosis options"),
+                    ("cases", "another case list"))  # fmt: skip
         super().__init__(directory, keys, manifest, compared=compared, noun="case",
                          study="benchmark", contents="gapbench cases")  # fmt: skip
 
