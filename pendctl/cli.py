@@ -556,6 +556,25 @@ def _cmd_gapbench(args) -> int:
     return 0
 
 
+def _add_diagnosis_options(p) -> None:
+    """The options of a diagnosis: model family, resampling, candidates and prior."""
+    p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
+    _add_resample_option(p)
+    effects = p.add_argument(
+        "--effects", metavar="NAME[,NAME...]", help="comma-separated candidate effects"
+    )
+    effects.help_factory = _effects_help
+    p.add_argument(
+        "--prior",
+        metavar="PRESET|FILE.toml",
+        help="aerodynamic database as prior knowledge of the five aerodynamic parameters "
+        "(a preset name or a parameter TOML; default: none, the flights alone)",
+    )
+    p.add_argument(
+        "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
+    )
+
+
 def _local_engine(n_tasks: int) -> str:
     """The fastest engine on this machine for ``n_tasks`` diagnoses (gapbench's cases,
     diagnose-many's jobs): spread over one process per core once there are a few of them
@@ -746,21 +765,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p = command("diagnose", help="where the model-vs-data gap lies and which effect closes it")
     p.add_argument("train", nargs="+", type=Path, help="training record(s) (flight-data CSV)")
     p.add_argument("--holdout", nargs="+", type=Path, required=True, help="holdout record(s)")
-    p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
-    _add_resample_option(p)
-    effects = p.add_argument(
-        "--effects", metavar="NAME[,NAME...]", help="comma-separated candidate effects"
-    )
-    effects.help_factory = _effects_help
-    p.add_argument(
-        "--prior",
-        metavar="PRESET|FILE.toml",
-        help="aerodynamic database as prior knowledge of the five aerodynamic parameters "
-        "(a preset name or a parameter TOML; default: none, the flights alone)",
-    )
-    p.add_argument(
-        "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
-    )
+    _add_diagnosis_options(p)
     p.add_argument("--json", type=Path, help="write the machine-readable result here")
     _add_quiet_option(p)
     p.set_defaults(func=_cmd_diagnose)
@@ -776,18 +781,7 @@ def _build_parser() -> argparse.ArgumentParser:
         help="jobs file: a header name,train,holdout and one job per line (several records "
         "of a side joined by ';', paths relative to the jobs file)",
     )
-    p.add_argument("--model", choices=("parachute", "pendulum"), default="parachute")
-    _add_resample_option(p)
-    effects = p.add_argument(
-        "--effects", metavar="NAME[,NAME...]", help="comma-separated candidate effects"
-    )
-    effects.help_factory = _effects_help
-    p.add_argument(
-        "--prior", metavar="PRESET|FILE.toml", help="aerodynamic database as prior (as diagnose)"
-    )
-    p.add_argument(
-        "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
-    )
+    _add_diagnosis_options(p)
     _add_engine_options(
         p, ("sequential", "dask-local", "dask-distributed"),
         "dask-local with 4 jobs or more on several cores, else sequential",
