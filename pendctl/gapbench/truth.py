@@ -321,7 +321,7 @@ def simulate_truth(
                 "effects: sensor_delay with lagging velocity channels (delay_s < 0) cannot be "
                 "combined with transverse_swing"
             )
-        clean.update(_lagging_velocities(model, wind, grid, pre, Y))
+        clean.update(_lagging_velocities(model, wind, grid, pre))
     measured = _with_noise(clean, noise, noise_stream, n_out, dt_s)
     truth = {
         "theta_true_rad": theta_seen[grid["out_index"]],
@@ -495,7 +495,7 @@ def _sensor_theta(model, settings, grid, pre, Y, time_s):
     return theta_seen, theta_meas
 
 
-def _lagging_velocities(model, wind, grid, pre, Y) -> dict:
+def _lagging_velocities(model, wind, grid, pre) -> dict:
     """The air-relative velocity channels through the slower sensor chain (delay_s < 0):
     the sensed airspeed components, then the chain's delay and filter."""
     t_all = pre["t_all"]
