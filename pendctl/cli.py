@@ -538,13 +538,18 @@ def _cmd_gapbench(args) -> int:
             progress=_progress(args), prior=None if args.no_prior else "population",
             randomised=args.randomised, engine=engine, scheduler=args.scheduler,
             scheduler_file=args.scheduler_file, workers=args.workers,
-            results_dir=args.results_dir,
+            results_dir=args.results_dir, finished_only=args.finished_only,
         )  # fmt: skip
     except GapBenchInterrupted as exc:
         again = "; the same command resumes" if args.results_dir else ""
         _info(f"pendctl: error: gapbench incomplete: {exc}{again}")
         return 1
-    if result.resumed_cases:
+    if args.finished_only:
+        _info(
+            f"gapbench: {result.resumed_cases} cases finished in {args.results_dir}, "
+            f"{result.missing_cases} still to diagnose"
+        )
+    elif result.resumed_cases:
         _info(f"gapbench: {result.resumed_cases} cases resumed from {args.results_dir}")
     text = result.markdown()
     print(text)
@@ -552,6 +557,8 @@ def _cmd_gapbench(args) -> int:
         atomic_write_text(args.out, text + "\n")
     payload = {"scores": result.scores(), "cases": result.rows, "engine": result.engine}
     payload.update(resumed_cases=result.resumed_cases, computed_cases=result.computed_cases)
+    if args.finished_only:
+        payload.update(case_indices=result.case_indices, missing_cases=result.missing_cases)
     _write_json(args.json, payload)
     return 0
 
@@ -818,6 +825,11 @@ def _build_parser() -> argparse.ArgumentParser:
         "--results-dir",
         type=Path,
         help="folder of one file per finished case; the same command on it resumes",
+    )
+    p.add_argument(
+        "--finished-only",
+        action="store_true",
+        help="diagnose nothing: the table of the cases finished in --results-dir so far",
     )
     p.add_argument("--out", type=Path, help="write the Markdown table here")
     p.add_argument("--json", type=Path, help="write the machine-readable result here")

@@ -274,3 +274,27 @@ def test_blas_runs_on_one_thread_in_every_case_and_is_restored(monkeypatch):
     assert [get() for get, _ in controls] == before
     with blas_threads(None):  # None: as they are
         assert [get() for get, _ in controls] == before
+
+
+def test_the_finished_cases_of_a_folder_are_reported_without_diagnosing(
+    stubbed, tmp_path, monkeypatch, capsys
+):
+    out = tmp_path / "cases"
+    run_gapbench(cases=STUB_CASES[:2], results_dir=out, prior=None)
+    (next(out.glob("case-0000-*.json"))).unlink()  # as if case 0 had not finished yet
+    report = run_gapbench(cases=STUB_CASES[:2], results_dir=out, prior=None, finished_only=True)
+    assert len(stubbed) == 2  # nothing diagnosed
+    assert report.case_indices == [1] and report.missing_cases == 1
+    assert report.rows[0]["shrink_holdout_pct"] == 1 / 3 + 1
+    text = report.markdown()
+    assert text.startswith("cases: 1 finished, 1 still to diagnose")
+    assert "\n| 1 | none |" in text  # the case's own index
+    with pytest.raises(ValueError, match="finished_only: needs the results_dir"):
+        run_gapbench(cases=STUB_CASES[:2], prior=None, finished_only=True)
+    monkeypatch.setattr(bench, "sealed_cases", lambda n, seed, **_: STUB_CASES[:n])
+    js = tmp_path / "b.json"
+    argv = ["gapbench", "--cases", "2", "--no-prior", "--quiet", "--results-dir", str(out)]
+    assert cli_main([*argv, "--finished-only", "--json", str(js)]) == 0
+    data = json.loads(js.read_text())
+    assert (data["case_indices"], data["missing_cases"], len(stubbed)) == ([1], 1, 2)
+    assert "1 cases finished" in capsys.readouterr().err

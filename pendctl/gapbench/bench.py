@@ -167,6 +167,10 @@ class GapBenchResult:
     #: Cases loaded from a results folder, and cases diagnosed by this call.
     resumed_cases: int = 0
     computed_cases: int = 0
+    #: With ``finished_only``: the indices of the cases in ``rows`` (None: every case, in
+    #: order), and how many cases of the list are not finished yet.
+    case_indices: list | None = None
+    missing_cases: int = 0
 
     def to_pandas(self):
         """One row per case: truth, magnitude, verdict, shrinkages, time."""
@@ -208,7 +212,8 @@ class GapBenchResult:
         n = s["n_per_group"]
         top1_target = ">= 95 % with the database" if self.prior_label != _NO_PRIOR else ">= 90 %"
         lines = [
-            f"cases: {s['n_cases']}",
+            f"cases: {s['n_cases']}"
+            + (f" finished, {self.missing_cases} still to diagnose" if self.missing_cases else ""),
             f"prior: {self.prior_label}",
             f"top-1 accuracy (single in-library effect, {n['single']} cases): "
             f"{_pct(s['top1_in_library'])} (target {top1_target})",
@@ -241,8 +246,9 @@ class GapBenchResult:
         )
         lines.append("|---|---|---|---|---|---|---|---|")
         for i, r in enumerate(self.rows):
+            index = i if self.case_indices is None else self.case_indices[i]
             lines.append(
-                f"| {i} | {r['truth']} | {_magnitude_text(r['magnitude'])} | {r['verdict']} | "
+                f"| {index} | {r['truth']} | {_magnitude_text(r['magnitude'])} | {r['verdict']} | "
                 f"{r['shrink_train_pct']:.1f} | {_shrink(r.get('shrink_predicted_pct'))} | "
                 f"{r['shrink_holdout_pct']:.1f} | "
                 f"{r['seconds']:.0f} |"
@@ -262,7 +268,7 @@ class GapBenchInterrupted(RuntimeError):
 def run_gapbench(
     n_cases=60, seed=2026, duration_s=300.0, progress="auto", cases=None, prior="population",
     randomised=False, *, engine=None, scheduler=None, scheduler_file=None, client=None,
-    workers=None, results_dir=None, **options,
+    workers=None, results_dir=None, finished_only=False, **options,
 ):  # fmt: skip
     """Run the blind benchmark; returns a :class:`GapBenchResult` (see the module notes).
 
@@ -283,6 +289,8 @@ def run_gapbench(
     engine gives the same rows (all but the wall-clock ``seconds``). With
     ``results_dir``, each finished case is written there atomically and a later call on
     the same folder computes only the missing cases (:mod:`pendctl.gapbench.store`).
+    ``finished_only`` diagnoses nothing: the result scores the cases finished in
+    ``results_dir`` so far (``case_indices``, ``missing_cases``), the state of a long run.
     """
     from ..core.distributed import resolve_engine
 
@@ -306,7 +314,16 @@ def run_gapbench(
             f"{k} {m:.4g} +/- {100 * sd / abs(m):.1f} %" for k, (m, sd) in shown.items()
         )
     store = None if results_dir is None else CaseStore(results_dir, cases, duration_s, options)
+    if finished_only and store is None:
+        raise ValueError("finished_only: needs the results_dir of a run to report on")
     done = {} if store is None else store.open()
+    if finished_only:
+        result.case_indices = sorted(done)
+        result.rows = [done[i][0] for i in result.case_indices]
+        result.verdicts = [done[i][1] for i in result.case_indices]
+        result.engine = {"kind": "none", "workers": 0}
+        result.resumed_cases, result.missing_cases = len(done), len(cases) - len(done)
+        return result
     todo = _spread_over_groups([i for i in range(len(cases)) if i not in done], cases)
     with Progress(len(cases), desc="gapbench", unit="case", progress=progress) as bar:
         for i in sorted(done):  # resumed cases count as done
