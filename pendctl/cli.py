@@ -530,7 +530,7 @@ def _cmd_gapbench(args) -> int:
     _info(
         f"gapbench: {args.cases} sealed cases, seed {args.seed}, "
         + ("randomised designs" if args.randomised else f"{args.duration:g}-s flights")
-        + f", engine {engine}"
+        + ("" if args.finished_only else f", engine {engine}")
     )
     try:
         result = run_gapbench(
