@@ -335,9 +335,7 @@ def _cmd_diagnose_many(args) -> int:
             resample_dt_s=args.resample, model=args.model, effects=effects, prior=prior,
         )  # fmt: skip
     except DiagnosisBatchInterrupted as exc:
-        again = "; the same command resumes" if args.results_dir else ""
-        _info(f"pendctl: error: diagnose-many incomplete: {exc}{again}")
-        return 1
+        return _interrupted("diagnose-many", exc, args.results_dir)
     if batch.resumed_jobs:
         _info(f"diagnose-many: {batch.resumed_jobs} jobs resumed from {args.results_dir}")
     print(_jobs_table(batch.rows()))
@@ -541,9 +539,7 @@ def _cmd_gapbench(args) -> int:
             results_dir=args.results_dir, finished_only=args.finished_only,
         )  # fmt: skip
     except GapBenchInterrupted as exc:
-        again = "; the same command resumes" if args.results_dir else ""
-        _info(f"pendctl: error: gapbench incomplete: {exc}{again}")
-        return 1
+        return _interrupted("gapbench", exc, args.results_dir)
     if args.finished_only:
         _info(
             f"gapbench: {result.resumed_cases} cases finished in {args.results_dir}, "
@@ -561,6 +557,14 @@ def _cmd_gapbench(args) -> int:
         payload.update(case_indices=result.case_indices, missing_cases=result.missing_cases)
     _write_json(args.json, payload)
     return 0
+
+
+def _interrupted(command: str, exc, results_dir) -> int:
+    """A study cut short by a lost cluster: one line, exit status 1 (the finished tasks
+    stay in ``results_dir``, from which the same command resumes)."""
+    again = "; the same command resumes" if results_dir else ""
+    _info(f"pendctl: error: {command} incomplete: {exc}{again}")
+    return 1
 
 
 def _add_diagnosis_options(p) -> None:
