@@ -207,6 +207,20 @@ def test_flight_model_equals_simulate_and_reference(short_flight):
 
 
 @pytest.mark.slow
+def test_best_start_never_picks_a_diverging_start(short_flight, monkeypatch):
+    # V_lat,air is unsigned, so best_start compares u_air0 against -u_air0. A start whose
+    # trajectory diverges (NaN outputs) must lose, even against a poor finite one.
+    model = FlightModel(short_flight, TRUTH, free=("CN_alpha", "u_air0_fps"), initial_state=IC)
+    p0 = np.array([TRUTH.CN_alpha, IC[2]])
+    finite = model.simulate_batch(p0[None, :])[0]
+
+    def batch(P):
+        return np.stack([np.full_like(finite, np.nan), finite + 1.0])
+
+    monkeypatch.setattr(model, "simulate_batch", batch)
+    np.testing.assert_array_equal(model.best_start(p0), [TRUTH.CN_alpha, -IC[2]])
+
+
 def test_sensitivities_match_reference_formulation(short_flight):
     # The estimator's sensitivities (fixed-step DP5, 1e-4 central differences, signed
     # lateral channel) against 1e-3 central differences of the independent formulation;

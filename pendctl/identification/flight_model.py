@@ -273,7 +273,9 @@ class FlightModel:
         flipped = p0.copy()
         flipped[i] = -flipped[i]
         Y = self.simulate_batch(np.vstack([p0, flipped]))
-        sse = [np.nansum(((y - self.z) / self.z.std(axis=0)) ** 2) for y in Y]
+        # A start whose trajectory diverges (non-finite outputs) is never the better one.
+        sse = [np.sum(((y - self.z) / self.z.std(axis=0)) ** 2) for y in Y]
+        sse = [s if np.isfinite(s) else np.inf for s in sse]
         return p0 if sse[0] <= sse[1] else flipped
 
 
