@@ -177,3 +177,21 @@ def fast_report_pages(fast_report):
     no test writes to it."""
     out, _ = fast_report
     return out.with_name("fast-report-pages")
+
+
+@pytest.fixture
+def interrupt_after():
+    """``interrupt_after(n)``: a progress callback that raises KeyboardInterrupt on its
+    n-th line, as a user's Ctrl-C part way through a long run."""
+
+    def make(n: int):
+        seen = []
+
+        def callback(line):
+            seen.append(line)
+            if len(seen) == n:
+                raise KeyboardInterrupt
+
+        return callback
+
+    return make

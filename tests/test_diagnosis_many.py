@@ -135,15 +135,11 @@ def _record(value: float) -> FlightData:
 JOBS = [(_record(v), _record(v + 0.5)) for v in (1.0, 2.0, 3.0, 4.0)]
 
 
-def test_an_interrupted_batch_resumes_computing_only_the_missing_jobs(stubbed, tmp_path):
+def test_an_interrupted_batch_resumes_computing_only_the_missing_jobs(
+    stubbed, tmp_path, interrupt_after
+):
     out = tmp_path / "jobs"
-    seen = []
-
-    def stop_after_two(line):
-        seen.append(line)
-        if len(seen) == 2:
-            raise KeyboardInterrupt
-
+    stop_after_two = interrupt_after(2)
     with pytest.raises(KeyboardInterrupt):
         diagnose_many(JOBS, results_dir=out, progress=stop_after_two, effects=["capsule_drag"])
     assert stubbed == [1.0, 2.0] and len(list(out.glob("job-*.json"))) == 2

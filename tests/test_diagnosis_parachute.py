@@ -212,6 +212,13 @@ def test_a_prior_names_an_absorbed_added_mass():
     effects = ["apparent_mass", "cn_shape", "capsule_drag"]
     alone = diagnose(case.train, case.holdout, effects=effects)
     assert alone.verdict["effect"] == "none"
+    # A none verdict says what it takes for sensor noise: the channel the baseline explains
+    # least, its residual rms against the channel's std (the baseline's own channel gaps).
+    gaps = alone.baseline["channel_gaps_train"]
+    worst = int(np.argmax(gaps))
+    note = next(n for n in alone.notes if n.startswith("the largest baseline residual"))
+    names = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
+    assert f"in {names[worst]}: its rms is {100 * gaps[worst]:.0f} % of" in note
     res = diagnose(case.train, case.holdout, effects=effects, prior=population_prior())
     assert res.verdict["effect"] == "apparent_mass"
     assert res.baseline["prior_z"]["CN_alpha"] < -4.0  # the absorbed shift, in prior sd

@@ -143,15 +143,11 @@ def test_dask_local_gives_the_sequential_rows(sequential, cluster, monkeypatch):
 
 
 # --------------------------------------------------------------------------- the folder
-def test_an_interrupted_run_keeps_complete_case_files_and_resumes(stubbed, tmp_path):
+def test_an_interrupted_run_keeps_complete_case_files_and_resumes(
+    stubbed, tmp_path, interrupt_after
+):
     out = tmp_path / "cases"
-    seen = []
-
-    def stop_after_two(line):
-        seen.append(line)
-        if len(seen) == 2:
-            raise KeyboardInterrupt
-
+    stop_after_two = interrupt_after(2)
     with pytest.raises(KeyboardInterrupt):
         run_gapbench(cases=STUB_CASES, results_dir=out, progress=stop_after_two, prior=None)
     files = sorted(out.glob("case-*.json"))

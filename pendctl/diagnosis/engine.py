@@ -41,9 +41,10 @@ holdout shrinkage exceeds ``min_shrink_pct`` and its holdout Delta BIC is negati
 vertical wind re-fitted on the holdout flight shrinks any gap a little; it has to earn its
 knots there as well). Supported candidates are ranked by their holdout gap, inflated by
 sqrt(n / (n - k)) for the k extras re-fitted on the holdout (n the effective number of
-independent residuals per channel); the best is the verdict, and supported candidates
-whose inflated holdout gap is within ``tie_tolerance`` (relative) of the best's form the
-indistinguishable set reported beside it. With no
+independent residuals per channel); the best is the verdict. Supported candidates whose
+inflated holdout gap is within ``tie_tolerance`` (relative) of the lowest are ties the
+holdout cannot order: of these the verdict is the one with the lowest training Delta BIC,
+and the others form the indistinguishable set reported beside it. With no
 supported candidate the verdict is ``none`` when the baseline residual shows no
 significant structure in the localisation, otherwise ``unexplained`` (with a description
 of the residual and a sparse-regression term suggestion from the family, when it has one).
@@ -175,7 +176,8 @@ class GapDiagnosis:
     min_shrink_pct : float
         Holdout gap shrinkage a supported candidate must reach, %.
     tie_tolerance : float
-        Candidates whose holdout gap after lies within this fraction of the best one's
+        Supported candidates whose holdout score lies within this fraction of the lowest
+        are ties: the verdict is the one with the lowest training Delta BIC, the others
         are reported as indistinguishable from it.
     alpha : float
         Significance level of the localisation.
@@ -463,7 +465,7 @@ class GapDiagnosis:
             ranking.append(self._evaluate(effect, train, holdout, base, context))
             bar.advance()
         self._mark(ranking)
-        _sort(ranking)
+        _sort(ranking, self.tie_tolerance)
         pairs = pairs_to_try(self, ranking, train, base, bar) if self.family.combinations else []
         bar.extend(len(pairs))
         for i, effect in enumerate(pairs):
@@ -472,7 +474,7 @@ class GapDiagnosis:
             bar.advance()
         if pairs:
             self._mark(ranking)
-            _sort(ranking)
+            _sort(ranking, self.tie_tolerance)
         return ranking
 
     def _candidate_fit(self, effect, members, train, base, context):
@@ -716,6 +718,7 @@ class GapDiagnosis:
         else:
             effect = "none"
             notes.append("baseline residual within the noise null; no candidate supported")
+            notes.append(self._noise_assumption_note(loc))
         return (
             {
                 "effect": effect,
@@ -755,11 +758,7 @@ class GapDiagnosis:
         """Verdict of the best supported candidate, its ties and confidence, with notes."""
         notes = []
         best = supported[0]
-        ties = [
-            c.effect
-            for c in supported[1:]
-            if c.holdout_score <= best.holdout_score * (1.0 + self.tie_tolerance)
-        ]
+        ties = [c.effect for c in _tie_group(supported, self.tie_tolerance) if c is not best]
         margin = (
             (supported[1].holdout_score - best.holdout_score) / best.holdout_score
             if len(supported) > 1
@@ -827,6 +826,28 @@ class GapDiagnosis:
             )  # fmt: skip
         return out
 
+    @staticmethod
+    def _noise_assumption_note(loc) -> str:
+        """What a ``none`` verdict takes for noise: the channel the baseline explains least.
+
+        The localisation tests where a residual concentrates (time, frequency, swing
+        phase), not how large it is: a residual spread evenly is taken for sensor noise
+        whatever its level, which only the sensor's own noise figure can confirm.
+        """
+        worst = max(
+            ((name, ch["nrms"]) for lc in loc.get("records", [loc])
+             for name, ch in lc.get("channels", {}).items()),
+            key=lambda item: item[1], default=None,
+        )  # fmt: skip
+        if worst is None:
+            return "no residual channels to report"
+        name, ratio = worst
+        return (
+            f"the largest baseline residual is in {name}: its rms is {100 * ratio:.0f} % of "
+            "the channel's standard deviation; the verdict takes it for sensor noise, which "
+            "holds only if the sensor's noise is that large"
+        )
+
     def _unexplained_notes(self, loc, train, bres) -> list:
         """What the residual shows when no candidate closes it."""
         notes = ["significant residual structure that no candidate closes"]
@@ -876,9 +897,25 @@ def _check_effect_name(effect, family) -> None:
     raise ValueError(f"effects: {what} for the {family.name} family; choose from {choices}{pairs}")
 
 
-def _sort(ranking) -> None:
-    """Supported first, then by holdout score (in place)."""
+def _sort(ranking, tie_tolerance: float) -> None:
+    """Supported first, then by holdout score (in place); the best's ties, whose holdout
+    scores the holdout cannot order (:func:`_tie_group`), by their training Delta BIC."""
     ranking.sort(key=lambda c: (not c.supported, np.nan_to_num(c.holdout_score, nan=math.inf)))
+    group = _tie_group(ranking, tie_tolerance)
+    # A difference of a few tenths of a percent in the holdout gap says nothing, while the
+    # training Delta BIC weighs fit against extras (a wind spline's knots against two
+    # inflation parameters) on every training residual.
+    ranking[: len(group)] = sorted(group, key=lambda c: c.delta_bic)
+
+
+def _tie_group(ranking, tie_tolerance: float) -> list:
+    """The supported candidates whose holdout score is within ``tie_tolerance``
+    (relative) of the lowest: the verdict and its indistinguishable set."""
+    supported = [c for c in ranking if c.supported]
+    if not supported:
+        return []
+    lowest = min(c.holdout_score for c in supported)
+    return [c for c in supported if c.holdout_score <= lowest * (1.0 + tie_tolerance)]
 
 
 def _verdict_candidate(ranking, verdict):

@@ -419,7 +419,10 @@ class _BatchModel:
             ic_sl, extras = self.layout[i]
             Q, ok = self._kernel_parameters(su, rows, B)
             if np.any(ok):
-                Y[ok, self.slices[i]] = self._record_outputs(su, P, rows, ic_sl, extras, Q, ok)
+                # A diverging trial trajectory gives non-finite outputs, which the
+                # estimator rejects; no warning for it.
+                with np.errstate(invalid="ignore", over="ignore"):
+                    Y[ok, self.slices[i]] = self._record_outputs(su, P, rows, ic_sl, extras, Q, ok)
         return Y
 
     def _record_outputs(self, su, P, rows, ic_sl, extras, Q, ok):
