@@ -22,6 +22,7 @@ SLOW_DOCTESTS = {
     "pendctl.analysis.lyapunov.lyapunov_analysis",
     "pendctl.certify.certificates",
     "pendctl.certify.certificates.certify_annulus",
+    "pendctl.gapbench.twins.twin_gaps",
     "pendctl.identification.parachute",
     "pendctl.identification.parachute.identify",
     "pendctl.model.integrator",

@@ -59,6 +59,7 @@ __all__ = [
     "ENGINES",
     "GapBenchInterrupted",
     "GapBenchResult",
+    "case_options",
     "sealed_cases",
     "population_prior",
     "run_gapbench",
@@ -388,13 +389,12 @@ def _case_task(case, duration_s, options):
         return _run_case(case, duration_s, options)
 
 
-def _run_case(case, duration_s, options):
-    """One sealed case diagnosed blind: its row of the table and the verdict."""
-    t0 = time.perf_counter()
-    sealed = make_case(
-        case.effect, case.magnitude, case.seed, duration_s, duration_s, design=case.design
-    )
-    options = dict(options)
+def case_options(case, sealed, options) -> dict:
+    """The diagnosis keywords of one sealed case: ``prior="population"`` becomes the
+    database of the case's own vehicle, and with a design the user's knowledge of the
+    vehicle (its masses and lengths, :attr:`TruthCase.known_params`) goes in as ``params``.
+    """
+    options = {"progress": False, **options}
     design = case.design
     if options.get("prior") == "population":
         options["prior"] = (
@@ -402,10 +402,19 @@ def _run_case(case, duration_s, options):
             if design is None
             else population_prior(design.vehicle, design.aero_spread)
         )
-    if design is not None:  # what a user knows: the vehicle's masses and lengths
+    if design is not None:
         options.setdefault("params", sealed.known_params)
+    return options
+
+
+def _run_case(case, duration_s, options):
+    """One sealed case diagnosed blind: its row of the table and the verdict."""
+    t0 = time.perf_counter()
+    sealed = make_case(
+        case.effect, case.magnitude, case.seed, duration_s, duration_s, design=case.design
+    )
     # Only the flights go in; the answer stays in `case`. One bar: the cases'.
-    d = diagnose(sealed.train, sealed.holdout, **{"progress": False, **options})
+    d = diagnose(sealed.train, sealed.holdout, **case_options(case, sealed, options))
     v = d.verdict
     top = [c.effect for c in d.ranking if c.supported][:2]
     top2 = set(top) | set(v.get("indistinguishable_from", [])) | {v["effect"]}
@@ -425,7 +434,7 @@ def _run_case(case, duration_s, options):
         "shrink_predicted_band_pct": v.get("predicted_shrink_holdout_band_pct"),
         "seconds": time.perf_counter() - t0,
         "group": case.group,
-        "design": None if design is None else sealed.design.summary(),
+        "design": None if case.design is None else sealed.design.summary(),
     }
     return row, v
 
