@@ -3,10 +3,11 @@
 For the cases of a randomised gapbench results folder, the diagnosis' baseline is fitted
 on the case's flights and on its no-effect twin (the same flights without the effect,
 :mod:`pendctl.gapbench.twins`), and one line of JSON per case is appended to the output
-file: the truth, the folder's verdict, both holdout gaps and their ratio, the channel
-gaps and the baseline's prior chi-square. Cases already in the output are skipped, so a
-stopped run resumes. ``--summary`` prints the table per effect: how many cases leave a
-footprint (gap ratio above 1.1) and how many of those the diagnosis named.
+file: the truth, the folder's verdict, and :func:`~pendctl.gapbench.twins.twin_gaps`
+(the footprint SNR of the effect in the training residual, the gaps, the prior
+chi-squares). Cases already in the output are skipped, so a stopped run resumes.
+``--summary`` prints the table per effect: how many cases leave a footprint within the
+diagnosis' reach (SNR above 4) and how many of those and of the others it named.
 
     python scripts/twin_gaps.py RESULTS_DIR out.jsonl --cases 96 [--no-prior]
     python scripts/twin_gaps.py RESULTS_DIR out.jsonl --summary
@@ -18,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-#: A holdout gap this many times its twin's is a footprint; the gap of one flight varies
-#: by a few percent between noise realisations (1 / sqrt(2 n) for n independent
-#: residuals, n of order 100 for a coloured 150-s record).
-FOOTPRINT_RATIO = 1.1
+#: A footprint below this SNR is out of the diagnosis' reach by its own rule: naming a
+#: candidate of one extra parameter needs a training Delta BIC below -10, a chi-square
+#: gain of 10 + ln(n) ~ 16, i.e. an SNR of about 4 (pendctl.gapbench.twins).
+REACH_SNR = 4.0
 
 
 def run(results_dir, out, n_cases, prior, groups):
@@ -43,8 +44,8 @@ def run(results_dir, out, n_cases, prior, groups):
                 "magnitude": row["magnitude"], "verdict": row["verdict"], **found}  # fmt: skip
         with open(out, "a") as f:
             f.write(json.dumps(line) + "\n")
-        print(f"[{i}] {row['truth']} -> {row['verdict']}: gap ratio {found['gap_ratio']:.2f}",
-              flush=True)  # fmt: skip
+        print(f"[{i}] {row['truth']} -> {row['verdict']}: footprint SNR "
+              f"{found['footprint_snr']:.1f}", flush=True)  # fmt: skip
 
 
 def _rows(out):
@@ -57,18 +58,18 @@ def _rows(out):
 def summary(out) -> str:
     rows = _rows(out)
     lines = [
-        f"| effect | cases | gap ratio (min-max) | footprint > {FOOTPRINT_RATIO} | named, of those "
+        f"| effect | cases | footprint SNR (min-max) | SNR > {REACH_SNR:g} | named, of those "
         "| named, the others |",
         "|---|---|---|---|---|---|",
     ]
     for effect in sorted({r["truth"] for r in rows}):
         mine = [r for r in rows if r["truth"] == effect]
-        ratio = np.array([r["gap_ratio"] for r in mine])
-        seen = ratio > FOOTPRINT_RATIO
+        snr = np.array([r["footprint_snr"] for r in mine])
+        reach = snr > REACH_SNR
         named = np.array([_named(r) for r in mine])
         lines.append(
-            f"| {effect} | {len(mine)} | {ratio.min():.2f}-{ratio.max():.2f} | {seen.sum()} | "
-            f"{named[seen].sum()}/{seen.sum()} | {named[~seen].sum()}/{(~seen).sum()} |"
+            f"| {effect} | {len(mine)} | {snr.min():.1f}-{snr.max():.1f} | {reach.sum()} | "
+            f"{named[reach].sum()}/{reach.sum()} | {named[~reach].sum()}/{(~reach).sum()} |"
         )
     return "\n".join(lines)
 
