@@ -262,6 +262,27 @@ def _prior_from_args(args):
     return aerodynamic_prior(database, sd_pct=sd_pct)
 
 
+def _sensor_noise_from_args(args):
+    """``--sensor-noise CHANNEL=STD,...`` as a mapping (None when not given); the engine
+    checks the channel names against the fitted channels."""
+    if args.sensor_noise is None:
+        return None
+    out = {}
+    for item in args.sensor_noise.split(","):
+        name, sep, value = item.partition("=")
+        try:
+            sd = float(value)
+        except ValueError:
+            sd = None
+        if not sep or not name.strip() or sd is None or not (math.isfinite(sd) and sd > 0):
+            raise UsageError(
+                f"pendctl {args.command}: --sensor-noise: expected CHANNEL=STD with a "
+                f"positive STD, got {item!r}"
+            )
+        out[name.strip()] = sd
+    return out
+
+
 def _effects_from_args(args):
     """The ``--effects`` list, every name (each part of an ``a+b`` too) checked against the
     library of ``--model``; None for the whole library."""
@@ -290,12 +311,20 @@ def _effects_help() -> str:
     return f"comma-separated candidate effects (default: the library of --model); {lists}"
 
 
+def _noise_option(args) -> dict:
+    """The ``sensor_noise`` keyword of ``--sensor-noise``, none when not given (the job
+    keys of diagnose-many hash the options, so an absent option stays absent)."""
+    noise = _sensor_noise_from_args(args)
+    return {} if noise is None else {"sensor_noise": noise}
+
+
 def _cmd_diagnose(args) -> int:
     from .diagnosis.api import diagnose
     from .flightdata import read_flight
 
     effects = _effects_from_args(args)
     prior = _prior_from_args(args)
+    noise = _noise_option(args)
     kind = "pendulum" if args.model == "pendulum" else "parachute"
     train = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.train]
     holdout = [read_flight(p, kind=kind, resample_dt_s=args.resample) for p in args.holdout]
@@ -307,6 +336,7 @@ def _cmd_diagnose(args) -> int:
         effects=effects,
         prior=prior,
         progress=_progress(args),
+        **noise,
     )
     v = result.verdict
     _info(
@@ -325,6 +355,7 @@ def _cmd_diagnose_many(args) -> int:
     jobs = _read_jobs_file(args.jobs)
     effects = _effects_from_args(args)
     prior = _prior_from_args(args)
+    noise = _noise_option(args)
     remote = args.scheduler or args.scheduler_file
     engine = args.engine or ("dask-distributed" if remote else _local_engine(len(jobs)))
     _info(f"diagnose-many: {len(jobs)} jobs of {args.jobs} ({args.model} model), engine {engine}")
@@ -333,6 +364,7 @@ def _cmd_diagnose_many(args) -> int:
             jobs, engine=engine, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
             workers=args.workers, results_dir=args.results_dir, progress=_progress(args),
             resample_dt_s=args.resample, model=args.model, effects=effects, prior=prior,
+            **noise,
         )  # fmt: skip
     except DiagnosisBatchInterrupted as exc:
         return _interrupted("diagnose-many", exc, args.results_dir)
@@ -537,6 +569,8 @@ def _cmd_gapbench(args) -> int:
             randomised=args.randomised, engine=engine, scheduler=args.scheduler,
             scheduler_file=args.scheduler_file, workers=args.workers,
             results_dir=args.results_dir, finished_only=args.finished_only,
+            # Absent unless asked: a results folder's manifest holds the options.
+            **({"sensor_noise": True} if args.noise_figures else {}),
         )  # fmt: skip
     except GapBenchInterrupted as exc:
         return _interrupted("gapbench", exc, args.results_dir)
@@ -583,6 +617,13 @@ def _add_diagnosis_options(p) -> None:
     )
     p.add_argument(
         "--prior-sd-pct", type=_positive_float, help="prior standard deviation, %% (default 10)"
+    )
+    p.add_argument(
+        "--sensor-noise",
+        metavar="CHANNEL=STD[,...]",
+        help="the sensors' noise figures, standard deviations in the channels' units (e.g. "
+        "theta_rad=0.003,v_lat_air_fps=0.5): the baseline residual's level is tested "
+        "against them (default: not tested)",
     )
 
 
@@ -820,6 +861,12 @@ def _build_parser() -> argparse.ArgumentParser:
         "--no-prior",
         action="store_true",
         help="diagnose from the flights alone (default: with the vehicles' aerodynamic database)",
+    )
+    p.add_argument(
+        "--noise-figures",
+        action="store_true",
+        help="tell the diagnosis each case's sensor noise figures (the noise standard "
+        "deviation of each channel), as a user's sensor datasheets do",
     )
     _add_engine_options(
         p, ("sequential", "dask-local", "dask-distributed"),

@@ -69,6 +69,9 @@ def test_diagnose_prior_from_a_database_file(files):
         (["--prior", "cdt311", "--prior-sd-pct", "-3"], "--prior-sd-pct"),
         (["--prior", "cdt311", "--model", "pendulum"], "parachute model only"),
         (["--effects", "no_such_effect"], "no_such_effect"),
+        (["--sensor-noise", "theta_rad"], "--sensor-noise: expected CHANNEL=STD"),
+        (["--sensor-noise", "theta_rad=-0.1"], "with a positive STD, got 'theta_rad=-0.1'"),
+        (["--sensor-noise", "no_such=0.1", "--effects", "capsule_drag"], "no fitted channel"),
     ],
 )
 def test_diagnose_bad_options_exit_2_and_write_nothing(files, capsys, extra, message):

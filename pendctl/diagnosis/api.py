@@ -69,7 +69,8 @@ def diagnose(
         per step instead (:mod:`pendctl.core.progress`).
     **options
         Passed to :class:`~pendctl.diagnosis.engine.GapDiagnosis` (bic_threshold,
-        min_shrink_pct, ...).
+        min_shrink_pct, ...; ``sensor_noise={channel: std}``, the sensors' noise figures,
+        also tests the baseline residual's level against them).
 
     Returns
     -------

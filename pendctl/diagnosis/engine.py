@@ -104,7 +104,7 @@ lead is named by the ranking rule only.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,6 +123,7 @@ from .evidence import (
     local_amplitude,
     localise,
     log_mse,
+    noise_level,
     outside_axes,
     outside_axes_notes,
     outside_structure,
@@ -218,6 +219,14 @@ class GapDiagnosis:
         Whose holdout shrinkage is predicted from the training records alone
         (:mod:`~pendctl.diagnosis.prediction`): the verdict's candidate (default), every
         supported candidate, or none.
+    sensor_noise : mapping, optional
+        ``{channel: noise standard deviation}`` in the channels' units, for some or all
+        fitted channels: the sensors' noise figures. With them the baseline residual's
+        level is tested too (:mod:`~.evidence.noise_level`): a channel whose residual is
+        significantly above its figure is structure, so nothing supported then means
+        ``unexplained``, not ``none``. Default: the level is not tested.
+    noise_margin : float
+        A channel's residual counts as above its noise figure only beyond this factor.
     """
 
     def __init__(
@@ -240,6 +249,8 @@ class GapDiagnosis:
         estimator_settings=None,
         cross_validation=True,
         predict="verdict",
+        sensor_noise=None,
+        noise_margin: float = 1.5,
     ):
         self.family = family
         self.effects = list(family.candidates) if effects is None else list(effects)
@@ -262,6 +273,10 @@ class GapDiagnosis:
         if predict not in ("verdict", "supported", None):
             raise ValueError(f"predict: expected 'verdict', 'supported' or None, got {predict!r}")
         self.predict = predict
+        self.sensor_noise = _check_sensor_noise(sensor_noise)
+        self.noise_margin = float(noise_margin)
+        if not (math.isfinite(self.noise_margin) and self.noise_margin >= 1.0):
+            raise ValueError(f"noise_margin: expected a number >= 1, got {noise_margin!r}")
         self.result_: DiagnosisResult | None = None
 
     # ---------------------------------------------------------------- run
@@ -283,10 +298,13 @@ class GapDiagnosis:
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
         self._check_prior(train, context)
+        self._check_noise_channels(self.family.output_names)
         bar.status("baseline", "fitting the baseline")
         base = self._fit_baseline(train, holdout, context)
         bar.status("localisation", "localising the residual")
         loc = self._localise(train, base.prob, base.res.residuals)
+        if self.sensor_noise:
+            loc.update(self._noise_level(base.prob, base.res.residuals))
         loc.update(
             self.family.localisation_extras(
                 {"train": (train, base.prob, base.res),
@@ -633,6 +651,29 @@ class GapDiagnosis:
                     found.append(ln)
         return found
 
+    def _noise_level(self, bprob, residuals) -> dict:
+        """The localisation's ``noise_level`` entries: per training record, the residual
+        of each channel with a noise figure against it (:mod:`~.evidence.noise_level`)."""
+        names = list(bprob.output_names)
+        self._check_noise_channels(names)
+        per_record = [
+            noise_level(residuals[sl], names, self.sensor_noise, alpha=self.alpha,
+                        margin=self.noise_margin)
+            for sl in bprob.slices
+        ]  # fmt: skip
+        exceeded = any(ch["significant"] for rec in per_record for ch in rec.values())
+        return {"noise_level": per_record, "noise_level_exceeded": exceeded}
+
+    def _check_noise_channels(self, names) -> None:
+        """``sensor_noise`` names fitted channels only (checked before any fit when the
+        family knows its channels already)."""
+        unknown = sorted(set(self.sensor_noise) - set(names)) if names else []
+        if unknown:
+            raise ValueError(
+                f"sensor_noise: no fitted channel {unknown[0]!r}; the channels are "
+                + ", ".join(names)
+            )
+
     def _localise(self, train, bprob, residuals):
         """The localisation of a training residual (all records)."""
         locs = []
@@ -712,7 +753,7 @@ class GapDiagnosis:
         if supported:
             verdict, more = self._supported_verdict(supported, ranking, base)
             return verdict, notes + more
-        if partial or loc.get("significant"):
+        if partial or loc.get("significant") or loc.get("noise_level_exceeded"):
             effect = "unexplained"
             notes.extend(self._unexplained_notes(loc, train, base.res))
         else:
@@ -842,15 +883,23 @@ class GapDiagnosis:
         if worst is None:
             return "no residual channels to report"
         name, ratio = worst
+        stated = [ch for rec in loc.get("noise_level", []) for k, ch in rec.items() if k == name]
+        if stated:
+            return (
+                f"the largest baseline residual is in {name}: its rms is {100 * ratio:.0f} % "
+                f"of the channel's standard deviation and {max(c['ratio'] for c in stated):.2f} "
+                "times the stated sensor noise"
+            )
         return (
             f"the largest baseline residual is in {name}: its rms is {100 * ratio:.0f} % of "
             "the channel's standard deviation; the verdict takes it for sensor noise, which "
-            "holds only if the sensor's noise is that large"
+            "holds only if the sensor's noise is that large (sensor_noise= tests it)"
         )
 
     def _unexplained_notes(self, loc, train, bres) -> list:
         """What the residual shows when no candidate closes it."""
         notes = ["significant residual structure that no candidate closes"]
+        notes.extend(_noise_level_notes(loc))
         recs = loc.get("records", [loc])
         lines = [ln for lc in recs for ln in lc.get("lines", []) if ln["significant"]]
         if lines:
@@ -895,6 +944,32 @@ def _check_effect_name(effect, family) -> None:
     pairs = " or a pair a+b of two of them" if family.combinations else ""
     what = f"unknown effect {bad!r}" if bad is not None else f"cannot fit {effect!r}"
     raise ValueError(f"effects: {what} for the {family.name} family; choose from {choices}{pairs}")
+
+
+def _check_sensor_noise(sensor_noise) -> dict:
+    """``{channel: positive finite std}``, or {} for None."""
+    if sensor_noise is None:
+        return {}
+    if not isinstance(sensor_noise, Mapping):
+        raise ValueError(f"sensor_noise: expected {{channel: std}}, got {sensor_noise!r}")
+    out = {}
+    for name, sd in sensor_noise.items():
+        ok = isinstance(sd, (int, float, np.number)) and not isinstance(sd, bool)
+        if not (ok and math.isfinite(sd) and sd > 0):
+            raise ValueError(f"sensor_noise[{name!r}]: expected a positive number, got {sd!r}")
+        out[str(name)] = float(sd)
+    return out
+
+
+def _noise_level_notes(loc) -> list:
+    """One note per channel whose residual is significantly above its noise figure."""
+    return [
+        f"the baseline residual in {name} is {ch['ratio']:.2f} times the stated sensor noise "
+        f"(p = {ch['p_value']:.2g}, training record {i + 1})"
+        for i, rec in enumerate(loc.get("noise_level", []))
+        for name, ch in rec.items()
+        if ch["significant"]
+    ]
 
 
 def _sort(ranking, tie_tolerance: float) -> None:

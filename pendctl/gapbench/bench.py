@@ -279,7 +279,7 @@ def run_gapbench(
     False or None never), or a callable called with one line per case
     (:mod:`pendctl.core.progress`). ``randomised``: the case list of
     ``sealed_cases(randomised=True)`` (ignored with ``cases``). Other keywords go to the
-    diagnosis.
+    diagnosis; ``sensor_noise=True`` gives each case its sensors' noise figures.
 
     Scale-out (docs/diagnosis.md, "Blind benchmark on a cluster"): ``engine`` is
     ``"sequential"`` (the default on one machine: this process, one case after another),
@@ -391,10 +391,14 @@ def _case_task(case, duration_s, options):
 
 def case_options(case, sealed, options) -> dict:
     """The diagnosis keywords of one sealed case: ``prior="population"`` becomes the
-    database of the case's own vehicle, and with a design the user's knowledge of the
-    vehicle (its masses and lengths, :attr:`TruthCase.known_params`) goes in as ``params``.
+    database of the case's own vehicle, ``sensor_noise=True`` the noise figures of its
+    sensors (:attr:`TruthCase.sensor_noise`), and with a design the user's knowledge of
+    the vehicle (its masses and lengths, :attr:`TruthCase.known_params`) goes in as
+    ``params``.
     """
     options = {"progress": False, **options}
+    if options.get("sensor_noise") is True:
+        options["sensor_noise"] = sealed.sensor_noise
     design = case.design
     if options.get("prior") == "population":
         options["prior"] = (

@@ -74,6 +74,12 @@ class TruthCase:
         """``(effect, magnitude)``."""
         return self.effect, self.magnitude
 
+    @property
+    def sensor_noise(self) -> dict:
+        """What a user's sensor datasheets give: each channel's noise standard deviation
+        (white and coloured parts together), in the channel's units."""
+        return sensor_noise(self.design)
+
     def __repr__(self) -> str:
         return (
             f"TruthCase(effect={self.effect!r}, magnitude={self.magnitude:g}, seed={self.seed}, "
@@ -81,11 +87,23 @@ class TruthCase:
         )
 
 
+#: The recorded channels, in the record's order.
+_CHANNELS = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
+
+
+def sensor_noise(design: CaseDesign) -> dict:
+    """The noise standard deviation of each recorded channel under ``design``: the
+    recipe's white and coloured levels times the design's factors, added in power."""
+    levels = FlightRecipe(name="levels", seed=0)
+    scales = zip(_CHANNELS, design.white_scale, design.colored_scale, strict=True)
+    return {k: math.hypot(levels.noise_std[k] * w, levels.colored_std[k] * c) for k, w, c in scales}
+
+
 def _flight_recipe(rng, name, seed, duration_s, design: CaseDesign) -> FlightRecipe:
     """A seed-derived variation of the synthetic-flight wind recipe, with the design's
     sampling, noise and gust spectra."""
     levels = FlightRecipe(name=name, seed=seed)
-    keys = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
+    keys = _CHANNELS
     return FlightRecipe(
         name=name,
         seed=seed,

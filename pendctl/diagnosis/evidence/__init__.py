@@ -1,7 +1,8 @@
 """The evidence of the gap diagnosis: gap measures, effective sizes and Delta BIC
 (:mod:`.measures`), the localisation of a residual (:mod:`.localisation`), narrow
-spectral lines (:mod:`.lines`), the training envelope (:mod:`.envelope`) and what tells
-two candidates apart (:mod:`.discrimination`)."""
+spectral lines (:mod:`.lines`), the residual against the sensors' stated noise
+(:mod:`.noise_level`), the training envelope (:mod:`.envelope`) and what tells two
+candidates apart (:mod:`.discrimination`)."""
 
 from .discrimination import compare_candidates, partner_score
 from .envelope import (
@@ -22,6 +23,7 @@ from .measures import (
     holdout_score,
     log_mse,
 )
+from .noise_level import noise_level
 
 __all__ = [
     "gap",
@@ -32,6 +34,7 @@ __all__ = [
     "holdout_score",
     "log_mse",
     "localise",
+    "noise_level",
     "spectral_lines",
     "swing_share",
     "records_envelope",
