@@ -50,6 +50,7 @@ __all__ = [
     "stamp_quanta",
     "sort_and_merge",
     "relative_clock",
+    "common_clock",
 ]
 
 #: Allowed relative deviation of a time step from the median step (beyond the printed
@@ -59,6 +60,8 @@ UNIFORM_RTOL = 1e-4
 GRID_RTOL = 0.01
 #: Largest relative deviation of a step from the median that counts as clock jitter.
 JITTER_MAX = 0.25
+#: Records of one analysis whose steps differ by less than this (relative) are put on one.
+COMMON_STEP_RTOL = 0.1
 #: A clock starting this many median steps after zero is made relative.
 OFFSET_STEPS = 1e6
 
@@ -266,3 +269,73 @@ def describe_rate(dt_s: float) -> str:
     """``'0.1 s (10 Hz)'``: a step and its rate for messages."""
     rate = 1.0 / dt_s if dt_s > 0 and math.isfinite(dt_s) else float("nan")
     return f"{dt_s:.6g} s ({rate:.4g} Hz)"
+
+
+def common_clock(train, holdout, *, rtol: float = COMMON_STEP_RTOL) -> tuple:
+    """The records of one analysis on one uniform step: ``(train, holdout, notes)``.
+
+    The file reader judges a clock as it reads it (:func:`judge_clock`); a record made in
+    memory keeps the stamps it was given. Here each record's steps are judged the same
+    way: within ``UNIFORM_RTOL`` of their median the record is kept; a jittered clock
+    (every step within ``JITTER_MAX`` of the median) is resampled linearly onto its
+    median step; a larger step (a gap) or a smaller one (a misplaced stamp) is refused,
+    naming the record and the sample. Records whose steps then differ by less than
+    ``rtol`` are resampled onto the smallest, so one simulation grid serves them all;
+    steps further apart are left for the caller to refuse. ``notes``: one line per
+    record changed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pendctl.flightdata import FlightData
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.arange(200) * 0.05 + rng.uniform(-0.002, 0.002, 200)  # a free-running logger
+    >>> logged = FlightData(time_s=t, theta_rad=np.sin(t), name="logger")
+    >>> kept = FlightData(time_s=np.arange(200) * 0.05, theta_rad=np.sin(np.arange(200) * 0.05))
+    >>> train, holdout, notes = common_clock([logged], [kept])
+    >>> round(float(np.ptp(np.diff(train[0].time_s))), 12), train[0].dt_s == holdout[0].dt_s
+    (0.0, True)
+    >>> [note[:28] for note in notes]  # the jittered clock, then the other onto its step
+    ['logger: clock jitter (steps ', 'record: resampled (linearly)']
+    """
+    notes = []
+
+    def regular(record):
+        t = np.asarray(record.time_s, dtype=float)
+        steps = np.diff(t)
+        median = float(np.median(steps))
+        deviation = np.abs(steps - median)
+        if deviation.max() <= UNIFORM_RTOL * median:
+            return record
+        name = getattr(record, "name", None) or "record"
+        worst = int(np.argmax(deviation))
+        if deviation[worst] > JITTER_MAX * median:
+            what = "a gap" if steps[worst] > median else "a misplaced stamp"
+            raise ValueError(
+                f"{name}: non-uniform time step at sample {worst + 1} ({steps[worst]:.6g} s "
+                f"against the median {median:.6g} s), {what}; resample the record "
+                "(FlightData.resample) or split it there"
+            )
+        notes.append(
+            f"{name}: clock jitter (steps {steps.min():.6g}-{steps.max():.6g} s, +-"
+            f"{100 * deviation.max() / median:.3g} % of the median); resampled (linearly) "
+            f"onto the median step {median:.6g} s"
+        )
+        return record.resample(median)
+
+    train, holdout = [regular(r) for r in train], [regular(r) for r in holdout]
+    dts = [r.dt_s for r in train + holdout]
+    lo, hi = min(dts), max(dts)
+    if hi - lo <= 1e-6 * lo or hi > (1.0 + rtol) * lo:
+        return train, holdout, notes  # one step already, or a real difference
+
+    def common(r):
+        if r.dt_s - lo <= 1e-6 * lo:
+            return r
+        notes.append(
+            f"{getattr(r, 'name', None) or 'record'}: resampled (linearly) from its step "
+            f"{r.dt_s:.6g} s onto the common step {lo:.6g} s of the records"
+        )
+        return r.resample(lo)
+
+    return [common(r) for r in train], [common(r) for r in holdout], notes

@@ -43,6 +43,7 @@ from scipy.interpolate import CubicSpline
 from ...core.oscillation import oscillation_periods
 from ...flightdata import FlightData
 from ...flightdata.decimation import decimation_factor
+from ...flightdata.timebase import common_clock
 from ...identification.parachute import (
     DEFAULT_BOUNDS,
     INITIAL_STATE_NAMES,
@@ -128,24 +129,27 @@ class ParachuteFamily(ModelFamily):
 
     # ------------------------------------------------------------------ records
     def prepare_records(self, train, holdout):
-        """High-rate records at the rate the model needs, as ``identify`` fits them
-        (docs/flight-data.md, "High-rate records"): every record decimated by one common
-        factor, so that the records keep one sampling interval."""
+        """The records on one uniform step (a jittered clock resampled onto its median
+        step, steps within 10 % onto the smallest:
+        :func:`~pendctl.flightdata.timebase.common_clock`), then at the rate the model
+        needs, as ``identify`` fits them (docs/flight-data.md, "High-rate records"):
+        every record decimated by one common factor."""
         train, holdout = list(train), list(holdout)
-        records = train + holdout
-        if not all(isinstance(f, FlightData) for f in records):
+        if not all(isinstance(f, FlightData) for f in train + holdout):
             return train, holdout, []  # check_records names what is wrong
+        train, holdout, notes = common_clock(train, holdout)
+        records = train + holdout
         if len({round(f.dt_s, 9) for f in records}) > 1:
-            return train, holdout, []
+            return train, holdout, notes
         factor = min(decimation_factor(f) for f in records)
         if factor == 1:
-            return train, holdout, []
-        note = (
+            return train, holdout, notes
+        notes.append(
             f"records sampled every {records[0].dt_s:g} s decimated by {factor} onto "
             f"{records[0].dt_s * factor:g} s, the rate the model needs (anti-aliasing "
             "low-pass first)"
         )
-        return [f.decimate(factor) for f in train], [f.decimate(factor) for f in holdout], [note]
+        return [f.decimate(factor) for f in train], [f.decimate(factor) for f in holdout], notes
 
     def check_records(self, train, holdout):
         flights = list(train) + list(holdout)

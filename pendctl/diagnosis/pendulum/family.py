@@ -87,6 +87,7 @@ from scipy.signal import savgol_filter
 
 from ...core.oscillation import dominant_frequency_fft, oscillation_periods
 from ...flightdata import FlightData
+from ...flightdata.timebase import common_clock
 from ...model import pendulum as PK
 from ..evidence import gap
 from ..family import FitProblem, ModelFamily
@@ -283,8 +284,11 @@ class PendulumFamily(ModelFamily):
         """Each record from where its swing is free (:func:`~.release.free_swing_start`):
         a record held at its release angle, or braked or pushed by the hand during its
         first half swing, is fitted from its first turning point, with a note. Records
-        whose steps differ by less than 10 % are resampled onto the smallest step."""
+        whose steps differ by less than 10 % are resampled onto the smallest step, a jittered
+        clock first onto its median step (:func:`~pendctl.flightdata.timebase.common_clock`)."""
         notes, sides = [], []
+        if all(isinstance(r, FlightData) for r in list(train) + list(holdout)):
+            train, holdout, notes = common_clock(train, holdout)  # check_records names others
         for side in (train, holdout):
             kept = []
             for r in side:
@@ -301,28 +305,7 @@ class PendulumFamily(ModelFamily):
                     r = r.window(t0, None, min_periods=0)
                 kept.append(r)
             sides.append(kept)
-        return (*self._common_step(sides[0], sides[1], notes), notes)
-
-    @staticmethod
-    def _common_step(train, holdout, notes, rtol=0.1):
-        """Records whose steps differ by less than ``rtol`` (jittered clocks resampled
-        by the reader onto their own median steps) are resampled onto the smallest step:
-        one simulation grid serves every record of a diagnosis."""
-        dts = [_dt(r) for r in train + holdout]
-        lo, hi = min(dts), max(dts)
-        if hi - lo <= 1e-6 * lo or hi > (1.0 + rtol) * lo:
-            return train, holdout  # one step already, or a real difference: refused later
-
-        def common(r):
-            if _dt(r) - lo <= 1e-6 * lo:
-                return r
-            notes.append(
-                f"{_name(r)}: resampled (linearly) from its step {_dt(r):.6g} s onto the "
-                f"common step {lo:.6g} s of the records"
-            )
-            return r.resample(lo)
-
-        return [common(r) for r in train], [common(r) for r in holdout]
+        return sides[0], sides[1], notes
 
     def swing_period_s(self, record):
         """The swing's own period at its start, from its turning points."""
