@@ -1,6 +1,8 @@
 """The baseline residual against the sensors' stated noise (diagnosis.evidence.noise_level,
 ``sensor_noise=``; docs/diagnosis.md, "Steps")."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -85,6 +87,8 @@ def test_noise_figures_turn_an_unseen_transverse_swing_into_unexplained():
     lateral = told.localisation["noise_level"][0]["v_lat_air_fps"]
     assert lateral["significant"] and lateral["ratio"] > 2.0
     assert any("times the stated sensor noise" in n for n in told.notes)
+    text = json.dumps(told.to_dict(), allow_nan=False)  # strict JSON, no NaN token
+    assert json.loads(text)["localisation"]["noise_level_exceeded"] is True
     twin = verdicts[None, "told"]
     assert twin.verdict["effect"] == "none"
     for ch in twin.localisation["noise_level"][0].values():  # the residual is the noise
