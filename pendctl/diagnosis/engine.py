@@ -760,6 +760,7 @@ class GapDiagnosis:
             effect = "none"
             notes.append("baseline residual within the noise null; no candidate supported")
             notes.append(self._noise_assumption_note(loc))
+        notes.extend(self._immaterial_notes(ranking))
         return (
             {
                 "effect": effect,
@@ -866,6 +867,26 @@ class GapDiagnosis:
                 )
             )  # fmt: skip
         return out
+
+    def _immaterial_notes(self, ranking) -> list:
+        """Candidates the evidence backs on both sides that close too little of the gap
+        to be named (below ``min_shrink_pct``): a small effect may be among them."""
+        backed = [
+            c for c in ranking
+            if not c.supported and c.delta_bic < -self.bic_threshold
+            and c.delta_bic_holdout < 0.0 and 0.0 < c.shrink_holdout_pct <= self.min_shrink_pct
+        ]  # fmt: skip
+        if not backed:
+            return []
+        listed = "; ".join(
+            f"{c.effect} (training Delta BIC {c.delta_bic:.1f}, holdout {c.delta_bic_holdout:.1f},"
+            f" {c.shrink_holdout_pct:.2f} % of the gap)"
+            for c in sorted(backed, key=lambda c: c.delta_bic)
+        )
+        return [
+            f"backed by the evidence on both sides but closing no more than "
+            f"{self.min_shrink_pct:g} % of the holdout gap, so not named: {listed}"
+        ]
 
     @staticmethod
     def _noise_assumption_note(loc) -> str:
