@@ -585,7 +585,8 @@ def _cmd_gapbench(args) -> int:
     print(text)
     if args.out is not None:
         atomic_write_text(args.out, text + "\n")
-    payload = {"scores": result.scores(), "cases": result.rows, "engine": result.engine}
+    payload = {"scores": result.scores(), "cases": result.rows, "engine": result.engine,
+               "noise_figures": result.noise_figures}  # fmt: skip
     payload.update(resumed_cases=result.resumed_cases, computed_cases=result.computed_cases)
     if args.finished_only:
         payload.update(case_indices=result.case_indices, missing_cases=result.missing_cases)

@@ -109,8 +109,11 @@ def test_gapbench_scores_and_reports_the_prior(tmp_path, monkeypatch):
     text = res.markdown()
     assert "prior: aerodynamic database CA0" in text
     assert "| capsule_drag | 0.80 | capsule_drag |" in text
-    alone = run_gapbench(cases=cases[:1], duration_s=120.0, prior=None, effects=["capsule_drag"])
+    alone = run_gapbench(cases=cases[:1], duration_s=120.0, prior=None, effects=["capsule_drag"],
+                         sensor_noise=True)  # fmt: skip
     assert "prior: none (the flights alone)" in alone.markdown()
+    assert "sensor noise figures: each case's, told to the diagnosis" in alone.markdown()
+    assert alone.rows[0]["verdict"] == "capsule_drag" and alone.noise_figures
     # The gapbench CLI's JSON of this result, parsed strictly (no NaN/Infinity tokens).
     import pendctl.gapbench.bench as bench
 
@@ -119,3 +122,4 @@ def test_gapbench_scores_and_reports_the_prior(tmp_path, monkeypatch):
     assert main(["gapbench", "--cases", "2", "--json", str(out)]) == 0
     data = strict_load(out)
     assert data["scores"]["n_cases"] == 2 and len(data["cases"]) == 2
+    assert data["noise_figures"] is False

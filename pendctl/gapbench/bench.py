@@ -163,6 +163,8 @@ class GapBenchResult:
     rows: list = field(default_factory=list)
     #: What the diagnosis was told beyond the flights.
     prior_label: str = _NO_PRIOR
+    #: Whether each case's sensor noise figures were told (``sensor_noise=True``).
+    noise_figures: bool = False
     #: Where the cases ran: ``{"kind": engine, "workers": n}``.
     engine: dict = field(default_factory=lambda: {"kind": "sequential", "workers": 1})
     #: Cases loaded from a results folder, and cases diagnosed by this call.
@@ -216,6 +218,10 @@ class GapBenchResult:
             f"cases: {s['n_cases']}"
             + (f" finished, {self.missing_cases} still to diagnose" if self.missing_cases else ""),
             f"prior: {self.prior_label}",
+        ]
+        if self.noise_figures:
+            lines.append("sensor noise figures: each case's, told to the diagnosis")
+        lines += [
             f"top-1 accuracy (single in-library effect, {n['single']} cases): "
             f"{_pct(s['top1_in_library'])} (target {top1_target})",
             f"top-2 accuracy (single in-library effect): {_pct(s['top2_in_library'])}",
@@ -304,7 +310,9 @@ def run_gapbench(
         raise ValueError(f"prior: expected 'population', None or a mapping, got {prior!r}")
     options["prior"] = prior
     cases = sealed_cases(n_cases, seed, randomised=randomised) if cases is None else cases
-    result = GapBenchResult(cases=cases, verdicts=[])
+    result = GapBenchResult(
+        cases=cases, verdicts=[], noise_figures=options.get("sensor_noise") is True
+    )
     if prior == "population" and any(c.design is not None for c in cases):
         result.prior_label = (
             "aerodynamic database of each case's vehicle, at its design's spread / sqrt(3)"
