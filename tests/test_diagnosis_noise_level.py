@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pendctl.diagnosis import diagnose
-from pendctl.diagnosis.evidence import noise_level
+from pendctl.diagnosis.evidence import level_against_noise
 from pendctl.gapbench.bench import BenchCase, case_options
 from pendctl.gapbench.cases import make_case
 from pendctl.synthetic import colored_noise
@@ -34,7 +34,7 @@ def test_the_level_test_holds_its_false_alarm_rate_for_coloured_noise(spectrum, 
                                  for sd in (0.004, 0.3)])  # fmt: skip
     flagged = 0
     for r in noise.reshape(400, 3000, 2):
-        out = noise_level(r, NAMES, {"theta_rad": 0.004, "v_lat_air_fps": 0.3}, alpha=0.05,
+        out = level_against_noise(r, NAMES, {"theta_rad": 0.004, "v_lat_air_fps": 0.3}, alpha=0.05,
                           margin=1.0)  # fmt: skip
         flagged += any(ch["significant"] for ch in out.values())
     assert flagged / 400 <= 0.05 + 2.5 * np.sqrt(0.05 * 0.95 / 400)
@@ -45,10 +45,10 @@ def test_a_residual_twice_the_stated_noise_is_flagged_and_the_margin_holds_it_ba
     r = np.column_stack([colored_noise(rng, 3000, 0.1, 0.6, 2.0, "gauss_markov"),
                          rng.normal(0.0, 0.3, 3000)])  # fmt: skip
     stated = {"theta_rad": 0.3, "v_lat_air_fps": 0.3}
-    out = noise_level(r, NAMES, stated)
+    out = level_against_noise(r, NAMES, stated)
     assert out["theta_rad"]["significant"] and not out["v_lat_air_fps"]["significant"]
     assert out["theta_rad"]["ratio"] == pytest.approx(2.0, rel=0.15)
-    assert not noise_level(r, NAMES, stated, margin=2.5)["theta_rad"]["significant"]
+    assert not level_against_noise(r, NAMES, stated, margin=2.5)["theta_rad"]["significant"]
 
 
 @pytest.mark.parametrize(

@@ -120,10 +120,10 @@ from .evidence import (
     delta_bic,
     gap,
     holdout_score,
+    level_against_noise,
     local_amplitude,
     localise,
     log_mse,
-    noise_level,
     outside_axes,
     outside_axes_notes,
     outside_structure,
@@ -298,7 +298,7 @@ class GapDiagnosis:
         # Every problem of the run shares the numerical settings of all its records.
         context = train + holdout
         self._check_prior(train, context)
-        self._check_noise_channels(self.family.output_names)
+        self._check_noise_channels(getattr(self.family, "output_names", ()))
         bar.status("baseline", "fitting the baseline")
         base = self._fit_baseline(train, holdout, context)
         bar.status("localisation", "localising the residual")
@@ -657,7 +657,7 @@ class GapDiagnosis:
         names = list(bprob.output_names)
         self._check_noise_channels(names)
         per_record = [
-            noise_level(residuals[sl], names, self.sensor_noise, alpha=self.alpha,
+            level_against_noise(residuals[sl], names, self.sensor_noise, alpha=self.alpha,
                         margin=self.noise_margin)
             for sl in bprob.slices
         ]  # fmt: skip

@@ -23,7 +23,7 @@ from .measures import (
     holdout_score,
     log_mse,
 )
-from .noise_level import noise_level
+from .noise_level import level_against_noise
 
 __all__ = [
     "gap",
@@ -34,7 +34,7 @@ __all__ = [
     "holdout_score",
     "log_mse",
     "localise",
-    "noise_level",
+    "level_against_noise",
     "spectral_lines",
     "swing_share",
     "records_envelope",

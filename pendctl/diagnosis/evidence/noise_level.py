@@ -27,10 +27,10 @@ from scipy.stats import norm
 
 from .measures import effective_sample_size
 
-__all__ = ["noise_level"]
+__all__ = ["level_against_noise"]
 
 
-def noise_level(residuals, channel_names, stated: dict, *, alpha=0.01, margin=1.5) -> dict:
+def level_against_noise(residuals, channel_names, stated: dict, *, alpha=0.01, margin=1.5) -> dict:
     """The residual's rms against the stated sensor noise, channel by channel.
 
     Parameters
@@ -56,7 +56,7 @@ def noise_level(residuals, channel_names, stated: dict, *, alpha=0.01, margin=1.
     --------
     >>> rng = np.random.default_rng(0)
     >>> r = rng.normal(0.0, [0.01, 2.0], (3000, 2))
-    >>> out = noise_level(r, ["theta_rad", "v_lat_air_fps"], {"theta_rad": 0.01,
+    >>> out = level_against_noise(r, ["theta_rad", "v_lat_air_fps"], {"theta_rad": 0.01,
     ...                                                       "v_lat_air_fps": 0.5})
     >>> out["theta_rad"]["significant"], out["v_lat_air_fps"]["significant"]
     (False, True)
