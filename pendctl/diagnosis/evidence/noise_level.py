@@ -10,8 +10,9 @@ the model right, a channel's mean squared residual estimates the noise variance.
 Test, per stated channel k: ``T_k = mean(r_k^2) / sigma_k^2``. Under the null its mean
 is 1 - p/N (the fit absorbs p of N degrees of freedom) and its standard error is
 sqrt(2 / n_k) for Gaussian noise, n_k the residual's effective number of independent
-samples (:func:`.measures.effective_sample_size`: for the square of a correlated process
-the sum of rho_k^2, not rho_k, sets it, so this n_k is on the safe side). A channel is
+samples (:func:`.measures.effective_sample_size`; for the square of a correlated process
+the sum of rho_k^2, not rho_k, sets it, so for positively correlated noise, a low-passed
+sensor's, this n_k is on the safe side). A channel is
 flagged when ``T_k`` exceeds 1 by more than the one-sided ``1 - alpha / m`` normal
 quantile of that error (m stated channels, Bonferroni) and its rms is more than
 ``margin`` times the stated figure (a datasheet's noise is a typical value, not an exact
