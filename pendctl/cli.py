@@ -262,11 +262,12 @@ def _prior_from_args(args):
     return aerodynamic_prior(database, sd_pct=sd_pct)
 
 
-def _sensor_noise_from_args(args):
-    """``--sensor-noise CHANNEL=STD,...`` as a mapping (None when not given); the engine
-    checks the channel names against the fitted channels."""
+def _noise_option(args) -> dict:
+    """``--sensor-noise CHANNEL=STD,...`` as the ``sensor_noise`` keyword, absent when not
+    given (diagnose-many's job keys hash the options); the engine checks the channel
+    names against the fitted channels."""
     if args.sensor_noise is None:
-        return None
+        return {}
     out = {}
     for item in args.sensor_noise.split(","):
         name, sep, value = item.partition("=")
@@ -280,7 +281,7 @@ def _sensor_noise_from_args(args):
                 f"positive STD, got {item!r}"
             )
         out[name.strip()] = sd
-    return out
+    return {"sensor_noise": out}
 
 
 def _effects_from_args(args):
@@ -309,13 +310,6 @@ def _effects_help() -> str:
         f"--model {model}: {', '.join(effect_choices(model))}" for model in MODEL_FAMILIES
     )
     return f"comma-separated candidate effects (default: the library of --model); {lists}"
-
-
-def _noise_option(args) -> dict:
-    """The ``sensor_noise`` keyword of ``--sensor-noise``, none when not given (the job
-    keys of diagnose-many hash the options, so an absent option stays absent)."""
-    noise = _sensor_noise_from_args(args)
-    return {} if noise is None else {"sensor_noise": noise}
 
 
 def _cmd_diagnose(args) -> int:

@@ -111,6 +111,7 @@ import numpy as np
 
 from ..core.oscillation import dominant_frequency_fft
 from ..core.progress import AUTO, Progress, check_progress
+from ..core.validation import is_finite_number
 from ..identification.output_error import OutputErrorResult
 from .crossval import cross_validation_note, leave_one_record_out
 from .evidence import (
@@ -975,8 +976,7 @@ def _check_sensor_noise(sensor_noise) -> dict:
         raise ValueError(f"sensor_noise: expected {{channel: std}}, got {sensor_noise!r}")
     out = {}
     for name, sd in sensor_noise.items():
-        ok = isinstance(sd, (int, float, np.number)) and not isinstance(sd, bool)
-        if not (ok and math.isfinite(sd) and sd > 0):
+        if not (is_finite_number(sd) and sd > 0):
             raise ValueError(f"sensor_noise[{name!r}]: expected a positive number, got {sd!r}")
         out[str(name)] = float(sd)
     return out

@@ -92,18 +92,28 @@ _CHANNELS = ("theta_rad", "v_down_air_fps", "v_lat_air_fps")
 
 
 def sensor_noise(design: CaseDesign) -> dict:
-    """The noise standard deviation of each recorded channel under ``design``: the
-    recipe's white and coloured levels times the design's factors, added in power."""
+    """The noise standard deviation of each recorded channel under ``design``: its white
+    and coloured levels (:func:`_noise_levels`) added in power."""
+    white, colored = _noise_levels(design)
+    return {k: math.hypot(white[k], colored[k]) for k in _CHANNELS}
+
+
+def _noise_levels(design: CaseDesign) -> tuple[dict, dict]:
+    """The white and coloured noise levels of each recorded channel: the synthetic
+    recipe's times the design's factors."""
     levels = FlightRecipe(name="levels", seed=0)
-    scales = zip(_CHANNELS, design.white_scale, design.colored_scale, strict=True)
-    return {k: math.hypot(levels.noise_std[k] * w, levels.colored_std[k] * c) for k, w, c in scales}
+    white = dict(zip(_CHANNELS, design.white_scale, strict=True))
+    colored = dict(zip(_CHANNELS, design.colored_scale, strict=True))
+    return (
+        {k: levels.noise_std[k] * f for k, f in white.items()},
+        {k: levels.colored_std[k] * f for k, f in colored.items()},
+    )
 
 
 def _flight_recipe(rng, name, seed, duration_s, design: CaseDesign) -> FlightRecipe:
     """A seed-derived variation of the synthetic-flight wind recipe, with the design's
     sampling, noise and gust spectra."""
-    levels = FlightRecipe(name=name, seed=seed)
-    keys = _CHANNELS
+    white, colored = _noise_levels(design)
     return FlightRecipe(
         name=name,
         seed=seed,
@@ -117,12 +127,8 @@ def _flight_recipe(rng, name, seed, duration_s, design: CaseDesign) -> FlightRec
         turn_deg=float(rng.uniform(-30.0, 30.0)),
         gust_std_fps=float(rng.uniform(1.5, 4.0)),
         gust_time_s=float(rng.uniform(8.0, 25.0)),
-        noise_std={
-            k: levels.noise_std[k] * f for k, f in zip(keys, design.white_scale, strict=True)
-        },
-        colored_std={
-            k: levels.colored_std[k] * f for k, f in zip(keys, design.colored_scale, strict=True)
-        },
+        noise_std=white,
+        colored_std=colored,
         noise_time_s=float(design.noise_time_s),
         noise_spectrum=design.noise_spectrum,
         gust_spectrum=design.gust_spectrum,
